@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.22)
+project(celldry VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CELLDRY_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CELLDRY_WERROR "Treat compiler warnings as errors" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+
+set(CELLDRY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329)
+  list(APPEND CELLDRY_WARNINGS -Wno-restrict)
+endif()
+if(CELLDRY_WERROR)
+  list(APPEND CELLDRY_WARNINGS -Werror)
+endif()
+
+add_library(celldry_lib
+  src/config/params.cpp
+  src/geometry/initial.cpp
+  src/state/model.cpp
+  src/neighbours/cell_list.cpp
+  src/physics/forces.cpp
+  src/analysis/metrics.cpp
+  src/run/simulation.cpp
+  src/run/procedure.cpp
+  src/run/series.cpp
+  src/io/summary.cpp
+)
+target_include_directories(celldry_lib PUBLIC src)
+target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})
+target_compile_definitions(celldry_lib PUBLIC
+  CELLDRY_VERSION="${PROJECT_VERSION}"
+  CELLDRY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
+target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+  nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r Eigen3::Eigen)
+
+add_executable(celldry app/main.cpp)
+target_compile_options(celldry PRIVATE ${CELLDRY_WARNINGS})
+target_link_libraries(celldry PRIVATE celldry_lib CLI11::CLI11)
+
+if(CELLDRY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,315 @@
+// celldry command-line program: the only place that knows about argv, the terminal and files.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "config/params.hpp"
+#include "core/error.hpp"
+#include "io/summary.hpp"
+#include "run/procedure.hpp"
+#include "run/series.hpp"
+#include "state/model.hpp"
+
+using namespace celldry;
+
+namespace {
+
+struct CommonOptions {
+  std::string cell;
+  std::string resolution = "paper";
+  std::vector<std::string> sets;
+  int threads = 0;
+};
+
+void add_common(CLI::App* sub, CommonOptions& o) {
+  sub->add_option("cell", o.cell, "preset (apple, potato, grape, carrot) or a TOML file")->required();
+  sub->add_option("--resolution", o.resolution,
+                  "paper: the paper's particle counts (default); coarse: ~600 wall particles, fluid count and h "
+                  "scaled to keep the paper's h/spacing (numerics.coarse_n_wall)")
+      ->check(CLI::IsMember({"paper", "coarse"}));
+  sub->add_option("--set", o.sets, "override a configuration value, key=value (see 'celldry schema'); repeatable");
+  sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+      ->check(CLI::Range(1, 4096));
+}
+
+void set_threads(int n) {
+  if (n > 0) omp_set_num_threads(n);
+}
+
+std::string hms(double s) {
+  if (s < 0 || !std::isfinite(s)) return "?";
+  int t = static_cast<int>(s + 0.5);
+  return fmt::format("{}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+void print_progress(const std::string& label, const Progress& p) {
+  std::fprintf(stderr, "  [%s] step %lld/%lld  t = %.4g s  %.0f steps/s  ETA(budget) %s  dV/V %.1e  dR/R %.1e  v_rms %.2e m/s\n",
+               label.c_str(), static_cast<long long>(p.step), static_cast<long long>(p.max_steps), p.time,
+               p.steps_per_s, hms(p.eta_s).c_str(), p.volume_drift, p.radius_drift, p.rms_speed);
+}
+
+void print_derived(const Model& m) {
+  const auto& L = m.limits;
+  fmt::print(stderr,
+             "celldry {}: {} at {} resolution: {} fluid + {} wall particles ({} bonds), h0 = {:.4g} um, "
+             "r0 = {:.4g} um, fluid spacing {:.4g} um\n"
+             "  time step {:.3g} s; limits: CFL 0.25 h/c0 = {:.3g} s (c0 = {:.4g} m/s), viscous {:.3g} s, "
+             "wall spring {:.3g} s, wall-fluid {:.3g} s\n",
+             version_string(), m.p.cell_name, to_string(m.resolution), m.n_fluid, m.n_wall, m.top.bonds.size(),
+             m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, m.p.time_step, L.cfl, L.sound_speed, L.viscous,
+             L.wall_spring, L.coupling);
+}
+
+int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir) {
+  set_threads(o.threads);
+  if (!(moisture > 0 && moisture <= 1))
+    throw InputError(fmt::format("--moisture = {} is not allowed; allowed: 0 < X/X0 <= 1", moisture));
+  Params p = load_params(o.cell, o.sets);
+  Model model;
+  State init;
+  initialise(p, parse_resolution(o.resolution), model, init);
+  print_derived(model);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
+  ProcedureResult r = run_procedure(model, init, moisture, log, print_progress);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto j = summary_json(model, r, wall);
+  const std::string path = (std::filesystem::path(out_dir) / "summary.json").string();
+  write_file_atomic(path, j.dump(2) + "\n");
+  write_file_atomic((std::filesystem::path(out_dir) / "history_fresh.csv").string(), history_csv(r.fresh));
+  if (r.dried) write_file_atomic((std::filesystem::path(out_dir) / "history.csv").string(), history_csv(*r.dried));
+  const auto& t = r.target();
+  fmt::print("cell {}  X/X0 = {:g}  steady = {}  ({})\n", model.p.cell_name, moisture, t.outcome.steady ? "yes" : "no",
+             t.outcome.stop_reason);
+  fmt::print("  MCE = {:+.3f} %   mean pressure = {:.4g} kPa   radius = {:.4g} um   volume = {:.4g} um^3\n",
+             100 * t.metrics.consistency.mce, t.metrics.fluid.mean_pressure / 1e3, t.metrics.wall.mean_radius * 1e6,
+             t.metrics.wall.volume * 1e18);
+  fmt::print("  projected: A = {:.5g} um^2  P = {:.5g} um  D = {:.5g} um  roundness = {:.4f}  leaked = {}\n",
+             t.metrics.projected.mean.area * 1e12, t.metrics.projected.mean.perimeter * 1e6,
+             t.metrics.projected.mean.diameter * 1e6, t.metrics.projected.mean.roundness, t.metrics.leaked_fluid);
+  if (r.dried)
+    fmt::print("  ratios to fresh: A/A0 = {:.4f}  D/D0 = {:.4f}  P/P0 = {:.4f}  R/R0 = {:.4f}\n", j["area_ratio"].get<double>(),
+               j["diameter_ratio"].get<double>(), j["perimeter_ratio"].get<double>(), j["roundness_ratio"].get<double>());
+  fmt::print("  wrote {}  ({:.1f} s wall time)\n", path, wall);
+  if (!r.fresh.ok() || !t.ok()) {
+    const auto& bad = r.fresh.ok() ? t : r.fresh;
+    fmt::print(stderr, "error: {}\n", bad.outcome.message);
+    return kExitNumericalFailure;
+  }
+  return kExitOk;
+}
+
+std::vector<double> parse_states(const std::string& text) {
+  std::vector<double> xs;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::size_t used = 0;
+    double x = 0;
+    try { x = std::stod(item, &used); } catch (...) { used = 0; }
+    if (used == 0 || used != item.size() || !(x > 0 && x <= 1))
+      throw InputError(fmt::format("--states: '{}' is not allowed; allowed: comma-separated X/X0 values in (0, 1], "
+                                   "e.g. 1,0.9,0.7,0.5,0.3,0.1", item));
+    xs.push_back(x);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return xs;
+}
+
+std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
+
+/// Runs and writes one cell's series; returns it.
+SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& out_dir) {
+  Model model;
+  State init;
+  initialise(p, res, model, init);
+  print_derived(model);
+  auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
+  SeriesResult r = run_series(model, init, xs, log, print_progress);
+  namespace fs = std::filesystem;
+  for (const auto& st : r.states) {
+    ProcedureResult pr;
+    pr.fresh = r.fresh;
+    if (st.x_over_x0 < 1.0) pr.dried = st;
+    pr.n_fluid = r.n_fluid;
+    pr.n_wall = r.n_wall;
+    const fs::path dir = fs::path(out_dir) / state_dir_name(st.x_over_x0);
+    write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
+    write_file_atomic((dir / "history.csv").string(), history_csv(st));
+  }
+  write_file_atomic((fs::path(out_dir) / "series.csv").string(), series_csv(r, p.cell_name));
+  fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, out_dir);
+  for (const auto& st : r.states)
+    fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
+               100 * st.metrics.consistency.mce, st.metrics.projected.mean.diameter * 1e6);
+  return r;
+}
+
+int cmd_series(const CommonOptions& o, const std::string& states, const std::string& out_dir) {
+  set_threads(o.threads);
+  const auto xs = parse_states(states);
+  Params p = load_params(o.cell, o.sets);
+  SeriesResult r = write_series(p, parse_resolution(o.resolution), xs, out_dir);
+  return r.all_ok() ? kExitOk : kExitNumericalFailure;
+}
+
+struct PaperRow { const char* cell; double A, D, P, R; };
+constexpr PaperRow kTable3[] = {{"apple", 0.81, 0.90, 0.90, 1.0},
+                                {"potato", 0.86, 0.93, 0.93, 1.0},
+                                {"grape", 0.77, 0.88, 0.88, 1.0},
+                                {"carrot", 0.45, 0.67, 0.67, 1.0}};
+
+int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& out_dir) {
+  set_threads(threads);
+  const std::vector<double> xs = {1.0, 0.9, 0.7, 0.5, 0.3, 0.1};
+  const auto t0 = std::chrono::steady_clock::now();
+  namespace fs = std::filesystem;
+  std::vector<std::pair<std::string, SeriesResult>> all;
+  for (const auto& row : kTable3) {
+    Params p = load_params(row.cell, sets);
+    all.emplace_back(row.cell, write_series(p, parse_resolution(resolution), xs, (fs::path(out_dir) / row.cell).string()));
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // table3.csv
+  std::string csv = "cell,quantity,model,paper,difference\n";
+  std::string table = "| cell | A/A0 model | paper | D/D0 model | paper | P/P0 model | paper | R/R0 model | paper |\n|---|---|---|---|---|---|---|---|---|\n";
+  bool all_ok = true;
+  std::vector<double> d_ratio;
+  for (std::size_t c = 0; c < all.size(); ++c) {
+    const auto& [cell, r] = all[c];
+    all_ok = all_ok && r.all_ok();
+    const auto& last = r.states.back();
+    const auto& f = r.fresh.metrics.projected.mean;
+    const auto& m = last.metrics.projected.mean;
+    const bool ok = last.ok() && r.fresh.ok();
+    const double model[4] = {m.area / f.area, m.diameter / f.diameter, m.perimeter / f.perimeter, m.roundness / f.roundness};
+    const double paper[4] = {kTable3[c].A, kTable3[c].D, kTable3[c].P, kTable3[c].R};
+    const char* names[4] = {"A/A0", "D/D0", "P/P0", "R/R0"};
+    table += "| " + cell;
+    for (int q = 0; q < 4; ++q) {
+      csv += ok ? fmt::format("{},{},{:.4f},{:.2f},{:+.4f}\n", cell, names[q], model[q], paper[q], model[q] - paper[q])
+                : fmt::format("{},{},nan,{:.2f},nan\n", cell, names[q], paper[q]);
+      table += ok ? fmt::format(" | {:.3f} | {:.2f}", model[q], paper[q]) : fmt::format(" | failed | {:.2f}", paper[q]);
+    }
+    table += " |\n";
+    d_ratio.push_back(ok ? model[1] : std::nan(""));
+  }
+  write_file_atomic((fs::path(out_dir) / "table3.csv").string(), csv);
+  // report.md
+  std::string rep = fmt::format("# celldry {}: replication of Rathnayaka et al., Soft Matter 2018\n\n", version_string());
+  rep += fmt::format("Resolution: {}. Total wall time: {:.1f} s. Ratios at X/X0 = 0.1, normalised by the fresh state; "
+                     "shape metrics are the projected outline (convex hull of the wall particles) averaged over the x, y "
+                     "and z views.\n\n## Table 3\n\n", resolution, total);
+  rep += table;
+  rep += "\n## Model consistency error and steady states\n\n| cell | X/X0 | steady | stop reason | MCE [%] | D/D0 | steps | wall time [s] |\n|---|---|---|---|---|---|---|---|\n";
+  bool monotone = true, round = true, stable = true;
+  for (const auto& [cell, r] : all) {
+    double prev = 2.0;
+    for (const auto& st : r.states) {
+      const double d = st.metrics.projected.mean.diameter / r.fresh.metrics.projected.mean.diameter;
+      rep += fmt::format("| {} | {:g} | {} | {} | {:+.3f} | {:.4f} | {} | {:.1f} |\n", cell, st.x_over_x0, st.ok() ? "yes" : "no",
+                         st.outcome.stop_reason, 100 * st.metrics.consistency.mce, d, st.outcome.steps, st.outcome.wall_time);
+      stable = stable && st.ok();
+      if (st.ok()) { monotone = monotone && d <= prev + 1e-9; prev = d; }
+      round = round && st.metrics.projected.mean.roundness > 0.98;
+    }
+  }
+  auto mark = [](bool b) { return b ? "met" : "NOT met"; };
+  const bool carrot_most = d_ratio[3] < std::min({d_ratio[0], d_ratio[1], d_ratio[2]});
+  const bool potato_least = d_ratio[1] > std::max({d_ratio[0], d_ratio[2], d_ratio[3]});
+  rep += fmt::format("\n## Qualitative checks (MODEL section 8)\n\n- monotone shrinkage with drying: {}\n- carrot shrinks most: {}\n"
+                     "- potato shrinks least: {}\n- cells stay round (roundness > 0.98 in every state): {}\n"
+                     "- every state steady down to X/X0 = 0.1: {}\n",
+                     mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable));
+  rep += "\nSee docs/model-choices.md for every modelling choice behind these numbers.\n";
+  write_file_atomic((fs::path(out_dir) / "report.md").string(), rep);
+  fmt::print("\n{}\nwrote {}/table3.csv and {}/report.md ({:.1f} s)\n", table, out_dir, out_dir, total);
+  return all_ok ? kExitOk : kExitNumericalFailure;
+}
+
+int cmd_check(const CommonOptions& o) {
+  Params p = load_params(o.cell, o.sets);
+  Model model;
+  State init;
+  initialise(p, parse_resolution(o.resolution), model, init);
+  print_derived(model);
+  fmt::print("{}: valid\n", o.cell);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"celldry: 3-D SPH-CG simulation of plant cells during drying (Rathnayaka et al., Soft Matter 2018)"};
+  app.set_version_flag("--version", version_string());
+  app.require_subcommand(1);
+
+  CommonOptions run_o;
+  double moisture = 1.0;
+  std::string out_dir = "celldry-out";
+  auto* run = app.add_subcommand("run", "run one dryness state to steady state and write DIR/summary.json");
+  add_common(run, run_o);
+  run->add_option("--moisture", moisture, "dryness state X/X0 in (0, 1] (default 1: fresh); a dried state runs the fresh state first");
+  run->add_option("--out", out_dir, "output folder (default celldry-out)");
+
+  CommonOptions series_o;
+  std::string states = "1,0.9,0.7,0.5,0.3,0.1";
+  std::string series_out = "celldry-series";
+  auto* series = app.add_subcommand("series", "run the moisture series of one cell: the fresh state, then each dried state from it");
+  add_common(series, series_o);
+  series->add_option("--states", states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1)");
+  series->add_option("--out", series_out, "output folder (default celldry-series): series.csv, state_<X>/summary.json");
+
+  std::string paper_res = "paper", paper_out = "celldry-paper";
+  std::vector<std::string> paper_sets;
+  int paper_threads = 0;
+  auto* paper = app.add_subcommand("paper", "replicate the paper: the series of all four presets, table3.csv and report.md");
+  paper->add_option("--resolution", paper_res, "paper (default) or coarse")->check(CLI::IsMember({"paper", "coarse"}));
+  paper->add_option("--out", paper_out, "output folder (default celldry-paper)");
+  paper->add_option("--set", paper_sets, "override a configuration value for all four cells, key=value; repeatable");
+  paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
+
+  CommonOptions check_o;
+  auto* check = app.add_subcommand("check", "validate a configuration and print the derived quantities without running");
+  add_common(check, check_o);
+
+  bool schema_json_flag = false;
+  auto* schema = app.add_subcommand("schema", "list every configuration key with unit, default, bounds and description");
+  schema->add_flag("--json", schema_json_flag, "print as JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : kExitInputError;
+  }
+  try {
+    if (*run) return cmd_run(run_o, moisture, out_dir);
+    if (*check) return cmd_check(check_o);
+    if (*series) return cmd_series(series_o, states, series_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_out);
+    if (*schema) {
+      std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());
+      return kExitOk;
+    }
+  } catch (const InputError& e) {
+    fmt::print(stderr, "input error: {}\n", e.what());
+    return kExitInputError;
+  } catch (const IoError& e) {
+    fmt::print(stderr, "i/o error: {}\n", e.what());
+    return kExitIoError;
+  } catch (const NumericalFailure& e) {
+    fmt::print(stderr, "numerical failure ({}): {}\n", e.criterion, e.what());
+    return kExitNumericalFailure;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Installs what celldry needs (Debian 12), builds it and runs the main job: the replication of
+# Rathnayaka et al. (Soft Matter 2018) at the paper's resolution, into ./results/paper.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+./build/celldry paper --out results/paper "$@"

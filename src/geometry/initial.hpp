@@ -1,0 +1,32 @@
+// Initial geometry (MODEL section 3): triangulated spherical wall and fluid lattice.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "state/state.hpp"
+
+namespace celldry {
+
+/// n points on the unit sphere: Fibonacci lattice, relaxed by short-range repulsion, then rotated
+/// by a random rotation drawn from `seed`.
+std::vector<Vec3> sphere_points(int n, std::uint64_t seed, int relax_iterations = 60);
+
+/// Convex hull of points on a sphere (Qhull), as an outward-oriented triangle list.
+std::vector<std::array<int, 3>> convex_hull_triangles(const std::vector<Vec3>& points);
+
+/// Builds bonds, hinges and vertex adjacency from a closed outward-oriented triangle mesh.
+WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles);
+
+struct FluidLattice {
+  std::vector<Vec3> points;
+  double spacing = 0;            // lattice nearest-neighbour-equivalent spacing s = (volume per particle)^(1/3) [m]
+  double volume_per_particle = 0;  // [m^3]
+};
+
+/// Exactly n lattice points ("cubic" or "fcc") closest to the origin, all inside radius
+/// R - gap_over_spacing * s, with the largest spacing s for which that is possible.
+FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, const std::string& kind);
+
+}  // namespace celldry

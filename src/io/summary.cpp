@@ -1,0 +1,128 @@
+#include "io/summary.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+#ifndef CELLDRY_VERSION
+#define CELLDRY_VERSION "unknown"
+#endif
+
+namespace celldry {
+
+std::string version_string() { return CELLDRY_VERSION; }
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code ec;
+  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
+  const fs::path tmp = target.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError(fmt::format("cannot write '{}': cannot open '{}'", path, tmp.string()));
+    f << text;
+    f.flush();
+    if (!f) throw IoError(fmt::format("cannot write '{}': write to '{}' failed", path, tmp.string()));
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) throw IoError(fmt::format("cannot write '{}': rename failed: {}", path, ec.message()));
+}
+
+namespace {
+nlohmann::json state_json(const StateResult& r) {
+  const auto& mm = r.metrics;
+  nlohmann::json j;
+  j["x_over_x0"] = r.x_over_x0;
+  j["turgor_pa"] = r.turgor;
+  j["steady"] = r.outcome.steady;
+  j["stop_reason"] = r.outcome.stop_reason;
+  j["message"] = r.outcome.message;
+  j["steps"] = r.outcome.steps;
+  j["simulated_time_s"] = r.outcome.simulated_time;
+  j["wall_time_s"] = r.outcome.wall_time;
+  j["mce"] = mm.consistency.mce;
+  j["mce_with_wall_radius"] = mm.consistency.mce_wall_radius;
+  j["model_hoop_force_n"] = mm.consistency.model_hoop;
+  j["theory_hoop_force_n"] = mm.consistency.theory_hoop;
+  j["mce_radius_m"] = mm.consistency.radius;
+  j["mean_pressure_pa"] = mm.fluid.mean_pressure;
+  j["fluid_volume_m3"] = mm.fluid.volume;
+  j["fluid_mass_kg"] = mm.fluid.total_mass;
+  j["fluid_density_min_kg_m3"] = mm.fluid.min_density;
+  j["fluid_density_max_kg_m3"] = mm.fluid.max_density;
+  j["rms_fluid_speed_m_per_s"] = mm.fluid.rms_speed;
+  j["radius_m"] = mm.wall.mean_radius;
+  j["volume_m3"] = mm.wall.volume;
+  j["wall_area_m2"] = mm.wall.area;
+  j["projected_area_m2"] = mm.projected.mean.area;
+  j["projected_perimeter_m"] = mm.projected.mean.perimeter;
+  j["diameter_m"] = mm.projected.mean.diameter;
+  j["diameter_spread_m"] = mm.projected.diameter_spread;
+  j["roundness"] = mm.projected.mean.roundness;
+  j["leaked_fluid_particles"] = mm.leaked_fluid;
+  if (!r.outcome.health.ok) {
+    j["failure"] = {{"criterion", r.outcome.health.criterion},
+                    {"message", r.outcome.health.message},
+                    {"ids", r.outcome.health.particle_ids}};
+  }
+  return j;
+}
+}  // namespace
+
+nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double total_wall_time_s) {
+  const StateResult& t = r.target();
+  nlohmann::json j = state_json(t);
+  j["cell"] = model.p.cell_name;
+  j["celldry_version"] = version_string();
+  j["seed"] = model.p.seed;
+  j["resolution"] = to_string(model.resolution);
+  j["n_fluid"] = r.n_fluid;
+  j["n_wall"] = r.n_wall;
+  j["total_wall_time_s"] = total_wall_time_s;
+  if (r.dried) {
+    j["fresh_state"] = state_json(r.fresh);
+    const auto& f = r.fresh.metrics.projected.mean;
+    const auto& d = r.dried->metrics.projected.mean;
+    j["area_ratio"] = d.area / f.area;
+    j["diameter_ratio"] = d.diameter / f.diameter;
+    j["perimeter_ratio"] = d.perimeter / f.perimeter;
+    j["roundness_ratio"] = d.roundness / f.roundness;
+  } else if (t.x_over_x0 < 1.0) {
+    j["fresh_state"] = state_json(r.fresh);  // fresh state failed; the dried state was not run
+  }
+  nlohmann::json derived;
+  derived["smoothing_length_m"] = model.h0;
+  derived["wall_fluid_gap_r0_m"] = model.r0;
+  derived["wall_fluid_cutoff_m"] = model.rcut;
+  derived["repulsion_f0_n_m"] = model.f0_rep;
+  derived["attraction_f0_n_m"] = model.f0_att;
+  derived["fluid_spacing_m"] = model.fluid_spacing;
+  derived["fluid_particle_mass_kg"] = model.fluid_mass0;
+  derived["wall_particle_mass_kg"] = model.p.wall_density * model.p.wall_thickness * model.site_area;
+  derived["n_bonds"] = model.top.bonds.size();
+  derived["n_triangles"] = model.top.triangles.size();
+  derived["sound_speed_m_per_s"] = model.limits.sound_speed;
+  derived["dt_limit_cfl_s"] = model.limits.cfl;
+  derived["dt_limit_viscous_s"] = model.limits.viscous;
+  derived["dt_limit_wall_spring_s"] = model.limits.wall_spring;
+  derived["dt_limit_coupling_s"] = model.limits.coupling;
+  j["derived"] = derived;
+  j["parameters"] = params_to_json(model.p);
+  return j;
+}
+
+std::string history_csv(const StateResult& r) {
+  std::string out = fmt::format("# celldry {} convergence history, X/X0 = {:g}\n", version_string(), r.x_over_x0);
+  out += "step,time_s,volume_m3,radius_m,mean_pressure_pa,rms_fluid_speed_m_per_s,kinetic_energy_j,mce\n";
+  for (const auto& h : r.outcome.history)
+    out += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}\n", h.step, h.time, h.volume, h.radius,
+                       h.pressure, h.rms_speed, h.kinetic_energy, h.mce);
+  return out;
+}
+
+}  // namespace celldry

@@ -1,0 +1,24 @@
+// Result files: summary.json of a run. Every file records the version, the full resolved
+// parameters and the seed; it is written to a temporary file and renamed into place.
+#pragma once
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "run/procedure.hpp"
+
+namespace celldry {
+
+/// Writes text to path atomically (temporary file in the same folder, then rename). Throws IoError.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+/// Summary of the procedure's target state (the dried state for X/X0 < 1), with the fresh state
+/// nested under "fresh_state". Units are in the key names.
+nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double total_wall_time_s);
+
+std::string version_string();
+
+/// Convergence history of a state (one row per check) as CSV with units in the header.
+std::string history_csv(const StateResult& r);
+
+}  // namespace celldry

@@ -1,0 +1,121 @@
+// Force laws of the model as small evaluators (no loops): one pair, bond or hinge at a time.
+// Each returns energy and force consistently, so tests can check force = -grad(energy).
+#pragma once
+#include <cmath>
+#include <numbers>
+
+#include "core/vec3.hpp"
+
+namespace celldry::law {
+
+// ---------------------------------------------------------------------------------------------
+// Cubic-spline SPH kernel (MODEL 4), support 2h, alpha = 3 / (2 pi h^3) in 3-D.
+struct CubicSpline {
+  static double alpha(double h) { return 3.0 / (2.0 * std::numbers::pi * h * h * h); }
+  static double W(double r, double h) {
+    const double s = r / h;
+    if (s < 1.0) return alpha(h) * (2.0 / 3.0 - s * s + 0.5 * s * s * s);
+    if (s < 2.0) { const double t = 2.0 - s; return alpha(h) * t * t * t / 6.0; }
+    return 0.0;
+  }
+  /// dW/dr
+  static double dW(double r, double h) {
+    const double s = r / h;
+    if (s < 1.0) return alpha(h) / h * (-2.0 * s + 1.5 * s * s);
+    if (s < 2.0) { const double t = 2.0 - s; return -alpha(h) / h * 0.5 * t * t; }
+    return 0.0;
+  }
+};
+
+/// Tait-like equation of state P = P_T + K ((rho/rho0)^n - 1).
+inline double tait_pressure(double rho, double rho0, double K, double n, double turgor) {
+  return turgor + K * (std::pow(rho / rho0, n) - 1.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stiff bond (MODEL 5.1): tension T = c (lambda - lambda^-5), c = G l0 t0 / sqrt(3) (paper) or
+// 2 G t0 A_b / l0 (area weighted). Energy U = c l0 (lambda^2/2 + lambda^-4/4) (up to a constant).
+struct StiffBond {
+  double c;   // prefactor [N]
+  double l0;  // initial length [m]
+  double tension(double l) const { const double lam = l / l0; return c * (lam - std::pow(lam, -5)); }
+  double energy(double l) const { const double lam = l / l0; return c * l0 * (0.5 * lam * lam + 0.25 * std::pow(lam, -4)); }
+};
+
+/// Wall contraction (MODEL 5.5): tension T = k (L - L_target); one-sided: only when L > L_target.
+struct Contraction {
+  double k;       // k_wc [N/m]
+  double target;  // target length [m]
+  bool one_sided;
+  double tension(double l) const { const double d = l - target; return (one_sided && d < 0) ? 0.0 : k * d; }
+  double energy(double l) const { const double d = l - target; return (one_sided && d < 0) ? 0.0 : 0.5 * k * d * d; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Wall-fluid Lennard-Jones-type force (MODEL 5.3). For separation r the force on the fluid particle
+// is F = f(r) * r_vec (r_vec from wall site to fluid particle), f = f0 [(r0/r)^8 - (r0/r)^4] / r^2,
+// with f0 = f0_rep for r < r0 and f0_att for r0 <= r < r_cut, zero beyond.
+struct WallFluidLJ {
+  double r0, rcut, f0_rep, f0_att;
+  double f0(double r) const { return r < r0 ? f0_rep : f0_att; }
+  /// f(r): multiply by r_vec to get the force on the fluid particle.
+  double f_over_r(double r2) const {
+    if (r2 >= rcut * rcut) return 0.0;
+    const double q2 = r0 * r0 / r2, q4 = q2 * q2;
+    return f0(std::sqrt(r2)) * (q4 * q4 - q4) / r2;
+  }
+  /// Potential whose -dU/dr equals |F| (continuous at r0 when f0_rep == f0_att; zero at r_cut).
+  double energy(double r) const {
+    if (r >= rcut) return 0.0;
+    auto prim = [&](double f0v, double x) {  // U with -dU/dr = f0 [(r0/x)^8-(r0/x)^4]/x
+      return f0v * (std::pow(r0 / x, 8) / 8.0 - std::pow(r0 / x, 4) / 4.0);
+    };
+    if (r >= r0) return prim(f0_att, r) - prim(f0_att, rcut);
+    return prim(f0_rep, r) - prim(f0_rep, r0) + prim(f0_att, r0) - prim(f0_att, rcut);
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Bending hinge (MODEL 5.4): E = (kb/2) Ln (1 - n1.n2)/(1 + n1.n2) for triangles (a,b,c) and
+// (b,a,d) sharing edge a-b; Ln = |b-a|/l0 (relative) or |b-a| (metric: l0 = 1).
+struct Hinge {
+  double kb;
+  double l0;  // initial edge length for relative Ln; 1 for metric Ln
+  double energy(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) const {
+    Vec3 n1 = cross(b - a, c - a), n2 = cross(a - b, d - b);
+    double cth = dot(n1, n2) / (norm(n1) * norm(n2));
+    return 0.5 * kb * norm(b - a) / l0 * (1.0 - cth) / (1.0 + cth);
+  }
+  /// Forces (-grad E) on a, b, c, d.
+  void forces(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3 f[4]) const {
+    const Vec3 e1 = b - a, e2 = c - a;  // triangle 1: N1 = e1 x e2
+    const Vec3 g1 = a - b, g2 = d - b;  // triangle 2: N2 = g1 x g2
+    const Vec3 N1 = cross(e1, e2), N2 = cross(g1, g2);
+    const double l1 = norm(N1), l2 = norm(N2);
+    const Vec3 n1 = N1 / l1, n2 = N2 / l2;
+    const double cth = dot(n1, n2);
+    const double L = norm(e1);
+    const double Ln = L / l0;
+    const double t = (1.0 - cth) / (1.0 + cth);
+    const double dt_dc = -2.0 / ((1.0 + cth) * (1.0 + cth));
+    // dE = (kb/2) [ t dLn + Ln dt/dc dc ]
+    const double A = 0.5 * kb * Ln * dt_dc;
+    // dc/dN1 = (n2 - c n1)/|N1|, dc/dN2 = (n1 - c n2)/|N2|
+    const Vec3 u1 = (n2 - n1 * cth) / l1, u2 = (n1 - n2 * cth) / l2;
+    // grad of u.N for N = p x q with p = x_b - x_a etc.: d/dp = q x u, d/dq = u x p
+    Vec3 ga{}, gb{}, gc{}, gd{};
+    // triangle 1: p = e1 = b - a, q = e2 = c - a
+    const Vec3 dp1 = cross(e2, u1), dq1 = cross(u1, e1);
+    gb += dp1; gc += dq1; ga -= dp1 + dq1;
+    // triangle 2: p = g1 = a - b, q = g2 = d - b
+    const Vec3 dp2 = cross(g2, u2), dq2 = cross(u2, g1);
+    ga += dp2; gd += dq2; gb -= dp2 + dq2;
+    ga *= A; gb *= A; gc *= A; gd *= A;
+    // length term: dLn/db = e1/(L l0)
+    const Vec3 gl = e1 * (0.5 * kb * t / (L * l0));
+    gb += gl; ga -= gl;
+    f[0] = -ga; f[1] = -gb; f[2] = -gc; f[3] = -gd;
+  }
+};
+
+}  // namespace celldry::law

@@ -1,0 +1,54 @@
+#include "run/procedure.hpp"
+
+#include <fmt/format.h>
+
+namespace celldry {
+
+Measurements measure(const Simulation& sim) {
+  Measurements mm;
+  const auto& m = sim.model();
+  const auto& s = sim.state();
+  mm.consistency = model_consistency(m, s);
+  mm.fluid = fluid_summary(m, s);
+  mm.wall = wall_geometry(m, s);
+  mm.projected = projected_metrics(s.xw);
+  mm.leaked_fluid = sim.check_health().leaked_fluid;
+  return mm;
+}
+
+StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log, const ProgressFn& progress) {
+  StateResult r;
+  r.x_over_x0 = sim.state().x_over_x0;
+  r.turgor = sim.state().turgor_to;
+  if (log) log(fmt::format("{}: X/X0 = {:g}, turgor {:g} kPa, {} fluid + {} wall particles, dt = {:g} s", label,
+                           r.x_over_x0, sim.state().turgor_to / 1e3, sim.state().n_fluid(), sim.state().n_wall(),
+                           sim.model().p.time_step));
+  r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); });
+  r.metrics = measure(sim);
+  if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,
+                           r.outcome.steps, r.outcome.simulated_time, r.outcome.wall_time, r.outcome.message));
+  return r;
+}
+
+StateResult run_dried_state(const Simulation& fresh_steady, double x, const LogFn& log, const ProgressFn& progress) {
+  Simulation sim = fresh_steady;
+  sim.set_moisture(x);
+  return run_state(sim, fmt::format("state X/X0={:g}", x), log, progress);
+}
+
+ProcedureResult run_procedure(const Model& model, const State& initial, double x, const LogFn& log,
+                              const ProgressFn& progress) {
+  ProcedureResult pr;
+  pr.n_fluid = initial.n_fluid();
+  pr.n_wall = initial.n_wall();
+  Simulation sim(model, initial);
+  sim.set_moisture(1.0);
+  pr.fresh = run_state(sim, "fresh state", log, progress);
+  if (x < 1.0 && pr.fresh.ok()) {
+    sim.record_fresh_reference();
+    pr.dried = run_dried_state(sim, x, log, progress);
+  }
+  return pr;
+}
+
+}  // namespace celldry

@@ -1,0 +1,53 @@
+// The procedure for one dryness state (MODEL section 6): fresh state to steady state, record L0'
+// and the fresh metrics; for a dried state continue from the fresh steady state.
+#pragma once
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "analysis/metrics.hpp"
+#include "run/simulation.hpp"
+
+namespace celldry {
+
+struct Measurements {
+  Consistency consistency;
+  FluidSummary fluid;
+  WallGeometry wall;
+  ProjectedMetrics projected;
+  int leaked_fluid = 0;
+};
+
+Measurements measure(const Simulation& sim);
+
+struct StateResult {
+  double x_over_x0 = 1;
+  double turgor = 0;  // [Pa]
+  RunOutcome outcome;
+  Measurements metrics;
+  bool ok() const { return outcome.steady; }
+};
+
+struct ProcedureResult {
+  StateResult fresh;
+  std::optional<StateResult> dried;  // present for X/X0 < 1 (if the fresh state succeeded)
+  const StateResult& target() const { return dried ? *dried : fresh; }
+  int n_fluid = 0, n_wall = 0;
+};
+
+using LogFn = std::function<void(const std::string&)>;
+using ProgressFn = std::function<void(const std::string& label, const Progress&)>;
+
+/// Runs `sim` from its current state to steady state and measures it; `label` names it in the log.
+StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log = {}, const ProgressFn& progress = {});
+
+/// Runs the fresh state, then (if x_over_x0 < 1) the dried state from the fresh steady state.
+/// Numerical failures are recorded in the outcome, not thrown.
+ProcedureResult run_procedure(const Model& model, const State& initial, double x_over_x0,
+                              const LogFn& log = {}, const ProgressFn& progress = {});
+
+/// Starting from a fresh steady simulation (reference recorded), runs one dried state.
+StateResult run_dried_state(const Simulation& fresh_steady, double x_over_x0, const LogFn& log = {},
+                            const ProgressFn& progress = {});
+
+}  // namespace celldry

@@ -1,0 +1,327 @@
+#include "run/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "analysis/metrics.hpp"
+#include "core/error.hpp"
+
+namespace celldry {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+/// Ray from c along unit u against triangle (a,b,c): distance t along the ray, or -1.
+double ray_triangle(const Vec3& o, const Vec3& u, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a;
+  const Vec3 p = cross(u, e2);
+  const double det = dot(e1, p);
+  if (std::abs(det) < 1e-30) return -1;
+  const double inv = 1.0 / det;
+  const Vec3 tv = o - a;
+  const double bu = dot(tv, p) * inv;
+  if (bu < -1e-12 || bu > 1 + 1e-12) return -1;
+  const Vec3 q = cross(tv, e1);
+  const double bv = dot(u, q) * inv;
+  if (bv < -1e-12 || bu + bv > 1 + 1e-12) return -1;
+  const double t = dot(e2, q) * inv;
+  return t > 0 ? t : -1;
+}
+}  // namespace
+
+Simulation::Simulation(Model model, State state) : m_(std::move(model)), s_(std::move(state)) {
+  const int nv = m_.top.n_vertices;
+  vertex_tri_offset_.assign(nv + 1, 0);
+  for (const auto& t : m_.top.triangles)
+    for (int v : t) ++vertex_tri_offset_[v + 1];
+  for (int i = 0; i < nv; ++i) vertex_tri_offset_[i + 1] += vertex_tri_offset_[i];
+  vertex_tri_.resize(vertex_tri_offset_[nv]);
+  std::vector<int> fill(vertex_tri_offset_.begin(), vertex_tri_offset_.end() - 1);
+  for (std::size_t k = 0; k < m_.top.triangles.size(); ++k)
+    for (int v : m_.top.triangles[k]) vertex_tri_[fill[v]++] = static_cast<int>(k);
+  for (const auto& t : m_.top.triangles)
+    tri_area0_.push_back(0.5 * norm(cross(s_.xw[t[1]] - s_.xw[t[0]], s_.xw[t[2]] - s_.xw[t[0]])));
+  refresh_forces();
+}
+
+void Simulation::update_smoothing_length() {
+  if (!m_.p.smoothing_follows_diameter) { s_.h = m_.h0; return; }
+  Vec3 c{};
+  for (const auto& x : s_.xw) c += x;
+  c = c / s_.n_wall();
+  double r = 0;
+  for (const auto& x : s_.xw) r += norm(x - c);
+  r /= s_.n_wall();
+  s_.h = m_.h0 * r / m_.R0;  // D/D0 with D0 the initial diameter 2 R0
+}
+
+void Simulation::update_drying() {
+  const double f = s_.ramp_time > 0 ? std::min(1.0, s_.time / s_.ramp_time) : 1.0;
+  s_.turgor = s_.turgor_from + f * (s_.turgor_to - s_.turgor_from);
+  s_.osmotic = s_.osmotic_from + f * (s_.osmotic_to - s_.osmotic_from);
+  s_.contraction_factor = s_.factor_from + f * (s_.factor_to - s_.factor_from);
+}
+
+void Simulation::refresh_forces() {
+  update_smoothing_length();
+  compute_forces(m_, s_, w_, ForceSwitches{}, imposed_);
+}
+
+void Simulation::set_imposed_pressure(double pressure_pa) {
+  imposed_.active = pressure_pa != 0.0;
+  imposed_.pressure = pressure_pa;
+  refresh_forces();
+}
+
+void Simulation::step() {
+  const double dt = m_.p.time_step;
+  auto t0 = Clock::now();
+  const int nf = s_.n_fluid(), nv = s_.n_wall();
+  const double inv_mw = 1.0 / s_.wall_mass;
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nf; ++i) {
+    s_.vf[i] += w_.af[i] * (0.5 * dt);
+    s_.xf[i] += s_.vf[i] * dt;
+  }
+  for (int i = 0; i < nv; ++i) {
+    s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+    s_.xw[i] += s_.vw[i] * dt;
+  }
+  s_.time += dt;
+  ++s_.step;
+  update_drying();
+  w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
+  refresh_forces();
+  t0 = Clock::now();
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nf; ++i) {
+    s_.vf[i] += w_.af[i] * (0.5 * dt);
+    s_.rho[i] += w_.drho[i] * dt;
+    s_.mass[i] += w_.dmass[i] * dt;
+  }
+  for (int i = 0; i < nv; ++i) s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+  w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void Simulation::record_fresh_reference() {
+  s_.bond_ref.resize(m_.top.bonds.size());
+  for (std::size_t k = 0; k < m_.top.bonds.size(); ++k)
+    s_.bond_ref[k] = norm(s_.xw[m_.top.bonds[k][1]] - s_.xw[m_.top.bonds[k][0]]);
+}
+
+void Simulation::set_moisture(double X) {
+  if (!(X > 0 && X <= 1))
+    throw InputError(fmt::format("--moisture = {} is not allowed; allowed: 0 < X/X0 <= 1", X));
+  if (X < 1 && s_.bond_ref.empty())
+    throw std::logic_error("a dried state needs the fresh steady state's bond lengths (record_fresh_reference)");
+  const double old_factor = s_.contraction_factor;
+  s_.x_over_x0 = X;
+  s_.turgor_from = s_.turgor_to = m_.p.turgor * X;
+  s_.osmotic_from = s_.osmotic_to = m_.p.osmotic_potential * X;
+  s_.factor_from = s_.factor_to = 1.0 - (m_.p.contraction_a / m_.p.contraction_b) * (1.0 - X);
+  s_.ramp_time = 0;
+  if (X < 1.0 && m_.p.ramp_time > 0) {
+    // start from the current (fresh) values and move to the state's values over ramp_time
+    s_.turgor_from = s_.turgor;
+    s_.osmotic_from = s_.osmotic;
+    s_.factor_from = s_.contraction_factor;
+    s_.ramp_time = m_.p.ramp_time;
+  }
+  if (m_.p.dried_fluid_mass == "scaled") {
+    const double r = s_.factor_to / old_factor;
+    for (auto& mass : s_.mass) mass *= r * r * r;
+  }
+  s_.time = 0;
+  s_.step = 0;
+  update_drying();
+  refresh_forces();
+}
+
+MonitorSample Simulation::sample() const {
+  MonitorSample ms;
+  const auto g = wall_geometry(m_, s_);
+  const auto f = fluid_summary(m_, s_);
+  ms.step = s_.step;
+  ms.time = s_.time;
+  ms.volume = g.volume;
+  ms.radius = g.mean_radius;
+  ms.pressure = f.mean_pressure;
+  ms.rms_speed = f.rms_speed;
+  ms.kinetic_energy = f.kinetic_energy;
+  ms.mce = model_consistency(m_, s_).mce;
+  return ms;
+}
+
+bool Simulation::all_finite() const {
+  double sum = 0;
+  for (int i = 0; i < s_.n_fluid(); ++i) sum += s_.vf[i].x + s_.vf[i].y + s_.vf[i].z + s_.rho[i];
+  for (const auto& v : s_.vw) sum += v.x + v.y + v.z;
+  return std::isfinite(sum);
+}
+
+HealthReport Simulation::check_health() const {
+  HealthReport h;
+  auto fail = [&](std::string crit, std::string msg) {
+    h.ok = false;
+    h.criterion = std::move(crit);
+    h.message = std::move(msg);
+  };
+  auto ids_text = [](const std::vector<int>& ids) {
+    std::string t;
+    for (std::size_t i = 0; i < std::min<std::size_t>(ids.size(), 10); ++i) t += (i ? ", " : "") + std::to_string(ids[i]);
+    if (ids.size() > 10) t += fmt::format(" ... ({} in all)", ids.size());
+    return t;
+  };
+  const int nf = s_.n_fluid(), nv = s_.n_wall();
+  for (int i = 0; i < nf; ++i)
+    if (!finite(s_.xf[i]) || !finite(s_.vf[i]) || !std::isfinite(s_.rho[i]) || !std::isfinite(s_.mass[i]))
+      h.particle_ids.push_back(i);
+  if (!h.particle_ids.empty()) {
+    fail("non_finite", fmt::format("non-finite position, velocity, density or mass of fluid particles {}", ids_text(h.particle_ids)));
+    return h;
+  }
+  for (int i = 0; i < nv; ++i)
+    if (!finite(s_.xw[i]) || !finite(s_.vw[i])) h.particle_ids.push_back(i);
+  if (!h.particle_ids.empty()) {
+    fail("non_finite", fmt::format("non-finite position or velocity of wall particles {}", ids_text(h.particle_ids)));
+    return h;
+  }
+  const double rho0 = m_.p.density, band = m_.p.density_band;
+  for (int i = 0; i < nf; ++i)
+    if (std::abs(s_.rho[i] / rho0 - 1.0) > band) h.particle_ids.push_back(i);
+  if (!h.particle_ids.empty()) {
+    fail("density_out_of_band", fmt::format("fluid density outside rho0 (1 +- {}) for particles {}", band, ids_text(h.particle_ids)));
+    return h;
+  }
+  // wall triangles: inverted (normal pointing at the centre) or degenerate (area collapsed)
+  Vec3 c{};
+  for (const auto& x : s_.xw) c += x;
+  c = c / nv;
+  std::vector<int> inverted, degenerate;
+  for (std::size_t k = 0; k < m_.top.triangles.size(); ++k) {
+    const auto& t = m_.top.triangles[k];
+    const Vec3 N = cross(s_.xw[t[1]] - s_.xw[t[0]], s_.xw[t[2]] - s_.xw[t[0]]);
+    const Vec3 ctr = (s_.xw[t[0]] + s_.xw[t[1]] + s_.xw[t[2]]) / 3.0;
+    if (dot(N, ctr - c) <= 0) inverted.push_back(static_cast<int>(k));
+    else if (0.5 * norm(N) < 1e-3 * tri_area0_[k]) degenerate.push_back(static_cast<int>(k));
+  }
+  if (!inverted.empty()) {
+    h.particle_ids = inverted;
+    fail("inverted_triangle", fmt::format("wall triangles turned inside out: {}", ids_text(inverted)));
+    return h;
+  }
+  if (!degenerate.empty()) {
+    h.particle_ids = degenerate;
+    fail("degenerate_triangle", fmt::format("wall triangles collapsed below 1e-3 of their initial area: {}", ids_text(degenerate)));
+    return h;
+  }
+  // leak: a fluid particle beyond the wall along the ray from the wall centroid (star-shaped wall)
+  std::vector<char> out(static_cast<std::size_t>(nf), 0);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nf; ++i) {
+    const Vec3 d = s_.xf[i] - c;
+    const double r = norm(d);
+    if (r == 0) continue;
+    const Vec3 u = d / r;
+    int best = 0;
+    double best_dot = -2;
+    for (int v = 0; v < nv; ++v) {
+      const Vec3 q = s_.xw[v] - c;
+      const double cd = dot(q, u) / norm(q);
+      if (cd > best_dot) { best_dot = cd; best = v; }
+    }
+    double t = -1;
+    for (int e = vertex_tri_offset_[best]; e < vertex_tri_offset_[best + 1] && t < 0; ++e) {
+      const auto& tri = m_.top.triangles[vertex_tri_[e]];
+      t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
+    }
+    for (std::size_t k = 0; k < m_.top.triangles.size() && t < 0; ++k) {
+      const auto& tri = m_.top.triangles[k];
+      t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
+    }
+    if (t < 0 || r > t) out[i] = 1;
+  }
+  for (int i = 0; i < nf; ++i)
+    if (out[i]) h.particle_ids.push_back(i);
+  h.leaked_fluid = static_cast<int>(h.particle_ids.size());
+  if (!h.particle_ids.empty()) {
+    fail("fluid_leak", fmt::format("fluid particles outside the wall: {}", ids_text(h.particle_ids)));
+    return h;
+  }
+  return h;
+}
+
+RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress) {
+  RunOutcome out;
+  const auto& p = m_.p;
+  const auto t_start = Clock::now();
+  auto last_report = t_start;
+  out.history.push_back(sample());
+  const std::int64_t budget = p.max_steps;
+  const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
+  while (s_.step < budget) {
+    if (start_ok) step();
+    // cheap every-step test for NaN/Inf so the first offending particles are the ones named
+    const bool blown = !start_ok || !all_finite();
+    if (!blown && s_.step % p.check_interval != 0 && s_.step != budget) continue;
+    auto tc = Clock::now();
+    HealthReport h = check_health();
+    MonitorSample ms = sample();
+    out.history.push_back(ms);
+    w_.times.checks += std::chrono::duration<double>(Clock::now() - tc).count();
+    if (!h.ok) {
+      out.steady = false;
+      out.stop_reason = h.criterion;
+      out.message = fmt::format("numerical failure at step {} (t = {:.6g} s): {}", s_.step, s_.time, h.message);
+      out.health = h;
+      break;
+    }
+    // steady state: drifts over the window since the last sample at least `window` old
+    const MonitorSample* old = nullptr;
+    for (auto it = out.history.rbegin(); it != out.history.rend(); ++it)
+      if (it->time <= ms.time - p.steady_window + 0.5 * p.time_step) { old = &*it; break; }
+    double dv = 1, dr = 1, dp = 1;
+    if (old) {
+      dv = std::abs(ms.volume - old->volume) / ms.volume;
+      dr = std::abs(ms.radius - old->radius) / ms.radius;
+      dp = std::abs(ms.pressure - old->pressure) / s_.turgor;
+    }
+    const double now_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+    if (progress && (std::chrono::duration<double>(Clock::now() - last_report).count() > 2.0 || s_.step == budget)) {
+      last_report = Clock::now();
+      Progress pr;
+      pr.step = s_.step;
+      pr.max_steps = budget;
+      pr.time = s_.time;
+      pr.steps_per_s = static_cast<double>(s_.step) / std::max(now_s, 1e-9);
+      pr.eta_s = static_cast<double>(budget - s_.step) / std::max(pr.steps_per_s, 1e-9);
+      pr.volume_drift = dv;
+      pr.radius_drift = dr;
+      pr.rms_speed = ms.rms_speed;
+      progress(pr);
+    }
+    if (old && s_.time >= std::max(p.min_time, s_.ramp_time + p.steady_window) && dv < p.steady_volume_tol && dr < p.steady_radius_tol &&
+        dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol) {
+      out.steady = true;
+      out.stop_reason = "steady_state";
+      out.message = fmt::format("steady at step {}: volume drift {:.2e}, radius drift {:.2e}, pressure drift {:.2e} "
+                                "over {:.3g} s, rms fluid speed {:.2e} m/s",
+                                s_.step, dv, dr, dp, p.steady_window, ms.rms_speed);
+      break;
+    }
+  }
+  if (out.stop_reason.empty()) {
+    out.stop_reason = "step_budget_exhausted";
+    out.message = fmt::format("no steady state within the step budget of {} steps (numerics.max_steps)", budget);
+  }
+  out.steps = s_.step;
+  out.simulated_time = s_.time;
+  out.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return out;
+}
+
+}  // namespace celldry

@@ -1,0 +1,83 @@
+// Time integration, health monitor and steady-state stop for one cell (MODEL section 6).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "physics/forces.hpp"
+#include "state/model.hpp"
+#include "state/state.hpp"
+
+namespace celldry {
+
+/// A numerical health problem found by `Simulation::check_health`.
+struct HealthReport {
+  bool ok = true;
+  std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
+  std::string message;
+  std::vector<int> particle_ids;  // offending fluid (or wall, for triangle checks) particle ids
+  int leaked_fluid = 0;
+};
+
+/// One sample of the steady-state monitor.
+struct MonitorSample {
+  std::int64_t step = 0;
+  double time = 0, volume = 0, radius = 0, pressure = 0, rms_speed = 0, kinetic_energy = 0, mce = 0;
+};
+
+struct Progress {
+  std::int64_t step = 0, max_steps = 0;
+  double time = 0, steps_per_s = 0, eta_s = 0, volume_drift = 0, radius_drift = 0, rms_speed = 0;
+};
+
+struct RunOutcome {
+  bool steady = false;
+  std::string stop_reason;  // steady_state | step_budget_exhausted | <health criterion>
+  std::string message;
+  std::int64_t steps = 0;
+  double simulated_time = 0, wall_time = 0;
+  HealthReport health;
+  std::vector<MonitorSample> history;
+};
+
+class Simulation {
+ public:
+  Simulation(Model model, State state);
+
+  /// One velocity-Verlet step of all particles, density and mass.
+  void step();
+  /// Runs until steady state, a health failure or the step budget.
+  RunOutcome run_to_steady(const std::function<void(const Progress&)>& progress = {});
+
+  /// Moisture state X/X0: turgor P_T0 X, Pi = Pi0 X, contraction target factor 1 - (a/b)(1 - X).
+  /// Requires the fresh reference (record_fresh_reference) for X < 1.
+  void set_moisture(double x_over_x0);
+  /// Records the current bond lengths as L0' (the fully turgid reference).
+  void record_fresh_reference();
+
+  HealthReport check_health() const;
+  bool all_finite() const;
+  MonitorSample sample() const;
+
+  const Model& model() const { return m_; }
+  const State& state() const { return s_; }
+  State& mutable_state() { return s_; }
+  const Workspace& workspace() const { return w_; }
+  /// Recomputes forces for the current state (after external changes to the state).
+  void refresh_forces();
+  /// Extra uniform pressure on the wall triangles (validation of the membrane law).
+  void set_imposed_pressure(double pressure_pa);
+
+ private:
+  void update_smoothing_length();
+  void update_drying();
+  Model m_;
+  State s_;
+  Workspace w_;
+  ImposedPressure imposed_;
+  std::vector<int> vertex_tri_offset_, vertex_tri_;
+  std::vector<double> tri_area0_;
+};
+
+}  // namespace celldry

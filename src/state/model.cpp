@@ -1,0 +1,127 @@
+#include "state/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "geometry/initial.hpp"
+
+namespace celldry {
+
+Resolution parse_resolution(const std::string& s) {
+  if (s == "paper") return Resolution::Paper;
+  if (s == "coarse") return Resolution::Coarse;
+  throw InputError(fmt::format("--resolution = '{}' is not allowed; allowed: 'paper', 'coarse'", s));
+}
+
+std::string to_string(Resolution r) { return r == Resolution::Paper ? "paper" : "coarse"; }
+
+double TimeStepLimits::min() const { return std::min({cfl, viscous, wall_spring, coupling}); }
+
+void initialise(const Params& p, Resolution res, Model& m, State& s) {
+  m = Model{};
+  m.p = p;
+  m.resolution = res;
+  m.R0 = p.radius;
+  if (res == Resolution::Paper) {
+    m.n_wall = p.n_wall;
+    m.n_fluid = p.n_fluid;
+    m.h0 = p.smoothing_length;
+  } else {
+    // coarse: fewer wall particles; fluid spacing and h scaled like the wall spacing
+    m.n_wall = p.coarse_n_wall;
+    const double f = std::sqrt(static_cast<double>(p.n_wall) / p.coarse_n_wall);
+    m.n_fluid = std::max(8, static_cast<int>(std::lround(p.n_fluid / (f * f * f))));
+    m.h0 = p.smoothing_length * f;
+  }
+  // wall
+  auto unit = sphere_points(m.n_wall, p.seed);
+  s = State{};
+  s.xw.resize(unit.size());
+  for (std::size_t i = 0; i < unit.size(); ++i) s.xw[i] = unit[i] * m.R0;
+  s.vw.assign(s.xw.size(), Vec3{});
+  m.top = build_topology(s.xw, convex_hull_triangles(s.xw));
+  m.site_area = 4.0 * std::numbers::pi * m.R0 * m.R0 / m.n_wall;
+  s.wall_mass = p.wall_density * p.wall_thickness * m.site_area;
+  const std::size_t nb = m.top.bonds.size();
+  m.bond_coeff.resize(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    const double l0 = m.top.bond_l0[k];
+    const double Gt = p.shear_modulus * p.wall_thickness;
+    if (p.bond_coefficient == "paper") {
+      m.bond_coeff[k] = Gt * l0 / std::sqrt(3.0);
+    } else if (p.bond_coefficient == "area_weighted") {
+      m.bond_coeff[k] = 2.0 * Gt * m.top.bond_area[k] / l0;
+    } else {
+      // cotangent weights: c = G t0 l0 (cot(alpha) + cot(beta)) / 2 with alpha, beta the angles
+      // opposite the bond; non-negative on a Delaunay mesh
+      const auto& hg = m.top.hinges[k];
+      auto cot = [&](int apex) {
+        const Vec3 u = s.xw[hg[0]] - s.xw[apex], v = s.xw[hg[1]] - s.xw[apex];
+        return dot(u, v) / norm(cross(u, v));
+      };
+      m.bond_coeff[k] = Gt * l0 * 0.5 * (cot(hg[2]) + cot(hg[3]));
+    }
+  }
+  // fluid
+  auto lat = fluid_lattice(m.n_fluid, m.R0, p.gap_over_spacing, p.fluid_lattice);
+  m.fluid_spacing = lat.spacing;
+  m.fluid_mass0 = p.density * lat.volume_per_particle;
+  s.xf = std::move(lat.points);
+  s.vf.assign(s.xf.size(), Vec3{});
+  s.rho.assign(s.xf.size(), p.density);
+  s.mass.assign(s.xf.size(), m.fluid_mass0);
+  s.h = m.h0;
+  s.turgor = p.turgor;
+  s.osmotic = p.osmotic_potential;
+  s.turgor_from = s.turgor_to = s.turgor;
+  s.osmotic_from = s.osmotic_to = s.osmotic;
+  // coupling
+  m.r0 = p.gap_over_spacing * m.fluid_spacing;
+  m.rcut = p.cutoff_over_gap * m.r0;
+  m.f0_rep = p.repulsion_strength * p.turgor * m.site_area * m.r0;
+  m.f0_att = p.attraction_ratio * m.f0_rep;
+  m.virtual_sites = p.virtual_particles == "edge_midpoints";
+
+  // time-step limits
+  auto& L = m.limits;
+  L.sound_speed = std::sqrt(p.eos_exponent * p.compression_modulus / p.density);
+  L.cfl = 0.25 * m.h0 / L.sound_speed;
+  L.viscous = 0.125 * m.h0 * m.h0 * p.density / p.viscosity;
+  // Block-Gershgorin bound on the wall's highest frequency: omega^2 <= max_i (lambda_max(D_i) +
+  // sum_b k_b) / m_w, D_i = sum_b k_b n_b n_b^T over the bonds of vertex i, k_b = dT/dl at l0 plus k_wc.
+  double omega2 = 0;
+  for (int i = 0; i < m.top.n_vertices; ++i) {
+    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+    double ksum = 0;
+    for (int e = m.top.vertex_bond_offset[i]; e < m.top.vertex_bond_offset[i + 1]; ++e) {
+      const int k = m.top.vertex_bond[e];
+      const double kb = 6.0 * m.bond_coeff[k] / m.top.bond_l0[k] + p.contraction_stiffness;
+      const Vec3 d = s.xw[m.top.bonds[k][1]] - s.xw[m.top.bonds[k][0]];
+      const Eigen::Vector3d n = Eigen::Vector3d(d.x, d.y, d.z).normalized();
+      D += kb * n * n.transpose();
+      ksum += kb;
+    }
+    const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(D, Eigen::EigenvaluesOnly).eigenvalues()(2);
+    omega2 = std::max(omega2, (lmax + ksum) / s.wall_mass);
+  }
+  L.wall_spring = 2.0 / std::sqrt(omega2);
+  // repulsion stiffness |dF/dr| at 0.9 r0, times the ~6 sites a boundary fluid particle touches
+  {
+    const double r = 0.9 * m.r0, q = m.r0 / r;
+    const double dFdr = m.f0_rep * (9.0 * std::pow(q, 8) - 5.0 * std::pow(q, 4)) / (r * r);
+    L.coupling = 2.0 / std::sqrt(6.0 * dFdr / m.fluid_mass0);
+  }
+  if (p.time_step > L.min())
+    throw InputError(fmt::format(
+        "numerics.time_step_s = {:.3g} is not allowed at {} resolution: it exceeds a stability limit "
+        "(CFL 0.25 h/c0 = {:.3g} s, viscous {:.3g} s, wall spring {:.3g} s, wall-fluid coupling {:.3g} s); "
+        "allowed: a time step <= {:.3g} s",
+        p.time_step, to_string(res), L.cfl, L.viscous, L.wall_spring, L.coupling, L.min()));
+}
+
+}  // namespace celldry

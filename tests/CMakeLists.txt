@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(celldry_test name)
+  add_executable(${name} ${name}.cpp)
+  target_compile_options(${name} PRIVATE ${CELLDRY_WARNINGS})
+  target_link_libraries(${name} PRIVATE celldry_lib GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARGN}")
+endfunction()
+
+celldry_test(test_kernel unit)
+celldry_test(test_laws unit)
+celldry_test(test_neighbours unit)
+celldry_test(test_forces unit)
+celldry_test(test_config unit)
+celldry_test(test_geometry unit)
+celldry_test(test_membrane validation)
+celldry_test(test_cell long)
+
+add_test(NAME cli_refuses_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)
+set_tests_properties(cli_refuses_bad_input PROPERTIES LABELS unit)

@@ -1,0 +1,96 @@
+// Whole-cell runs at coarse resolution (label "long"): steady states, MCE, leaks, drying.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run/procedure.hpp"
+
+using namespace celldry;
+
+namespace {
+ProcedureResult run(const std::string& cell, double x) {
+  Model m;
+  State s;
+  initialise(load_params(cell), Resolution::Coarse, m, s);
+  return run_procedure(m, s, x);
+}
+}  // namespace
+
+TEST(Cell, FreshAppleIsSteadyWithSmallConsistencyError) {
+  const auto r = run("apple", 1.0);
+  EXPECT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
+  EXPECT_LT(std::abs(r.fresh.metrics.consistency.mce), 0.01) << r.fresh.metrics.consistency.mce;
+  EXPECT_EQ(r.fresh.metrics.leaked_fluid, 0);
+  // inflated slightly by the turgor, still round
+  EXPECT_GT(r.fresh.metrics.wall.mean_radius, load_params("apple").radius);
+  EXPECT_GT(r.fresh.metrics.projected.mean.roundness, 0.99);
+  EXPECT_NEAR(r.fresh.metrics.fluid.mean_pressure, 200e3, 0.01 * 200e3);
+}
+
+TEST(Cell, FreshCarrotIsSteadyWithSmallConsistencyError) {
+  const auto r = run("carrot", 1.0);
+  EXPECT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
+  EXPECT_LT(std::abs(r.fresh.metrics.consistency.mce), 0.01) << r.fresh.metrics.consistency.mce;
+  EXPECT_EQ(r.fresh.metrics.leaked_fluid, 0);
+}
+
+TEST(Cell, DriedAppleIsSmallerAndSteady) {
+  const auto r = run("apple", 0.5);
+  ASSERT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
+  ASSERT_TRUE(r.dried.has_value());
+  EXPECT_TRUE(r.dried->ok()) << r.dried->outcome.message;
+  EXPECT_LT(r.dried->metrics.projected.mean.diameter, r.fresh.metrics.projected.mean.diameter);
+  EXPECT_LT(r.dried->metrics.wall.volume, r.fresh.metrics.wall.volume);
+  EXPECT_EQ(r.dried->metrics.leaked_fluid, 0);
+  EXPECT_LT(std::abs(r.dried->metrics.consistency.mce), 0.01) << r.dried->metrics.consistency.mce;
+  EXPECT_NEAR(r.dried->metrics.fluid.mean_pressure, 100e3, 0.01 * 100e3);
+}
+
+TEST(Cell, TooSmallStepBudgetIsReportedNotHidden) {
+  Model m;
+  State s;
+  initialise(load_params("apple", {"numerics.max_steps=2000"}), Resolution::Coarse, m, s);
+  const auto r = run_procedure(m, s, 1.0);
+  EXPECT_FALSE(r.fresh.ok());
+  EXPECT_EQ(r.fresh.outcome.stop_reason, "step_budget_exhausted");
+}
+
+TEST(Cell, ForcedNanIsDetectedAndNamed) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  s.vf[17].x = std::nan("");
+  Simulation sim(m, s);
+  const auto out = sim.run_to_steady();
+  EXPECT_FALSE(out.steady);
+  EXPECT_EQ(out.stop_reason, "non_finite");
+  EXPECT_NE(out.message.find("particles 17"), std::string::npos) << out.message;
+  ASSERT_EQ(out.health.particle_ids.size(), 1u);
+  EXPECT_EQ(out.health.particle_ids[0], 17);
+}
+
+TEST(Cell, FluidOutsideTheWallIsDetectedAsLeak) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  s.xf[3] = Vec3{1.2 * m.R0, 0, 0};
+  Simulation sim(m, s);
+  const auto h = sim.check_health();
+  EXPECT_FALSE(h.ok);
+  EXPECT_EQ(h.criterion, "fluid_leak");
+  EXPECT_EQ(h.leaked_fluid, 1);
+  ASSERT_EQ(h.particle_ids.size(), 1u);
+  EXPECT_EQ(h.particle_ids[0], 3);
+}
+
+TEST(Cell, InvertedWallTriangleIsDetected) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  const auto t = m.top.triangles[5];
+  std::swap(s.xw[t[0]], s.xw[t[1]]);  // two corners exchanged: the triangle faces inward
+  Simulation sim(m, s);
+  const auto h = sim.check_health();
+  EXPECT_FALSE(h.ok);
+  EXPECT_EQ(h.criterion, "inverted_triangle");
+}

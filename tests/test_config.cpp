@@ -1,0 +1,149 @@
+// Configuration: presets carry the paper's values; bad input is refused with a message that
+// names the key, the value and what is allowed.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "config/params.hpp"
+#include "core/error.hpp"
+#include "state/model.hpp"
+
+using namespace celldry;
+
+namespace {
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "celldry-test-config";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string apple_with(const std::string& key_line_replacement, const std::string& original) {
+  std::ifstream in(preset_directory() + "/apple.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto pos = text.find(original);
+  EXPECT_NE(pos, std::string::npos) << original;
+  text.replace(pos, original.size(), key_line_replacement);
+  return text;
+}
+
+std::string refusal(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Presets, CarryThePapersTableOneValues) {
+  struct Row { const char* name; double R, t, G, a, b, P; int nf, nw; double h; };
+  const Row rows[] = {{"apple", 75, 6, 18, 0.20, 0.90, 200, 3082, 2067, 6.8},
+                      {"potato", 100, 1, 166, 0.07, 0.92, 200, 3708, 2516, 8.0},
+                      {"grape", 75, 3, 33, 0.18, 0.43, 200, 3082, 2067, 6.8},
+                      {"carrot", 50, 2, 33, 0.36, 0.93, 400, 2143, 1611, 5.0}};
+  for (const auto& r : rows) {
+    const Params p = load_params(r.name);
+    EXPECT_EQ(p.cell_name, r.name);
+    EXPECT_DOUBLE_EQ(p.radius, r.R * 1e-6);
+    EXPECT_DOUBLE_EQ(p.wall_thickness, r.t * 1e-6);
+    EXPECT_DOUBLE_EQ(p.shear_modulus, r.G * 1e6);
+    EXPECT_DOUBLE_EQ(p.contraction_a, r.a);
+    EXPECT_DOUBLE_EQ(p.contraction_b, r.b);
+    EXPECT_DOUBLE_EQ(p.turgor, r.P * 1e3);
+    EXPECT_DOUBLE_EQ(p.osmotic_potential, -r.P * 1e3);
+    EXPECT_EQ(p.n_fluid, r.nf);
+    EXPECT_EQ(p.n_wall, r.nw);
+    EXPECT_DOUBLE_EQ(p.smoothing_length, r.h * 1e-6);
+    // Table 2
+    EXPECT_DOUBLE_EQ(p.viscosity, 0.1);
+    EXPECT_DOUBLE_EQ(p.damping, 5e-6);
+    EXPECT_DOUBLE_EQ(p.density, 1000);
+    EXPECT_DOUBLE_EQ(p.permeability, 2.5e-6);
+    EXPECT_DOUBLE_EQ(p.bending_stiffness, 1e-10);
+    EXPECT_DOUBLE_EQ(p.contraction_stiffness, 1e4);
+    EXPECT_DOUBLE_EQ(p.compression_modulus, 20e6);
+    EXPECT_DOUBLE_EQ(p.time_step, 1e-9);
+  }
+}
+
+TEST(Presets, PaperResolutionReachesThePapersParticleCounts) {
+  for (const auto& name : preset_names()) {
+    Model m;
+    State s;
+    initialise(load_params(name), Resolution::Paper, m, s);
+    EXPECT_EQ(s.n_wall(), m.p.n_wall) << name;
+    EXPECT_EQ(s.n_fluid(), m.p.n_fluid) << name;
+  }
+}
+
+TEST(Config, OverridesApplyWithUnits) {
+  const Params p = load_params("apple", {"cell.turgor_kpa=150", "cell.osmotic_potential_kpa=-150", "wall.contraction_mode=two_sided", "fluid.mass_transfer=false"});
+  EXPECT_DOUBLE_EQ(p.turgor, 150e3);
+  EXPECT_EQ(p.contraction_mode, "two_sided");
+  EXPECT_FALSE(p.mass_transfer);
+}
+
+TEST(Config, RefusesNegativeRadius) {
+  const auto path = write_temp("neg.toml", apple_with("radius_um = -75", "radius_um = 75"));
+  const std::string msg = refusal([&] { load_params(path); });
+  EXPECT_NE(msg.find("cell.radius_um"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("-75"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("allowed"), std::string::npos) << msg;
+}
+
+TEST(Config, RefusesUnknownKeyWithSuggestion) {
+  const auto path = write_temp("unknown.toml", apple_with("radius_mu = 75", "radius_um = 75"));
+  const std::string msg = refusal([&] { load_params(path); });
+  EXPECT_NE(msg.find("cell.radius_mu"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'cell.radius_um'"), std::string::npos) << msg;
+  EXPECT_NE(refusal([] { load_params("apple", {"cell.turgor=3"}); }).find("did you mean"), std::string::npos);
+}
+
+TEST(Config, RefusesContradictoryTurgorAndOsmoticPotential) {
+  const std::string msg = refusal([] { load_params("apple", {"cell.turgor_kpa=150"}); });
+  EXPECT_NE(msg.find("cell.osmotic_potential_kpa"), std::string::npos) << msg;
+}
+
+TEST(Config, RefusesTurgorAboveWallLimitPressure) {
+  // apple: 1.24 G t0 / R0 = 1.24 * 18e6 * 6e-6 / 75e-6 = 1785.6 kPa
+  const std::string msg = refusal([] { load_params("apple", {"cell.turgor_kpa=1800", "cell.osmotic_potential_kpa=-1800"}); });
+  EXPECT_NE(msg.find("cell.turgor_kpa"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("1800"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("limit pressure"), std::string::npos) << msg;
+  EXPECT_EQ(refusal([] { load_params("apple", {"cell.turgor_kpa=1700", "cell.osmotic_potential_kpa=-1700"}); }), "");
+}
+
+TEST(Config, RefusesWrongTypeMissingKeyBadChoiceAndMissingFile) {
+  const auto wrong = write_temp("wrong.toml", apple_with("radius_um = \"big\"", "radius_um = 75"));
+  EXPECT_NE(refusal([&] { load_params(wrong); }).find("wrong type"), std::string::npos);
+  const auto missing = write_temp("missing.toml", apple_with("", "radius_um = 75"));
+  EXPECT_NE(refusal([&] { load_params(missing); }).find("required key 'cell.radius_um'"), std::string::npos);
+  EXPECT_NE(refusal([] { load_params("apple", {"wall.contraction_mode=sideways"}); }).find("one_sided"), std::string::npos);
+  EXPECT_NE(refusal([] { load_params("apple", {"cell.radius_um=abc"}); }).find("not a number"), std::string::npos);
+  EXPECT_NE(refusal([] { load_params("apple", {"cell.radius_um=nan"}); }).find("finite"), std::string::npos);
+  EXPECT_NE(refusal([] { load_params("/no/such/file.toml"); }).find("neither a preset"), std::string::npos);
+}
+
+TEST(Config, RefusesTimeStepAboveStabilityLimit) {
+  Model m;
+  State s;
+  const std::string msg = refusal([&] { initialise(load_params("apple", {"numerics.time_step_s=1e-8"}), Resolution::Paper, m, s); });
+  EXPECT_NE(msg.find("numerics.time_step_s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
+}
+
+TEST(Config, SchemaListsEveryKeyWithUnitAndDefault) {
+  const auto schema = schema_json();
+  EXPECT_EQ(schema.size(), parameter_table().size());
+  for (const auto& e : schema) {
+    EXPECT_TRUE(e.contains("unit"));
+    EXPECT_TRUE(e.contains("description"));
+    EXPECT_TRUE(e["required"].get<bool>() || e.contains("default")) << e["key"];
+  }
+  // the echo of resolved values uses the same table
+  EXPECT_EQ(params_to_json(load_params("carrot")).size(), parameter_table().size());
+}

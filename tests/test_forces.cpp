@@ -1,0 +1,131 @@
+// Internal forces of an isolated cell: zero net force and torque; Newton's third law in the
+// wall-fluid coupling; results identical for 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <random>
+
+#include "physics/forces.hpp"
+#include "run/simulation.hpp"
+
+using namespace celldry;
+
+namespace {
+void perturb(State& s, double dx, double dv, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (auto& x : s.xf) x += Vec3{g(rng), g(rng), g(rng)} * dx;
+  for (auto& x : s.xw) x += Vec3{g(rng), g(rng), g(rng)} * dx;
+  for (auto& v : s.vf) v = Vec3{g(rng), g(rng), g(rng)} * dv;
+  for (auto& v : s.vw) v = Vec3{g(rng), g(rng), g(rng)} * dv;
+  for (auto& r : s.rho) r *= 1.0 + 1e-4 * g(rng);
+}
+
+struct Totals {
+  Vec3 force, torque;
+  double scale = 0;  // sum of |F| for a relative tolerance
+};
+
+Totals totals(const State& s, const Workspace& w) {
+  Totals t;
+  for (int i = 0; i < s.n_fluid(); ++i) {
+    const Vec3 f = w.af[i] * s.mass[i];
+    t.force += f;
+    t.torque += cross(s.xf[i], f);
+    t.scale += norm(f);
+  }
+  for (int i = 0; i < s.n_wall(); ++i) {
+    t.force += w.fw[i];
+    t.torque += cross(s.xw[i], w.fw[i]);
+    t.scale += norm(w.fw[i]);
+  }
+  return t;
+}
+
+Params with_contraction(Params p) {
+  p.contraction_mode = "two_sided";  // every bond active
+  return p;
+}
+}  // namespace
+
+TEST(Forces, IsolatedCellHasZeroNetForce) {
+  for (const std::string load : {"wall_traction", "fluid_particles"}) {
+    Model m;
+    State s;
+    Params p = load_params("apple");
+    p.turgor_load = load;
+    p.attraction_ratio = 0.05;  // exercise the attraction branch as well
+    initialise(with_contraction(p), Resolution::Coarse, m, s);
+    perturb(s, 0.02 * m.fluid_spacing, 0.05, 11);
+    s.bond_ref = m.top.bond_l0;
+    s.contraction_factor = 0.9;
+    Workspace w;
+    compute_forces(m, s, w);
+    const Totals t = totals(s, w);
+    EXPECT_LT(norm(t.force), 1e-10 * t.scale) << load;
+  }
+}
+
+TEST(Forces, IsolatedCellHasZeroNetTorqueAtRest) {
+  // The Morris viscous term and the full dashpot act along velocity differences, not along the
+  // pair axis; at rest every force is central and the torque must vanish.
+  Model m;
+  State s;
+  Params p = load_params("apple");
+  p.attraction_ratio = 0.05;
+  initialise(with_contraction(p), Resolution::Coarse, m, s);
+  perturb(s, 0.02 * m.fluid_spacing, 0.0, 12);
+  s.bond_ref = m.top.bond_l0;
+  s.contraction_factor = 0.9;
+  Workspace w;
+  compute_forces(m, s, w);
+  const Totals t = totals(s, w);
+  EXPECT_LT(norm(t.torque), 1e-10 * t.scale * m.R0);
+}
+
+TEST(Forces, WallFluidCouplingObeysNewtonsThirdLaw) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  perturb(s, 0.05 * m.fluid_spacing, 0.0, 13);
+  // push the fluid outward so it overlaps the wall's repulsion range
+  for (auto& x : s.xf) x *= 1.08;
+  Workspace w;
+  ForceSwitches only_coupling;
+  only_coupling.sph = only_coupling.wall = only_coupling.transfer = false;
+  compute_forces(m, s, w, only_coupling);
+  Vec3 on_fluid{}, on_sites{};
+  for (int i = 0; i < s.n_fluid(); ++i) on_fluid += w.af[i] * s.mass[i];
+  for (const auto& f : w.fsite) on_sites += f;
+  double scale = 0;
+  for (const auto& f : w.fsite) scale += norm(f);
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT(norm(on_fluid + on_sites), 1e-10 * scale);
+}
+
+TEST(Forces, IdenticalForOneAndTwoThreads) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Simulation sim(m, s);
+    for (int k = 0; k < 300; ++k) sim.step();
+    return sim.state();
+  };
+  const int before = omp_get_max_threads();
+  const State a = run(1), b = run(2);
+  omp_set_num_threads(before);
+  for (int i = 0; i < a.n_fluid(); ++i) {
+    EXPECT_EQ(a.xf[i].x, b.xf[i].x);
+    EXPECT_EQ(a.xf[i].y, b.xf[i].y);
+    EXPECT_EQ(a.xf[i].z, b.xf[i].z);
+    EXPECT_EQ(a.rho[i], b.rho[i]);
+    EXPECT_EQ(a.mass[i], b.mass[i]);
+  }
+  for (int i = 0; i < a.n_wall(); ++i) {
+    EXPECT_EQ(a.xw[i].x, b.xw[i].x);
+    EXPECT_EQ(a.vw[i].z, b.vw[i].z);
+  }
+}

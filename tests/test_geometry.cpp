@@ -1,0 +1,59 @@
+// Initial geometry (MODEL section 3): closed wall mesh with exactly n_w vertices; fluid lattice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "geometry/initial.hpp"
+
+using namespace celldry;
+
+TEST(Wall, ClosedOrientedMeshWithEulerCharacteristicTwo) {
+  for (int n : {600, 1611, 2067}) {
+    auto pts = sphere_points(n, 1);
+    ASSERT_EQ(static_cast<int>(pts.size()), n);
+    auto tris = convex_hull_triangles(pts);
+    WallTopology top = build_topology(pts, tris);
+    const long V = n, E = static_cast<long>(top.bonds.size()), F = static_cast<long>(tris.size());
+    EXPECT_EQ(V - E + F, 2) << n;
+    EXPECT_EQ(E, 3 * V - 6);
+    for (const auto& t : tris) {
+      const Vec3 N = cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]]);
+      EXPECT_GT(dot(N, pts[t[0]] + pts[t[1]] + pts[t[2]]), 0.0);  // outward
+    }
+    // the mesh is even: bond lengths within a narrow band of their mean
+    double mean = 0, lo = 1e9, hi = 0;
+    for (double l : top.bond_l0) { mean += l; lo = std::min(lo, l); hi = std::max(hi, l); }
+    mean /= static_cast<double>(E);
+    EXPECT_GT(lo / mean, 0.6);
+    EXPECT_LT(hi / mean, 1.4);
+  }
+}
+
+TEST(Wall, BondAreasAddUpToTheSurface) {
+  auto pts = sphere_points(600, 2);
+  WallTopology top = build_topology(pts, convex_hull_triangles(pts));
+  double area = 0, tri_area = 0;
+  for (double a : top.bond_area) area += a;
+  for (const auto& t : top.triangles) tri_area += 0.5 * norm(cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]]));
+  EXPECT_NEAR(area, tri_area, 1e-12);
+  EXPECT_NEAR(tri_area, 4 * std::numbers::pi, 0.02 * 4 * std::numbers::pi);
+}
+
+TEST(Fluid, LatticeHasExactCountInsideTheGap) {
+  for (const std::string kind : {"cubic", "fcc"}) {
+    const double R = 75e-6;
+    auto lat = fluid_lattice(3082, R, 0.5, kind);
+    ASSERT_EQ(lat.points.size(), 3082u);
+    double rmax = 0;
+    for (const auto& p : lat.points) rmax = std::max(rmax, norm(p));
+    EXPECT_LE(rmax, R - 0.5 * lat.spacing + 1e-15) << kind;
+    // the lattice fills most of that sphere: spacing close to the filling spacing
+    const double fill = std::cbrt(4.0 / 3.0 * std::numbers::pi * std::pow(R - 0.5 * lat.spacing, 3) / 3082);
+    EXPECT_NEAR(lat.spacing / fill, 1.0, 0.08) << kind;
+    std::set<std::tuple<double, double, double>> unique;
+    for (const auto& p : lat.points) unique.insert({p.x, p.y, p.z});
+    EXPECT_EQ(unique.size(), 3082u);
+  }
+}

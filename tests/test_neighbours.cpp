@@ -1,0 +1,61 @@
+// Cell-linked list equals brute force; Verlet lists give the same forces as freshly built ones.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "neighbours/cell_list.hpp"
+#include "physics/forces.hpp"
+
+using namespace celldry;
+
+TEST(CellList, EqualsBruteForceOnRandomPoints) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> x(800);
+  for (auto& p : x) p = {u(rng), 0.5 * u(rng), 2.0 * u(rng)};
+  for (double radius : {0.05, 0.17, 0.4}) {
+    CellList cl;
+    cl.build(x, radius);
+    for (std::size_t i = 0; i < x.size(); i += 7) {
+      std::vector<int> got, want;
+      cl.for_each_within(x[i], radius, x, [&](int j, const Vec3&, double) { got.push_back(j); });
+      for (std::size_t j = 0; j < x.size(); ++j)
+        if (norm(x[i] - x[j]) < radius) want.push_back(static_cast<int>(j));
+      std::sort(got.begin(), got.end());
+      EXPECT_EQ(got, want) << "point " << i << " radius " << radius;
+    }
+    // a query point outside the binned box still finds its neighbours
+    const Vec3 q{1.02, 0.0, 0.0};
+    std::vector<int> got, want;
+    cl.for_each_within(q, radius, x, [&](int j, const Vec3&, double) { got.push_back(j); });
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (norm(q - x[j]) < radius) want.push_back(static_cast<int>(j));
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, want);
+  }
+}
+
+TEST(VerletLists, ReusedListsGiveTheSameForcesAsFreshOnes) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (auto& v : s.vf) v = {g(rng) * 0.01, g(rng) * 0.01, g(rng) * 0.01};
+  Workspace w;
+  compute_forces(m, s, w);
+  const long builds = w.lists.builds;
+  // move particles by less than half the skin: the lists are kept
+  const double step = 0.2 * m.p.neighbour_skin * m.h0;
+  for (auto& x : s.xf) x += Vec3{g(rng), g(rng), g(rng)} * (step / 3.0);
+  compute_forces(m, s, w);
+  EXPECT_EQ(w.lists.builds, builds);
+  Workspace fresh;
+  compute_forces(m, s, fresh);
+  for (int i = 0; i < s.n_fluid(); ++i) {
+    EXPECT_NEAR(norm(w.af[i] - fresh.af[i]), 0.0, 1e-9 * (norm(fresh.af[i]) + 1.0)) << i;
+    EXPECT_NEAR(w.drho[i], fresh.drho[i], 1e-9 * (std::abs(fresh.drho[i]) + 1.0));
+  }
+  for (int i = 0; i < s.n_wall(); ++i) EXPECT_NEAR(norm(w.fw[i] - fresh.fw[i]), 0.0, 1e-12 + 1e-9 * norm(fresh.fw[i]));
+}
