@@ -36,8 +36,7 @@ void add_common(CLI::App* sub, CommonOptions& o) {
                   "scaled to keep the paper's h/spacing (numerics.coarse_n_wall)")
       ->check(CLI::IsMember({"paper", "coarse"}));
   sub->add_option("--set", o.sets, "override a configuration value, key=value (see 'celldry schema'); repeatable")
-      ->expected(1)
-      ->take_all();
+      ->allow_extra_args(false);
   sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 4096));
 }
@@ -279,8 +278,7 @@ int main(int argc, char** argv) {
   paper->add_option("--resolution", paper_res, "paper (default) or coarse")->check(CLI::IsMember({"paper", "coarse"}));
   paper->add_option("--out", paper_out, "output folder (default celldry-paper)");
   paper->add_option("--set", paper_sets, "override a configuration value for all four cells, key=value; repeatable")
-      ->expected(1)
-      ->take_all();
+      ->allow_extra_args(false);
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
 
   CommonOptions check_o;
