@@ -63,10 +63,10 @@ void print_derived(const Model& m) {
              "celldry {}: {} at {} resolution: {} fluid + {} wall particles ({} bonds), h0 = {:.4g} um, "
              "r0 = {:.4g} um, fluid spacing {:.4g} um\n"
              "  time step {:.3g} s; limits: CFL 0.25 h/c0 = {:.3g} s (c0 = {:.4g} m/s), viscous {:.3g} s, "
-             "wall spring {:.3g} s, wall-fluid {:.3g} s\n",
+             "wall spring {:.3g} s, damped contracted wall {:.3g} s, wall-fluid {:.3g} s\n",
              version_string(), m.p.cell_name, to_string(m.resolution), m.n_fluid, m.n_wall, m.top.bonds.size(),
              m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, m.p.time_step, L.cfl, L.sound_speed, L.viscous,
-             L.wall_spring, L.coupling);
+             L.wall_spring, L.wall_damped, L.coupling);
 }
 
 int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir) {

@@ -94,3 +94,33 @@ TEST(Cell, InvertedWallTriangleIsDetected) {
   EXPECT_FALSE(h.ok);
   EXPECT_EQ(h.criterion, "inverted_triangle");
 }
+
+// Carrot's contracted wall above its damped stability limit falls into a period-2 oscillation
+// that keeps the full-step velocities small (found in the first paper-resolution replication,
+// where it gave MCE = -421%). It must be detected and named, never reported as a steady state.
+TEST(Cell, WallOscillationAboveTheDampedLimitIsDetected) {
+  Model m;
+  State s;
+  initialise(load_params("carrot"), Resolution::Coarse, m, s);
+  Simulation fresh(m, s);
+  fresh.set_moisture(1.0);
+  ASSERT_TRUE(fresh.run_to_steady().steady);
+  fresh.record_fresh_reference();
+  // bypass the input check on purpose: 1.3 times the damped-wall limit
+  Model fast = m;
+  fast.p.time_step = 1.3 * m.limits.wall_damped;
+  Simulation sim(fast, fresh.state());
+  sim.set_moisture(0.1);
+  const auto out = sim.run_to_steady();
+  EXPECT_FALSE(out.steady);
+  EXPECT_EQ(out.stop_reason, "wall_oscillation") << out.message;
+  EXPECT_NE(out.message.find("numerics.time_step_s"), std::string::npos) << out.message;
+}
+
+TEST(Cell, DriedCarrotAtItsPresetStepIsSteadyAndConsistent) {
+  const auto r = run("carrot", 0.1);
+  ASSERT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
+  ASSERT_TRUE(r.dried.has_value());
+  EXPECT_TRUE(r.dried->ok()) << r.dried->outcome.message;
+  EXPECT_LT(std::abs(r.dried->metrics.consistency.mce), 0.01) << r.dried->metrics.consistency.mce;
+}

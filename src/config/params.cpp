@@ -171,7 +171,7 @@ std::vector<ParamSpec> build_table() {
   t.push_back(real("steady.pressure_tol", "-", 1, 0, 10, false, FIELD(steady_pressure_tol),
                    "max change of the mean fluid pressure over the window, relative to the turgor"));
   t.push_back(real("steady.speed_tol_m_per_s", "m/s", 1, 0, 1e3, false, FIELD(steady_speed_tol),
-                   "max rms fluid particle speed"));
+                   "max rms speed of the fluid particles and of the wall particles at the half step, both relative to their mean velocity"));
   t.push_back(real("steady.min_time_s", "s", 1, 0, 1, false, FIELD(min_time),
                    "no steady state is declared before this simulated time", false));
   t.push_back(real("health.density_band", "-", 1, 0, 1, false, FIELD(density_band),

@@ -110,6 +110,7 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   derived["dt_limit_cfl_s"] = model.limits.cfl;
   derived["dt_limit_viscous_s"] = model.limits.viscous;
   derived["dt_limit_wall_spring_s"] = model.limits.wall_spring;
+  derived["dt_limit_wall_damped_contracted_s"] = model.limits.wall_damped;
   derived["dt_limit_coupling_s"] = model.limits.coupling;
   j["derived"] = derived;
   j["parameters"] = params_to_json(model.p);

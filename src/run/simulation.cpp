@@ -31,6 +31,16 @@ double ray_triangle(const Vec3& o, const Vec3& u, const Vec3& a, const Vec3& b, 
   const double t = dot(e2, q) * inv;
   return t > 0 ? t : -1;
 }
+/// rms of the velocities relative to their mean (equal masses): a drifting cell is not moving.
+double rms_relative_to_mean(const std::vector<Vec3>& v) {
+  if (v.empty()) return 0.0;
+  Vec3 mean{};
+  for (const auto& x : v) mean += x;
+  mean = mean / static_cast<double>(v.size());
+  double v2 = 0;
+  for (const auto& x : v) v2 += norm2(x - mean);
+  return std::sqrt(v2 / static_cast<double>(v.size()));
+}
 }  // namespace
 
 Simulation::Simulation(Model model, State state) : m_(std::move(model)), s_(std::move(state)) {
@@ -91,6 +101,7 @@ void Simulation::step() {
     s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
     s_.xw[i] += s_.vw[i] * dt;
   }
+  wall_half_step_rms_ = rms_relative_to_mean(s_.vw);
   s_.time += dt;
   ++s_.step;
   update_drying();
@@ -155,6 +166,8 @@ MonitorSample Simulation::sample() const {
   ms.mce = model_consistency(m_, s_).mce;
   return ms;
 }
+
+double Simulation::wall_rms_speed() const { return rms_relative_to_mean(s_.vw); }
 
 bool Simulation::all_finite() const {
   double sum = 0;
@@ -263,6 +276,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   out.history.push_back(sample());
   const std::int64_t budget = p.max_steps;
   const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
+  int oscillating_checks = 0;
   while (s_.step < budget) {
     if (start_ok) step();
     // cheap every-step test for NaN/Inf so the first offending particles are the ones named
@@ -273,6 +287,22 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
     MonitorSample ms = sample();
     out.history.push_back(ms);
     w_.times.checks += std::chrono::duration<double>(Clock::now() - tc).count();
+    // period-2 instability of the wall: large half-step speed, small full-step speed, at two
+    // successive checks (a single check can catch the start of a state, when v = 0 but a != 0)
+    const double v_half = wall_half_step_rms_, v_full = wall_rms_speed();
+    if (h.ok && v_half > 10.0 * v_full && v_half > 10.0 * p.steady_speed_tol) {
+      if (++oscillating_checks >= 2) {
+        h.ok = false;
+        h.criterion = "wall_oscillation";
+        h.message = fmt::format(
+            "the wall oscillates at the time-step frequency (rms wall speed {:.3g} m/s at the half step, {:.3g} m/s "
+            "at the full step): numerics.time_step_s = {:.3g} s is above the wall's stability limit in this state; "
+            "allowed: a smaller time step ('celldry check' prints the limits)",
+            v_half, v_full, p.time_step);
+      }
+    } else {
+      oscillating_checks = 0;
+    }
     if (!h.ok) {
       out.steady = false;
       out.stop_reason = h.criterion;
@@ -305,12 +335,12 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       progress(pr);
     }
     if (old && s_.time >= std::max(p.min_time, s_.ramp_time + p.steady_window) && dv < p.steady_volume_tol && dr < p.steady_radius_tol &&
-        dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol) {
+        dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol && v_half < p.steady_speed_tol) {
       out.steady = true;
       out.stop_reason = "steady_state";
       out.message = fmt::format("steady at step {}: volume drift {:.2e}, radius drift {:.2e}, pressure drift {:.2e} "
-                                "over {:.3g} s, rms fluid speed {:.2e} m/s",
-                                s_.step, dv, dr, dp, p.steady_window, ms.rms_speed);
+                                "over {:.3g} s, rms fluid speed {:.2e} m/s, rms wall half-step speed {:.2e} m/s",
+                                s_.step, dv, dr, dp, p.steady_window, ms.rms_speed, v_half);
       break;
     }
   }

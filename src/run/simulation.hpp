@@ -15,6 +15,7 @@ namespace celldry {
 struct HealthReport {
   bool ok = true;
   std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
+                          // | wall_oscillation (found by run_to_steady)
   std::string message;
   std::vector<int> particle_ids;  // offending fluid (or wall, for triangle checks) particle ids
   int leaked_fluid = 0;
@@ -59,6 +60,12 @@ class Simulation {
   HealthReport check_health() const;
   bool all_finite() const;
   MonitorSample sample() const;
+  /// rms speed of the wall particles, relative to their mean velocity, at the last half step
+  /// (v_{n+1/2}) and at the full step [m/s].
+  /// A wall oscillating at the time-step frequency (period-2 instability) has a large half-step
+  /// speed while the full-step speed stays small.
+  double wall_half_step_rms() const { return wall_half_step_rms_; }
+  double wall_rms_speed() const;
 
   const Model& model() const { return m_; }
   const State& state() const { return s_; }
@@ -78,6 +85,7 @@ class Simulation {
   ImposedPressure imposed_;
   std::vector<int> vertex_tri_offset_, vertex_tri_;
   std::vector<double> tri_area0_;
+  double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
 };
 
 }  // namespace celldry

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numbers>
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -20,7 +19,47 @@ Resolution parse_resolution(const std::string& s) {
 
 std::string to_string(Resolution r) { return r == Resolution::Paper ? "paper" : "coarse"; }
 
-double TimeStepLimits::min() const { return std::min({cfl, viscous, wall_spring, coupling}); }
+double TimeStepLimits::min() const { return std::min({cfl, viscous, wall_spring, wall_damped, coupling}); }
+
+namespace {
+
+/// Largest eigenvalue of the symmetric wall operator v -> sum over bonds of k_b P_b (v_a - v_b)
+/// (P_b = n n^T for axial bonds, the identity otherwise), by power iteration from a fixed start.
+double wall_operator_max_eigenvalue(const Model& m, const State& s, const std::vector<double>& kb, bool axial) {
+  const int n = m.top.n_vertices;
+  std::vector<Vec3> v(static_cast<std::size_t>(n)), out(static_cast<std::size_t>(n));
+  // deterministic, non-special start vector (covers the checkerboard modes)
+  for (int i = 0; i < n; ++i) v[i] = Vec3{std::sin(1.0 + 3.7 * i), std::cos(2.0 + 1.3 * i), std::sin(0.5 + 2.9 * i)};
+  double eig = 0;
+  for (int it = 0; it < 400; ++it) {
+    std::fill(out.begin(), out.end(), Vec3{});
+    for (std::size_t k = 0; k < m.top.bonds.size(); ++k) {
+      const int a = m.top.bonds[k][0], b = m.top.bonds[k][1];
+      const Vec3 dv = v[a] - v[b];
+      Vec3 f;
+      if (axial) {
+        const Vec3 d = s.xw[b] - s.xw[a];
+        const Vec3 u = d / norm(d);
+        f = u * (kb[k] * dot(u, dv));
+      } else {
+        f = dv * kb[k];
+      }
+      out[a] += f;
+      out[b] -= f;
+    }
+    double num = 0, den = 0;
+    for (int i = 0; i < n; ++i) { num += dot(out[i], v[i]); den += norm2(v[i]); }
+    eig = num / den;  // Rayleigh quotient
+    double nn = 0;
+    for (const auto& x : out) nn += norm2(x);
+    nn = std::sqrt(nn);
+    if (nn == 0) return 0;
+    for (int i = 0; i < n; ++i) v[i] = out[i] / nn;
+  }
+  return eig;
+}
+
+}  // namespace
 
 void initialise(const Params& p, Resolution res, Model& m, State& s) {
   m = Model{};
@@ -92,24 +131,28 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
   L.sound_speed = std::sqrt(p.eos_exponent * p.compression_modulus / p.density);
   L.cfl = 0.25 * m.h0 / L.sound_speed;
   L.viscous = 0.125 * m.h0 * m.h0 * p.density / p.viscosity;
-  // Block-Gershgorin bound on the wall's highest frequency: omega^2 <= max_i (lambda_max(D_i) +
-  // sum_b k_b) / m_w, D_i = sum_b k_b n_b n_b^T over the bonds of vertex i, k_b = dT/dl at l0 plus k_wc.
-  double omega2 = 0;
-  for (int i = 0; i < m.top.n_vertices; ++i) {
-    Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
-    double ksum = 0;
-    for (int e = m.top.vertex_bond_offset[i]; e < m.top.vertex_bond_offset[i + 1]; ++e) {
-      const int k = m.top.vertex_bond[e];
-      const double kb = 6.0 * m.bond_coeff[k] / m.top.bond_l0[k] + p.contraction_stiffness;
-      const Vec3 d = s.xw[m.top.bonds[k][1]] - s.xw[m.top.bonds[k][0]];
-      const Eigen::Vector3d n = Eigen::Vector3d(d.x, d.y, d.z).normalized();
-      D += kb * n * n.transpose();
-      ksum += kb;
-    }
-    const double lmax = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(D, Eigen::EigenvaluesOnly).eigenvalues()(2);
-    omega2 = std::max(omega2, (lmax + ksum) / s.wall_mass);
+  // Wall: largest eigenvalues of the stiffness operator (bond tangent stiffness dT/dl of the
+  // stiff law plus k_wc) and of the damping operator, over the wall particle mass.
+  {
+    auto tangent = [&](double lambda, bool with_contraction) {
+      std::vector<double> k(nb);
+      for (std::size_t b = 0; b < nb; ++b)
+        k[b] = m.bond_coeff[b] * (1.0 + 5.0 * std::pow(lambda, -6.0)) / m.top.bond_l0[b] +
+               (with_contraction ? p.contraction_stiffness : 0.0);
+      return k;
+    };
+    const double lambda_min = std::max(0.05, 1.0 - p.contraction_a / p.contraction_b);  // target as X/X0 -> 0
+    const double w2_rest = wall_operator_max_eigenvalue(m, s, tangent(1.0, true), true) / s.wall_mass;
+    const double w2 = std::max(w2_rest, wall_operator_max_eigenvalue(m, s, tangent(lambda_min, true), true) / s.wall_mass);
+    const double c = wall_operator_max_eigenvalue(m, s, std::vector<double>(nb, p.damping), p.damping_mode == "axial") /
+                     s.wall_mass;
+    // 5% margin for the power iteration (it approaches the largest eigenvalue from below)
+    constexpr double margin = 0.95;
+    L.omega_max = std::sqrt(w2);
+    L.damping_rate_max = c;
+    L.wall_spring = margin * 2.0 / std::sqrt(w2_rest);
+    L.wall_damped = margin * (-c + std::sqrt(c * c + 4.0 * w2)) / w2;
   }
-  L.wall_spring = 2.0 / std::sqrt(omega2);
   // repulsion stiffness |dF/dr| at 0.9 r0, times the ~6 sites a boundary fluid particle touches
   {
     const double r = 0.9 * m.r0, q = m.r0 / r;
@@ -119,9 +162,10 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
   if (p.time_step > L.min())
     throw InputError(fmt::format(
         "numerics.time_step_s = {:.3g} is not allowed at {} resolution: it exceeds a stability limit "
-        "(CFL 0.25 h/c0 = {:.3g} s, viscous {:.3g} s, wall spring {:.3g} s, wall-fluid coupling {:.3g} s); "
+        "(CFL 0.25 h/c0 = {:.3g} s, viscous {:.3g} s, wall spring {:.3g} s, damped contracted wall {:.3g} s, "
+        "wall-fluid coupling {:.3g} s); "
         "allowed: a time step <= {:.3g} s",
-        p.time_step, to_string(res), L.cfl, L.viscous, L.wall_spring, L.coupling, L.min()));
+        p.time_step, to_string(res), L.cfl, L.viscous, L.wall_spring, L.wall_damped, L.coupling, L.min()));
 }
 
 }  // namespace celldry

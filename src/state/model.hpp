@@ -17,7 +17,14 @@ struct TimeStepLimits {
   double sound_speed = 0;  // c0 = sqrt(n K / rho0) [m/s]
   double cfl = 0;          // 0.25 h / c0 [s]
   double viscous = 0;      // 0.125 h^2 rho0 / mu [s]
-  double wall_spring = 0;  // 2 / omega_max with a Gershgorin bound on the wall's stiffest mode [s]
+  double wall_spring = 0;  // 2 / omega_max of the undamped wall at its rest lengths [s]
+  // Damped wall at its most contracted target length (X/X0 -> 0): velocity Verlet with the
+  // bond damping taken at the half-step velocity is stable for omega^2 dt^2 + 2 c dt < 4, with
+  // omega^2 and c the largest eigenvalues of the wall's stiffness and damping operators over the
+  // particle mass (power iteration). The binding wall limit for dried states. [s]
+  double wall_damped = 0;
+  double omega_max = 0;    // [rad/s] at the most contracted state
+  double damping_rate_max = 0;  // c [1/s]
   double coupling = 0;     // 2 / omega of a fluid particle on the wall-fluid repulsion at 0.9 r0 [s]
   double min() const;
 };
