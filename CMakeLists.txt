@@ -38,6 +38,7 @@ add_library(celldry_lib
   src/run/simulation.cpp
   src/run/procedure.cpp
   src/run/series.cpp
+  src/run/paper.cpp
   src/io/summary.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)

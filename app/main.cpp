@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
+#include "run/paper.hpp"
 #include "run/series.hpp"
 #include "state/model.hpp"
 
@@ -108,48 +109,17 @@ int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir)
   return kExitOk;
 }
 
-std::vector<double> parse_states(const std::string& text) {
-  std::vector<double> xs;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const auto comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    std::size_t used = 0;
-    double x = 0;
-    try { x = std::stod(item, &used); } catch (...) { used = 0; }
-    if (used == 0 || used != item.size() || !(x > 0 && x <= 1))
-      throw InputError(fmt::format("--states: '{}' is not allowed; allowed: comma-separated X/X0 values in (0, 1], "
-                                   "e.g. 1,0.9,0.7,0.5,0.3,0.1", item));
-    xs.push_back(x);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return xs;
-}
+void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
 
-std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
-
-/// Runs and writes one cell's series; returns it.
-SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& out_dir) {
-  Model model;
-  State init;
-  initialise(p, res, model, init);
-  print_derived(model);
-  auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
-  SeriesResult r = run_series(model, init, xs, log, print_progress);
-  namespace fs = std::filesystem;
-  for (const auto& st : r.states) {
-    ProcedureResult pr;
-    pr.fresh = r.fresh;
-    if (st.x_over_x0 < 1.0) pr.dried = st;
-    pr.n_fluid = r.n_fluid;
-    pr.n_wall = r.n_wall;
-    const fs::path dir = fs::path(out_dir) / state_dir_name(st.x_over_x0);
-    write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
-    write_file_atomic((dir / "history.csv").string(), history_csv(st));
+SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir) {
+  {
+    Model model;
+    State init;
+    initialise(p, res, model, init);
+    print_derived(model);
   }
-  write_file_atomic((fs::path(out_dir) / "series.csv").string(), series_csv(r, p.cell_name));
-  fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, out_dir);
+  SeriesResult r = write_series(p, res, xs, SeriesOutput{dir, log_line, print_progress, {}});
+  fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, dir);
   for (const auto& st : r.states)
     fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
                100 * st.metrics.consistency.mce, st.metrics.projected.mean.diameter * 1e6);
@@ -160,82 +130,31 @@ int cmd_series(const CommonOptions& o, const std::string& states, const std::str
   set_threads(o.threads);
   const auto xs = parse_states(states);
   Params p = load_params(o.cell, o.sets);
-  SeriesResult r = write_series(p, parse_resolution(o.resolution), xs, out_dir);
+  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir);
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
-struct PaperRow { const char* cell; double A, D, P, R; };
-constexpr PaperRow kTable3[] = {{"apple", 0.81, 0.90, 0.90, 1.0},
-                                {"potato", 0.86, 0.93, 0.93, 1.0},
-                                {"grape", 0.77, 0.88, 0.88, 1.0},
-                                {"carrot", 0.45, 0.67, 0.67, 1.0}};
-
-int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& out_dir) {
+int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& states,
+              bool alternatives, const std::string& out_dir) {
   set_threads(threads);
-  const std::vector<double> xs = {1.0, 0.9, 0.7, 0.5, 0.3, 0.1};
-  const auto t0 = std::chrono::steady_clock::now();
-  namespace fs = std::filesystem;
-  std::vector<std::pair<std::string, SeriesResult>> all;
-  for (const auto& row : kTable3) {
-    Params p = load_params(row.cell, sets);
-    all.emplace_back(row.cell, write_series(p, parse_resolution(resolution), xs, (fs::path(out_dir) / row.cell).string()));
-  }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // table3.csv
-  std::string csv = "cell,quantity,model,paper,difference\n";
-  std::string table = "| cell | A/A0 model | paper | D/D0 model | paper | P/P0 model | paper | R/R0 model | paper |\n|---|---|---|---|---|---|---|---|---|\n";
-  bool all_ok = true;
-  std::vector<double> d_ratio;
-  for (std::size_t c = 0; c < all.size(); ++c) {
-    const auto& [cell, r] = all[c];
-    all_ok = all_ok && r.all_ok();
-    const auto& last = r.states.back();
-    const auto& f = r.fresh.metrics.projected.mean;
-    const auto& m = last.metrics.projected.mean;
-    const bool ok = last.ok() && r.fresh.ok();
-    const double model[4] = {m.area / f.area, m.diameter / f.diameter, m.perimeter / f.perimeter, m.roundness / f.roundness};
-    const double paper[4] = {kTable3[c].A, kTable3[c].D, kTable3[c].P, kTable3[c].R};
-    const char* names[4] = {"A/A0", "D/D0", "P/P0", "R/R0"};
-    table += "| " + cell;
-    for (int q = 0; q < 4; ++q) {
-      csv += ok ? fmt::format("{},{},{:.4f},{:.2f},{:+.4f}\n", cell, names[q], model[q], paper[q], model[q] - paper[q])
-                : fmt::format("{},{},nan,{:.2f},nan\n", cell, names[q], paper[q]);
-      table += ok ? fmt::format(" | {:.3f} | {:.2f}", model[q], paper[q]) : fmt::format(" | failed | {:.2f}", paper[q]);
-    }
-    table += " |\n";
-    d_ratio.push_back(ok ? model[1] : std::nan(""));
-  }
-  write_file_atomic((fs::path(out_dir) / "table3.csv").string(), csv);
-  // report.md
-  std::string rep = fmt::format("# celldry {}: replication of Rathnayaka et al., Soft Matter 2018\n\n", version_string());
-  rep += fmt::format("Resolution: {}. Total wall time: {:.1f} s. Ratios at X/X0 = 0.1, normalised by the fresh state; "
-                     "shape metrics are the projected outline (convex hull of the wall particles) averaged over the x, y "
-                     "and z views.\n\n## Table 3\n\n", resolution, total);
-  rep += table;
-  rep += "\n## Model consistency error and steady states\n\n| cell | X/X0 | steady | stop reason | MCE [%] | D/D0 | steps | wall time [s] |\n|---|---|---|---|---|---|---|---|\n";
-  bool monotone = true, round = true, stable = true;
-  for (const auto& [cell, r] : all) {
-    double prev = 2.0;
-    for (const auto& st : r.states) {
-      const double d = st.metrics.projected.mean.diameter / r.fresh.metrics.projected.mean.diameter;
-      rep += fmt::format("| {} | {:g} | {} | {} | {:+.3f} | {:.4f} | {} | {:.1f} |\n", cell, st.x_over_x0, st.ok() ? "yes" : "no",
-                         st.outcome.stop_reason, 100 * st.metrics.consistency.mce, d, st.outcome.steps, st.outcome.wall_time);
-      stable = stable && st.ok();
-      if (st.ok()) { monotone = monotone && d <= prev + 1e-9; prev = d; }
-      round = round && st.metrics.projected.mean.roundness > 0.98;
-    }
-  }
-  auto mark = [](bool b) { return b ? "met" : "NOT met"; };
-  const bool carrot_most = d_ratio[3] < std::min({d_ratio[0], d_ratio[1], d_ratio[2]});
-  const bool potato_least = d_ratio[1] > std::max({d_ratio[0], d_ratio[2], d_ratio[3]});
-  rep += fmt::format("\n## Qualitative checks (MODEL section 8)\n\n- monotone shrinkage with drying: {}\n- carrot shrinks most: {}\n"
-                     "- potato shrinks least: {}\n- cells stay round (roundness > 0.98 in every state): {}\n"
-                     "- every state steady down to X/X0 = 0.1: {}\n",
-                     mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable));
-  rep += "\nSee docs/model-choices.md for every modelling choice behind these numbers.\n";
-  write_file_atomic((fs::path(out_dir) / "report.md").string(), rep);
-  fmt::print("\n{}\nwrote {}/table3.csv and {}/report.md ({:.1f} s)\n", table, out_dir, out_dir, total);
-  return all_ok ? kExitOk : kExitNumericalFailure;
+  PaperOptions opt;
+  opt.resolution = parse_resolution(resolution);
+  opt.sets = sets;
+  opt.states = parse_states(states);
+  opt.out_dir = out_dir;
+  opt.alternatives = alternatives;
+  opt.log = log_line;
+  opt.progress = print_progress;
+  const PaperResult r = run_paper(opt);
+  fmt::print("\ncell     X/X0  stop reason             MCE [%]   D/D0\n");
+  for (const auto& [cell, sr] : r.cells)
+    for (const auto& st : sr.states)
+      fmt::print("{:<8} {:<5g} {:<22} {:+8.3f}  {:.4f}\n", cell, st.x_over_x0, st.outcome.stop_reason,
+                 100 * st.metrics.consistency.mce,
+                 st.ok() && sr.fresh.ok() ? st.metrics.projected.mean.diameter / sr.fresh.metrics.projected.mean.diameter
+                                          : std::nan(""));
+  fmt::print("wrote {}/table3.csv and {}/report.md ({:.1f} s)\n", out_dir, out_dir, r.wall_time);
+  return r.all_ok ? kExitOk : kExitNumericalFailure;
 }
 
 int cmd_check(const CommonOptions& o) {
@@ -280,6 +199,12 @@ int main(int argc, char** argv) {
   paper->add_option("--set", paper_sets, "override a configuration value for all four cells, key=value; repeatable")
       ->allow_extra_args(false);
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
+  std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
+  paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
+  bool no_alternatives = false;
+  paper->add_flag("--no-alternatives", no_alternatives,
+                  "skip the alternative readings (fresh + X/X0 = 0.1 of every cell at coarse resolution under "
+                  "two-sided contraction, scaled dried fluid mass, no mass transfer)");
 
   CommonOptions check_o;
   auto* check = app.add_subcommand("check", "validate a configuration and print the derived quantities without running");
@@ -298,7 +223,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(run_o, moisture, out_dir);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);
-    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_out);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());
       return kExitOk;

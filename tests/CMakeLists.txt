@@ -14,8 +14,10 @@ celldry_test(test_neighbours unit)
 celldry_test(test_forces unit)
 celldry_test(test_config unit)
 celldry_test(test_geometry unit)
+celldry_test(test_metrics unit)
 celldry_test(test_membrane validation)
 celldry_test(test_cell long)
+celldry_test(test_series long)
 
 add_test(NAME cli_refuses_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)

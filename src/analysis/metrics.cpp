@@ -8,19 +8,28 @@
 
 namespace celldry {
 
-Outline projected_outline(const std::vector<Vec3>& points, int axis) {
-  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-  std::vector<std::array<double, 2>> p(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) p[i] = {points[i][u], points[i][v]};
+namespace {
+
+using P2 = std::array<double, 2>;
+
+Outline finish(double area, double perimeter) {
+  Outline o;
+  o.area = area;
+  o.perimeter = perimeter;
+  o.diameter = std::sqrt(4.0 * area / std::numbers::pi);
+  o.roundness = perimeter > 0 ? 4.0 * std::numbers::pi * area / (perimeter * perimeter) : 0.0;
+  return o;
+}
+
+Outline convex_hull_outline(std::vector<P2> p) {
   std::sort(p.begin(), p.end());
   p.erase(std::unique(p.begin(), p.end()), p.end());
-  Outline o;
-  if (p.size() < 3) return o;
-  auto turn = [](const std::array<double, 2>& o_, const std::array<double, 2>& a, const std::array<double, 2>& b) {
+  if (p.size() < 3) return Outline{};
+  auto turn = [](const P2& o_, const P2& a, const P2& b) {
     return (a[0] - o_[0]) * (b[1] - o_[1]) - (a[1] - o_[1]) * (b[0] - o_[0]);
   };
   // Andrew's monotone chain
-  std::vector<std::array<double, 2>> hull(2 * p.size());
+  std::vector<P2> hull(2 * p.size());
   std::size_t k = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     while (k >= 2 && turn(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
@@ -31,31 +40,159 @@ Outline projected_outline(const std::vector<Vec3>& points, int axis) {
     hull[k++] = p[i - 1];
   }
   hull.resize(k - 1);
+  double area = 0, perimeter = 0;
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const auto& a = hull[i];
     const auto& b = hull[(i + 1) % hull.size()];
-    o.area += 0.5 * (a[0] * b[1] - b[0] * a[1]);
-    o.perimeter += std::hypot(b[0] - a[0], b[1] - a[1]);
+    area += 0.5 * (a[0] * b[1] - b[0] * a[1]);
+    perimeter += std::hypot(b[0] - a[0], b[1] - a[1]);
   }
-  o.diameter = std::sqrt(4.0 * o.area / std::numbers::pi);
-  o.roundness = 4.0 * std::numbers::pi * o.area / (o.perimeter * o.perimeter);
-  return o;
+  return finish(area, perimeter);
 }
 
-ProjectedMetrics projected_metrics(const std::vector<Vec3>& points) {
-  ProjectedMetrics pm;
-  double dmin = 1e300, dmax = -1e300;
-  for (int a = 0; a < 3; ++a) {
-    pm.views[a] = projected_outline(points, a);
-    pm.mean.area += pm.views[a].area / 3.0;
-    pm.mean.perimeter += pm.views[a].perimeter / 3.0;
-    pm.mean.diameter += pm.views[a].diameter / 3.0;
-    pm.mean.roundness += pm.views[a].roundness / 3.0;
-    dmin = std::min(dmin, pm.views[a].diameter);
-    dmax = std::max(dmax, pm.views[a].diameter);
+/// Coverage image of the union of projected triangles, then the 0.5 iso-contour's length.
+Outline raster_outline(const std::vector<P2>& p, const std::vector<std::array<int, 3>>& tris, double pixel, int ss) {
+  if (p.empty() || tris.empty() || !(pixel > 0) || ss < 1) return Outline{};
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const auto& q : p)
+    for (int d = 0; d < 2; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
+  // five empty pixels of margin on each side so the blurred contour closes inside the image
+  const int nx = static_cast<int>(std::ceil((hi[0] - lo[0]) / pixel)) + 10;
+  const int ny = static_cast<int>(std::ceil((hi[1] - lo[1]) / pixel)) + 10;
+  const double ox = lo[0] - 5 * pixel, oy = lo[1] - 5 * pixel;
+  const double sub = pixel / ss;
+  const int sx = nx * ss, sy = ny * ss;
+  std::vector<unsigned char> covered(static_cast<std::size_t>(sx) * sy, 0);
+  for (const auto& t : tris) {
+    const P2 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+    const double det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    if (std::abs(det) < 1e-300) continue;  // edge-on triangle covers no area
+    const double xmin = std::min({a[0], b[0], c[0]}), xmax = std::max({a[0], b[0], c[0]});
+    const double ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
+    const int i0 = std::max(0, static_cast<int>(std::floor((xmin - ox) / sub - 0.5)));
+    const int i1 = std::min(sx - 1, static_cast<int>(std::ceil((xmax - ox) / sub - 0.5)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((ymin - oy) / sub - 0.5)));
+    const int j1 = std::min(sy - 1, static_cast<int>(std::ceil((ymax - oy) / sub - 0.5)));
+    for (int j = j0; j <= j1; ++j) {
+      const double y = oy + (j + 0.5) * sub;
+      for (int i = i0; i <= i1; ++i) {
+        const double x = ox + (i + 0.5) * sub;
+        // barycentric sign test, either orientation (the far side of the cell faces the other way)
+        const double w0 = (b[0] - x) * (c[1] - y) - (b[1] - y) * (c[0] - x);
+        const double w1 = (c[0] - x) * (a[1] - y) - (c[1] - y) * (a[0] - x);
+        const double w2 = (a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x);
+        if ((w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0))
+          covered[static_cast<std::size_t>(j) * sx + i] = 1;
+      }
+    }
   }
-  pm.diameter_spread = dmax - dmin;
+  std::vector<double> cov(static_cast<std::size_t>(nx) * ny, 0.0);
+  std::size_t count = 0;
+  for (int j = 0; j < sy; ++j)
+    for (int i = 0; i < sx; ++i)
+      if (covered[static_cast<std::size_t>(j) * sx + i]) {
+        cov[static_cast<std::size_t>(j / ss) * nx + i / ss] += 1.0 / (ss * ss);
+        ++count;
+      }
+  const double area = static_cast<double>(count) * sub * sub;
+  // Gaussian blur (sigma = 1 pixel, separable, 7 taps) before tracing: the box-filtered coverage of
+  // an oblique edge is not linear across the edge, so interpolated crossings wobble with the
+  // sub-pixel phase and the contour's length would be ~0.3% too long at any pixel size; a smooth
+  // symmetric profile puts the 0.5 level on the edge.
+  {
+    const double w[4] = {1.0, std::exp(-0.5), std::exp(-2.0), std::exp(-4.5)};
+    const double norm_w = w[0] + 2 * (w[1] + w[2] + w[3]);
+    std::vector<double> tmp(cov.size(), 0.0);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        double acc = 0;
+        for (int d = -3; d <= 3; ++d) {
+          const int ii = i + d;
+          if (ii >= 0 && ii < nx) acc += w[std::abs(d)] * cov[static_cast<std::size_t>(j) * nx + ii];
+        }
+        tmp[static_cast<std::size_t>(j) * nx + i] = acc / norm_w;
+      }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        double acc = 0;
+        for (int d = -3; d <= 3; ++d) {
+          const int jj = j + d;
+          if (jj >= 0 && jj < ny) acc += w[std::abs(d)] * tmp[static_cast<std::size_t>(jj) * nx + i];
+        }
+        cov[static_cast<std::size_t>(j) * nx + i] = acc / norm_w;
+      }
+  }
+  // marching squares on the pixel-centre grid at iso-level 0.5
+  auto val = [&](int i, int j) { return cov[static_cast<std::size_t>(j) * nx + i]; };
+  double perimeter = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const double v[4] = {val(i, j), val(i + 1, j), val(i + 1, j + 1), val(i, j + 1)};
+      const P2 corner[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+      P2 cut[4];
+      int n = 0;
+      for (int e = 0; e < 4; ++e) {
+        const double va = v[e], vb = v[(e + 1) % 4];
+        if ((va >= 0.5) == (vb >= 0.5)) continue;
+        const double t = (0.5 - va) / (vb - va);
+        const P2& ca = corner[e];
+        const P2& cb = corner[(e + 1) % 4];
+        cut[n++] = {ca[0] + t * (cb[0] - ca[0]), ca[1] + t * (cb[1] - ca[1])};
+      }
+      auto len = [&](const P2& q, const P2& r) { return pixel * std::hypot(q[0] - r[0], q[1] - r[1]); };
+      if (n == 2) {
+        perimeter += len(cut[0], cut[1]);
+      } else if (n == 4) {
+        // saddle: decide by the centre value which pairs of crossings are joined
+        const double centre = 0.25 * (v[0] + v[1] + v[2] + v[3]);
+        const bool joined_03 = (centre >= 0.5) == (v[0] >= 0.5);
+        if (joined_03) perimeter += len(cut[0], cut[1]) + len(cut[2], cut[3]);
+        else perimeter += len(cut[0], cut[3]) + len(cut[1], cut[2]);
+      }
+    }
+  return finish(area, perimeter);
+}
+
+}  // namespace
+
+Outline projected_outline(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles, int axis,
+                          const OutlineOptions& opt) {
+  const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  std::vector<P2> p(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) p[i] = {x[i][u], x[i][v]};
+  if (opt.method == "convex_hull") return convex_hull_outline(std::move(p));
+  return raster_outline(p, triangles, opt.pixel, opt.supersample);
+}
+
+ProjectedMetrics projected_metrics(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles,
+                                   const OutlineOptions& opt) {
+  ProjectedMetrics pm;
+  Outline lo, hi;
+  lo.area = lo.perimeter = lo.diameter = lo.roundness = 1e300;
+  hi.area = hi.perimeter = hi.diameter = hi.roundness = -1e300;
+  for (int a = 0; a < 3; ++a) {
+    const Outline o = projected_outline(x, triangles, a, opt);
+    pm.views[a] = o;
+    pm.mean.area += o.area / 3.0;
+    pm.mean.perimeter += o.perimeter / 3.0;
+    pm.mean.diameter += o.diameter / 3.0;
+    pm.mean.roundness += o.roundness / 3.0;
+    lo.area = std::min(lo.area, o.area); hi.area = std::max(hi.area, o.area);
+    lo.perimeter = std::min(lo.perimeter, o.perimeter); hi.perimeter = std::max(hi.perimeter, o.perimeter);
+    lo.diameter = std::min(lo.diameter, o.diameter); hi.diameter = std::max(hi.diameter, o.diameter);
+    lo.roundness = std::min(lo.roundness, o.roundness); hi.roundness = std::max(hi.roundness, o.roundness);
+  }
+  pm.spread = Outline{hi.area - lo.area, hi.perimeter - lo.perimeter, hi.diameter - lo.diameter,
+                      hi.roundness - lo.roundness};
   return pm;
+}
+
+OutlineOptions outline_options(const Model& m) {
+  OutlineOptions o;
+  o.method = m.p.outline_method;
+  o.pixel = m.R0 / m.p.pixels_per_radius;
+  o.supersample = m.p.outline_supersample;
+  return o;
 }
 
 WallGeometry wall_geometry(const Model& m, const State& s) {

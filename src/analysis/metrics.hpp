@@ -1,6 +1,7 @@
 // Measurements of a state (MODEL section 7). Reads the state; never changes it.
 #pragma once
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -16,16 +17,34 @@ struct Outline {
   double roundness = 0;  // 4 pi A / P^2 [-]
 };
 
-/// Outline of points projected orthographically along `axis` (0, 1, 2): their 2-D convex hull.
-Outline projected_outline(const std::vector<Vec3>& points, int axis);
+/// How the projected outline is measured (MODEL section 7: the cell as a microscope sees it).
+struct OutlineOptions {
+  /// "raster": the projected wall triangles are rasterised at `pixel` with `supersample`^2
+  /// sub-samples per pixel; the area is the covered fraction, the perimeter the length of the 0.5
+  /// iso-contour of the coverage image (marching squares with linear interpolation). Works for
+  /// non-convex outlines and does not grow with particle noise.
+  /// "convex_hull": the 2-D convex hull of the projected wall particles.
+  std::string method = "raster";
+  double pixel = 0;     // pixel size [m]; required for "raster"
+  int supersample = 4;  // sub-samples per pixel along each axis
+};
 
-/// Metrics averaged over the three orthogonal views (x, y, z), with the spread (max - min) of D.
+/// Outline of the closed triangulated surface (x, triangles) projected orthographically along the
+/// coordinate axis `axis` (0, 1, 2).
+Outline projected_outline(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles, int axis,
+                          const OutlineOptions& opt);
+
+/// Metrics of the three orthogonal views (along x, y and z), their mean and their spread
+/// (max - min over the views) for each quantity.
 struct ProjectedMetrics {
   Outline mean;
+  Outline spread;
   std::array<Outline, 3> views;
-  double diameter_spread = 0;
 };
-ProjectedMetrics projected_metrics(const std::vector<Vec3>& points);
+ProjectedMetrics projected_metrics(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles,
+                                   const OutlineOptions& opt);
+/// The options the model's parameters ask for (metrics.outline, metrics.pixels_per_radius).
+OutlineOptions outline_options(const Model& m);
 
 struct WallGeometry {
   Vec3 centroid;         // mean wall particle position [m]

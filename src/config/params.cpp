@@ -186,6 +186,14 @@ std::vector<ParamSpec> build_table() {
   t.push_back(boolean("analysis.mce_include_bending", FIELD(mce_include_bending),
                       "count the bending forces of hinges straddling the plane in the model hoop force (the wall's "
                       "full internal force across the cut); false: bond forces only, as the paper words it"));
+  t.push_back(text("analysis.outline", {"raster", "convex_hull"}, false, FIELD(outline_method),
+                   "projected outline of the cell (shape metrics): 'raster' rasterises the projected wall triangles "
+                   "and traces the 0.5 contour of the coverage image, like a microscope image in ImageJ; "
+                   "'convex_hull' the 2-D convex hull of the projected wall particles"));
+  t.push_back(real("analysis.pixels_per_radius", "-", 1, 10, 5000, false, FIELD(pixels_per_radius),
+                   "raster outline: pixel size = R0 / pixels_per_radius (200: 0.375 um for apple)"));
+  t.push_back(integer("analysis.outline_supersample", 1, 16, false, &Params::outline_supersample,
+                      "raster outline: sub-samples per pixel along each axis (coverage image)"));
   t.push_back(integer("seed", 0, 9.2e18, false, &Params::seed,
                       "seed of the random orientation of the wall lattice relative to the fluid lattice"));
   (void)inf;

@@ -78,7 +78,10 @@ struct Params {
   // --- analysis ---
   std::string mce_radius = "auto";  // auto | fluid_volume | wall | wall_minus_gap
   int mce_planes = 9;
-  bool mce_include_bending = true;          // count bending forces across the plane in the model hoop force                       // planes through the centre averaged for the MCE
+  bool mce_include_bending = true;  // count bending forces across the plane in the model hoop force
+  std::string outline_method = "raster";  // raster | convex_hull: how the projected outline is measured
+  double pixels_per_radius = 200;          // raster pixel size = R0 / this [-]
+  int outline_supersample = 4;             // raster sub-samples per pixel along each axis
 
   std::uint64_t seed = 1;  // orientation of the wall lattice relative to the fluid lattice
 };

@@ -62,8 +62,17 @@ nlohmann::json state_json(const StateResult& r) {
   j["projected_area_m2"] = mm.projected.mean.area;
   j["projected_perimeter_m"] = mm.projected.mean.perimeter;
   j["diameter_m"] = mm.projected.mean.diameter;
-  j["diameter_spread_m"] = mm.projected.diameter_spread;
   j["roundness"] = mm.projected.mean.roundness;
+  auto outline = [](const Outline& o) {
+    return nlohmann::json{{"area_m2", o.area}, {"perimeter_m", o.perimeter}, {"diameter_m", o.diameter},
+                          {"roundness", o.roundness}};
+  };
+  nlohmann::json views = nlohmann::json::object();
+  const char* axis[3] = {"along_x", "along_y", "along_z"};
+  for (int a = 0; a < 3; ++a) views[axis[a]] = outline(mm.projected.views[a]);
+  j["projected"] = {{"mean", outline(mm.projected.mean)},
+                    {"spread_max_minus_min", outline(mm.projected.spread)},
+                    {"views", views}};
   j["leaked_fluid_particles"] = mm.leaked_fluid;
   if (!r.outcome.health.ok) {
     j["failure"] = {{"criterion", r.outcome.health.criterion},
@@ -98,6 +107,8 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   nlohmann::json derived;
   derived["smoothing_length_m"] = model.h0;
   derived["wall_fluid_gap_r0_m"] = model.r0;
+  derived["outline_method"] = model.p.outline_method;
+  derived["outline_pixel_m"] = outline_options(model).pixel;
   derived["wall_fluid_cutoff_m"] = model.rcut;
   derived["repulsion_f0_n_m"] = model.f0_rep;
   derived["attraction_f0_n_m"] = model.f0_att;

@@ -15,8 +15,12 @@ struct SeriesResult {
   bool all_ok() const;
 };
 
+/// Called with the simulation of each dried state after its moisture is set and before it runs
+/// (observers, dumps, fault injection in tests).
+using StateHook = std::function<void(Simulation& sim, double x_over_x0)>;
+
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
-                        const LogFn& log = {}, const ProgressFn& progress = {});
+                        const LogFn& log = {}, const ProgressFn& progress = {}, const StateHook& before_state = {});
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const std::string& cell);

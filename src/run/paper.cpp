@@ -1,0 +1,246 @@
+#include "run/paper.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/summary.hpp"
+
+namespace celldry {
+namespace fs = std::filesystem;
+
+std::vector<double> parse_states(const std::string& text) {
+  std::vector<double> xs;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::size_t used = 0;
+    double x = 0;
+    try { x = std::stod(item, &used); } catch (...) { used = 0; }
+    if (used == 0 || used != item.size() || !(x > 0 && x <= 1))
+      throw InputError(fmt::format("--states: '{}' is not allowed; allowed: comma-separated X/X0 values in (0, 1], "
+                                   "e.g. 1,0.9,0.7,0.5,0.3,0.1", item));
+    xs.push_back(x);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return xs;
+}
+
+std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
+
+SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
+  Model model;
+  State init;
+  initialise(p, res, model, init);
+  SeriesResult r = run_series(model, init, xs, out.log, out.progress, out.before_state);
+  for (const auto& st : r.states) {
+    ProcedureResult pr;
+    pr.fresh = r.fresh;
+    if (st.x_over_x0 < 1.0) pr.dried = st;
+    pr.n_fluid = r.n_fluid;
+    pr.n_wall = r.n_wall;
+    const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
+    write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
+    write_file_atomic((dir / "history.csv").string(), history_csv(st));
+  }
+  write_file_atomic((fs::path(out.dir) / "series.csv").string(), series_csv(r, p.cell_name));
+  return r;
+}
+
+const std::vector<Table3Row>& paper_table3() {
+  static const std::vector<Table3Row> rows = {{"apple", 0.81, 0.90, 0.90, 1.0},
+                                              {"potato", 0.86, 0.93, 0.93, 1.0},
+                                              {"grape", 0.77, 0.88, 0.88, 1.0},
+                                              {"carrot", 0.45, 0.67, 0.67, 1.0}};
+  return rows;
+}
+
+const std::vector<Alternative>& paper_alternatives() {
+  static const std::vector<Alternative> alts = {
+      {"default", {}},
+      {"two-sided contraction (wall.contraction_mode=two_sided)", {"wall.contraction_mode=two_sided"}},
+      {"dried fluid mass scaled with the contraction (procedure.dried_fluid_mass=scaled)",
+       {"procedure.dried_fluid_mass=scaled"}},
+      {"no mass transfer (fluid.mass_transfer=false)", {"fluid.mass_transfer=false"}},
+  };
+  return alts;
+}
+
+namespace {
+
+struct Ratios {
+  bool ok = false;
+  double A = NAN, D = NAN, P = NAN, R = NAN, V = NAN, S = NAN, mce = NAN;
+  double dA = NAN, dD = NAN, dP = NAN, dR = NAN;  // spread over the views, relative to the fresh mean
+};
+
+Ratios ratios(const StateResult& fresh, const StateResult& st) {
+  Ratios q;
+  q.ok = fresh.ok() && st.ok();
+  if (!q.ok) return q;
+  const auto& f = fresh.metrics.projected.mean;
+  const auto& m = st.metrics.projected.mean;
+  const auto& s = st.metrics.projected.spread;
+  q.A = m.area / f.area;
+  q.D = m.diameter / f.diameter;
+  q.P = m.perimeter / f.perimeter;
+  q.R = m.roundness / f.roundness;
+  q.dA = s.area / f.area;
+  q.dD = s.diameter / f.diameter;
+  q.dP = s.perimeter / f.perimeter;
+  q.dR = s.roundness / f.roundness;
+  q.V = st.metrics.wall.volume / fresh.metrics.wall.volume;
+  q.S = st.metrics.wall.area / fresh.metrics.wall.area;
+  q.mce = st.metrics.consistency.mce;
+  return q;
+}
+
+const StateResult* find_state(const SeriesResult& r, double x) {
+  for (const auto& st : r.states)
+    if (std::abs(st.x_over_x0 - x) < 1e-12) return &st;
+  return nullptr;
+}
+
+}  // namespace
+
+PaperResult run_paper(const PaperOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PaperResult res;
+  const auto& t3 = paper_table3();
+  // validate every cell's configuration before the long run starts
+  for (const auto& row : t3) {
+    Model m;
+    State s;
+    initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
+  }
+  for (const auto& row : t3) {
+    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}};
+    res.cells.emplace_back(row.cell, write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so));
+    res.all_ok = res.all_ok && res.cells.back().second.all_ok();
+  }
+  const double series_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // alternative readings: fresh + X/X0 = 0.1 of every cell
+  struct AltRow { std::string cell, label; Ratios q; double wall_time = 0; std::string stop; };
+  std::vector<AltRow> alt_rows;
+  if (opt.alternatives) {
+    for (const auto& alt : paper_alternatives())
+      for (const auto& row : t3) {
+        auto sets = opt.sets;
+        sets.insert(sets.end(), alt.sets.begin(), alt.sets.end());
+        Model m;
+        State s;
+        initialise(load_params(row.cell, sets), opt.alternatives_resolution, m, s);
+        const auto ta = std::chrono::steady_clock::now();
+        if (opt.log) opt.log(fmt::format("alternative reading '{}', {}:", alt.label, row.cell));
+        const auto pr = run_procedure(m, s, 0.1, opt.log, opt.progress);
+        AltRow ar{row.cell, alt.label, {}, 0, pr.target().outcome.stop_reason};
+        if (pr.dried) ar.q = ratios(pr.fresh, *pr.dried);
+        ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+        alt_rows.push_back(ar);
+      }
+  }
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // table3.csv
+  const double x_end = 0.1;
+  std::string csv = "cell,quantity,model,paper,difference,spread_over_views\n";
+  std::string table =
+      "| cell | A/A0 model | paper | D/D0 model | paper | P/P0 model | paper | R/R0 model | paper | max abs difference |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<double> d_end;
+  for (std::size_t c = 0; c < res.cells.size(); ++c) {
+    const auto& [cell, r] = res.cells[c];
+    const StateResult* last = find_state(r, x_end);
+    const Ratios q = last ? ratios(r.fresh, *last) : Ratios{};
+    const double model[4] = {q.A, q.D, q.P, q.R};
+    const double spread[4] = {q.dA, q.dD, q.dP, q.dR};
+    const double paper[4] = {t3[c].A, t3[c].D, t3[c].P, t3[c].R};
+    const char* names[4] = {"A/A0", "D/D0", "P/P0", "R/R0"};
+    table += "| " + cell;
+    double worst = 0;
+    for (int k = 0; k < 4; ++k) {
+      csv += q.ok ? fmt::format("{},{},{:.4f},{:.2f},{:+.4f},{:.4f}\n", cell, names[k], model[k], paper[k],
+                                model[k] - paper[k], spread[k])
+                  : fmt::format("{},{},nan,{:.2f},nan,nan\n", cell, names[k], paper[k]);
+      table += q.ok ? fmt::format(" | {:.3f} ± {:.3f} | {:.2f}", model[k], 0.5 * spread[k], paper[k])
+                    : fmt::format(" | failed | {:.2f}", paper[k]);
+      if (q.ok) worst = std::max(worst, std::abs(model[k] - paper[k]));
+    }
+    table += q.ok ? fmt::format(" | {:.3f} |\n", worst) : " | - |\n";
+    d_end.push_back(q.D);
+  }
+  const std::string table3_path = (fs::path(opt.out_dir) / "table3.csv").string();
+  if (find_state(res.cells.front().second, x_end)) write_file_atomic(table3_path, csv);
+
+  // report.md
+  std::string rep = fmt::format("# celldry {}: replication of Rathnayaka et al., Soft Matter 2018\n\n", version_string());
+  {
+    Model m;
+    State s;
+    initialise(load_params("apple", opt.sets), opt.resolution, m, s);
+    const auto oo = outline_options(m);
+    rep += fmt::format(
+        "Resolution: {}. Wall time: {:.1f} s in all ({:.1f} s for the four series). Ratios are normalised by the "
+        "fresh state. Shape metrics: the cell's orthographic projection along x, y and z ({} outline, pixel = R0/{:g}, "
+        "{:.3g} um for apple), averaged over the three views; ± is half the spread (max - min) over the views.\n\n",
+        to_string(opt.resolution), res.wall_time, series_time, oo.method, m.p.pixels_per_radius, oo.pixel * 1e6);
+  }
+  rep += "## Table 3 (X/X0 = 0.1)\n\n" + table;
+  rep += "\n## Every state\n\nV/V0 and S/S0 are the true 3-D volume and wall area of the wall polyhedron.\n\n"
+         "| cell | X/X0 | steady | stop reason | MCE [%] | A/A0 | D/D0 | P/P0 | R/R0 | V/V0 | S/S0 | steps | wall time [s] |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  bool monotone = true, round = true, stable = true, mce_ok = true;
+  for (const auto& [cell, r] : res.cells) {
+    double prev = 2.0;
+    for (const auto& st : r.states) {
+      const Ratios q = ratios(r.fresh, st);
+      rep += q.ok ? fmt::format("| {} | {:g} | yes | {} | {:+.3f} | {:.4f} | {:.4f} ± {:.4f} | {:.4f} | {:.4f} | {:.4f} | "
+                                "{:.4f} | {} | {:.1f} |\n",
+                                cell, st.x_over_x0, st.outcome.stop_reason, 100 * q.mce, q.A, q.D, 0.5 * q.dD, q.P, q.R,
+                                q.V, q.S, st.outcome.steps, st.outcome.wall_time)
+                  : fmt::format("| {} | {:g} | **no** | {} | - | - | - | - | - | - | - | {} | {:.1f} |\n", cell,
+                                st.x_over_x0, st.outcome.stop_reason, st.outcome.steps, st.outcome.wall_time);
+      stable = stable && st.ok();
+      if (q.ok) {
+        monotone = monotone && q.D <= prev + 1e-9;
+        prev = q.D;
+        round = round && st.metrics.projected.mean.roundness > 0.98;
+        mce_ok = mce_ok && std::abs(q.mce) < 0.01;
+      }
+    }
+  }
+  auto mark = [](bool b) { return b ? "met" : "**NOT met**"; };
+  auto finite_all = [&]() { return std::all_of(d_end.begin(), d_end.end(), [](double d) { return std::isfinite(d); }); };
+  const bool have_end = d_end.size() == 4 && finite_all();
+  const bool carrot_most = have_end && d_end[3] < std::min({d_end[0], d_end[1], d_end[2]});
+  const bool potato_least = have_end && d_end[1] > std::max({d_end[0], d_end[2], d_end[3]});
+  rep += fmt::format("\n## Qualitative checks (MODEL section 8)\n\n- monotone shrinkage with drying: {}\n"
+                     "- carrot shrinks most (smallest D/D0 at X/X0 = 0.1): {}\n"
+                     "- potato shrinks least: {}\n- cells stay round (roundness > 0.98 in every state): {}\n"
+                     "- every state steady down to X/X0 = 0.1: {}\n- |MCE| < 1% in every state: {}\n",
+                     mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable), mark(mce_ok));
+  if (!alt_rows.empty()) {
+    rep += fmt::format(
+        "\n## Alternative readings (MODEL section 9), {} resolution, X/X0 = 0.1\n\n"
+        "How the result moves when one open choice is read differently; the default row is the same model at this "
+        "resolution.\n\n| reading | cell | stop reason | A/A0 | D/D0 | V/V0 | MCE [%] | wall time [s] |\n"
+        "|---|---|---|---|---|---|---|---|\n",
+        to_string(opt.alternatives_resolution));
+    for (const auto& a : alt_rows)
+      rep += a.q.ok ? fmt::format("| {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:+.3f} | {:.1f} |\n", a.label, a.cell,
+                                  a.stop, a.q.A, a.q.D, a.q.V, 100 * a.q.mce, a.wall_time)
+                    : fmt::format("| {} | {} | {} | - | - | - | - | {:.1f} |\n", a.label, a.cell, a.stop, a.wall_time);
+  }
+  rep += "\nSee docs/model-choices.md for every modelling choice behind these numbers.\n";
+  write_file_atomic((fs::path(opt.out_dir) / "report.md").string(), rep);
+  return res;
+}
+
+}  // namespace celldry

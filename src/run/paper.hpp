@@ -1,0 +1,63 @@
+// The written products of a series and of the paper replication: per-state summaries, series.csv,
+// table3.csv and report.md. Every file is written atomically; a failed state is recorded, not lost.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "run/series.hpp"
+
+namespace celldry {
+
+/// Where and how a series writes its files.
+struct SeriesOutput {
+  std::string dir;
+  LogFn log;
+  ProgressFn progress;
+  StateHook before_state;
+};
+
+/// Runs the series of one cell and writes DIR/series.csv and DIR/state_<X>/{summary.json,history.csv}.
+SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
+
+/// Parses "1,0.9,0.5" into X/X0 values in (0, 1]; InputError naming the bad item otherwise.
+std::vector<double> parse_states(const std::string& text);
+std::string state_dir_name(double x_over_x0);
+
+/// The paper's Table 3 at X/X0 = 0.1 (MODEL section 8).
+struct Table3Row {
+  const char* cell;
+  double A, D, P, R;
+};
+const std::vector<Table3Row>& paper_table3();
+
+struct PaperOptions {
+  Resolution resolution = Resolution::Paper;
+  std::vector<std::string> sets;          // applied to all four cells
+  std::vector<double> states = {1.0, 0.9, 0.7, 0.5, 0.3, 0.1};
+  std::string out_dir = "celldry-paper";
+  /// Re-run fresh + X/X0 = 0.1 of every cell under the main alternative readings of MODEL section 9
+  /// at `alternatives_resolution` and report how the result moves.
+  bool alternatives = true;
+  Resolution alternatives_resolution = Resolution::Coarse;
+  LogFn log;
+  ProgressFn progress;
+};
+
+/// One alternative reading: a label and the --set overrides that select it.
+struct Alternative {
+  std::string label;
+  std::vector<std::string> sets;
+};
+const std::vector<Alternative>& paper_alternatives();
+
+struct PaperResult {
+  std::vector<std::pair<std::string, SeriesResult>> cells;
+  double wall_time = 0;
+  bool all_ok = true;
+};
+
+/// Runs the four presets' series and writes DIR/<cell>/..., DIR/table3.csv and DIR/report.md.
+PaperResult run_paper(const PaperOptions& opt);
+
+}  // namespace celldry

@@ -1,0 +1,150 @@
+// The moisture series and the paper replication at coarse resolution (label "long"): the files
+// they write, the shape of the results, and that a failed state is recorded while the others stay.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "run/paper.hpp"
+
+using namespace celldry;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// CSV rows (comment lines skipped) as maps from the header's column names.
+std::vector<std::map<std::string, std::string>> read_csv(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(item);
+    return out;
+  };
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) { header = split(line); continue; }
+    const auto cells = split(line);
+    EXPECT_EQ(cells.size(), header.size()) << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < std::min(cells.size(), header.size()); ++i) row[header[i]] = cells[i];
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("celldry-test-" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Series, CoarseAppleShrinksMonotonicallyAndEveryStateIsConsistent) {
+  const fs::path dir = fresh_dir("series");
+  const std::vector<double> xs = {1.0, 0.7, 0.4, 0.1};
+  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, SeriesOutput{dir.string(), {}, {}, {}});
+  EXPECT_TRUE(r.all_ok());
+  const auto rows = read_csv(dir / "series.csv");
+  ASSERT_EQ(rows.size(), xs.size());
+  double prev_d = 2, prev_a = 2;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& row = rows[i];
+    EXPECT_DOUBLE_EQ(std::stod(row.at("x_over_x0")), xs[i]);
+    EXPECT_EQ(row.at("steady"), "true") << row.at("stop_reason");
+    const double d = std::stod(row.at("diameter_ratio")), a = std::stod(row.at("area_ratio"));
+    EXPECT_LT(std::abs(std::stod(row.at("mce"))), 0.01) << "X/X0 = " << xs[i];
+    if (i == 0) {
+      EXPECT_DOUBLE_EQ(d, 1.0);
+      EXPECT_DOUBLE_EQ(a, 1.0);
+      EXPECT_DOUBLE_EQ(std::stod(row.at("perimeter_ratio")), 1.0);
+      EXPECT_DOUBLE_EQ(std::stod(row.at("roundness_ratio")), 1.0);
+      EXPECT_DOUBLE_EQ(std::stod(row.at("volume_ratio")), 1.0);
+    } else {
+      EXPECT_LT(d, prev_d) << "X/X0 = " << xs[i];
+      EXPECT_LT(a, prev_a) << "X/X0 = " << xs[i];
+    }
+    EXPECT_NEAR(std::stod(row.at("roundness_ratio")), 1.0, 0.02);
+    EXPECT_NEAR(std::stod(row.at("turgor_kpa")), 200.0 * xs[i], 1e-9);
+    prev_d = d;
+    prev_a = a;
+  }
+  // one summary per state, with the parameters, version and seed
+  for (double x : xs) {
+    const auto j = nlohmann::json::parse(read(dir / state_dir_name(x) / "summary.json"));
+    EXPECT_EQ(j.at("cell"), "apple");
+    EXPECT_TRUE(j.contains("celldry_version"));
+    EXPECT_TRUE(j.contains("seed"));
+    EXPECT_TRUE(j.at("parameters").contains("cell.radius_um"));
+    EXPECT_EQ(j.at("projected").at("views").size(), 3u);
+  }
+}
+
+TEST(Series, AFailedStateIsRecordedAndTheOthersAreKept) {
+  const fs::path dir = fresh_dir("series-failed");
+  const std::vector<double> xs = {1.0, 0.5, 0.1};
+  SeriesOutput out{dir.string(), {}, {}, {}};
+  // a NaN in one fluid particle of the X/X0 = 0.5 state only
+  out.before_state = [](Simulation& sim, double x) {
+    if (x == 0.5) sim.mutable_state().vf[5].y = std::nan("");
+  };
+  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, out);
+  EXPECT_FALSE(r.all_ok());
+  const auto rows = read_csv(dir / "series.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].at("steady"), "true");
+  EXPECT_EQ(rows[1].at("steady"), "false");
+  EXPECT_EQ(rows[1].at("stop_reason"), "non_finite");
+  EXPECT_EQ(rows[1].at("diameter_ratio"), "nan");
+  EXPECT_EQ(rows[2].at("steady"), "true");
+  EXPECT_LT(std::stod(rows[2].at("diameter_ratio")), 1.0);
+  const auto j = nlohmann::json::parse(read(dir / "state_0.5" / "summary.json"));
+  EXPECT_EQ(j.at("stop_reason"), "non_finite");
+  EXPECT_EQ(j.at("failure").at("ids"), nlohmann::json::array({5}));
+}
+
+TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
+  const fs::path dir = fresh_dir("paper");
+  PaperOptions opt;
+  opt.resolution = Resolution::Coarse;
+  opt.out_dir = dir.string();
+  const auto r = run_paper(opt);
+  EXPECT_TRUE(r.all_ok);
+  const auto rows = read_csv(dir / "table3.csv");
+  ASSERT_EQ(rows.size(), 16u);  // 4 cells x A/A0, D/D0, P/P0, R/R0
+  const char* cells[4] = {"apple", "potato", "grape", "carrot"};
+  const char* quantities[4] = {"A/A0", "D/D0", "P/P0", "R/R0"};
+  for (int c = 0; c < 4; ++c)
+    for (int q = 0; q < 4; ++q) {
+      const auto& row = rows[4 * c + q];
+      EXPECT_EQ(row.at("cell"), cells[c]);
+      EXPECT_EQ(row.at("quantity"), quantities[q]);
+      const double model = std::stod(row.at("model")), paper = std::stod(row.at("paper"));
+      EXPECT_TRUE(std::isfinite(model));
+      EXPECT_GT(model, 0.2);
+      EXPECT_LE(model, 1.05);
+      EXPECT_NEAR(std::stod(row.at("difference")), model - paper, 1e-4);
+    }
+  const std::string rep = read(dir / "report.md");
+  for (const char* section : {"## Table 3", "## Every state", "## Qualitative checks", "## Alternative readings"})
+    EXPECT_NE(rep.find(section), std::string::npos) << section;
+  EXPECT_NE(rep.find("every state steady down to X/X0 = 0.1: met"), std::string::npos) << rep;
+  for (const char* cell : cells) EXPECT_TRUE(fs::exists(dir / cell / "series.csv")) << cell;
+}
