@@ -40,6 +40,7 @@ add_library(celldry_lib
   src/run/series.cpp
   src/run/paper.cpp
   src/io/summary.cpp
+  src/io/dump.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
 target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})
@@ -52,6 +53,7 @@ target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlpl
 add_executable(celldry app/main.cpp)
 target_compile_options(celldry PRIVATE ${CELLDRY_WARNINGS})
 target_link_libraries(celldry PRIVATE celldry_lib CLI11::CLI11)
+target_compile_definitions(celldry PRIVATE CELLDRY_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python")
 
 if(CELLDRY_BUILD_TESTS)
   enable_testing()

@@ -1,18 +1,23 @@
 // celldry command-line program: the only place that knows about argv, the terminal and files.
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "config/params.hpp"
 #include "core/error.hpp"
+#include "io/dump.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
 #include "run/paper.hpp"
@@ -28,9 +33,17 @@ struct CommonOptions {
   std::string resolution = "paper";
   std::vector<std::string> sets;
   int threads = 0;
+  std::int64_t dump_every = 0;
 };
 
-void add_common(CLI::App* sub, CommonOptions& o) {
+void add_dump_option(CLI::App* sub, std::int64_t& every) {
+  sub->add_option("--dump-every", every,
+                  "also write a trajectory frame every N steps (trajectory.xyz, trajectory.pvd + trajectory/*.vtp); "
+                  "the final state of every state is always written as final.xyz, final.data, final.vtp")
+      ->check(CLI::Range(static_cast<std::int64_t>(1), static_cast<std::int64_t>(1) << 40));
+}
+
+void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
   sub->add_option("cell", o.cell, "preset (apple, potato, grape, carrot) or a TOML file")->required();
   sub->add_option("--resolution", o.resolution,
                   "paper: the paper's particle counts (default); coarse: ~600 wall particles, fluid count and h "
@@ -40,6 +53,7 @@ void add_common(CLI::App* sub, CommonOptions& o) {
       ->allow_extra_args(false);
   sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 4096));
+  if (with_dump) add_dump_option(sub, o.dump_every);
 }
 
 void set_threads(int n) {
@@ -70,6 +84,8 @@ void print_derived(const Model& m) {
              L.wall_spring, L.wall_damped, L.coupling);
 }
 
+void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
+
 int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir) {
   set_threads(o.threads);
   if (!(moisture > 0 && moisture <= 1))
@@ -80,8 +96,26 @@ int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir)
   initialise(p, parse_resolution(o.resolution), model, init);
   print_derived(model);
   const auto t0 = std::chrono::steady_clock::now();
-  auto log = [](const std::string& s) { fmt::print(stderr, "{}\n", s); };
-  ProcedureResult r = run_procedure(model, init, moisture, log, print_progress);
+  namespace fs = std::filesystem;
+  std::unique_ptr<TrajectoryWriter> traj;
+  SeriesHooks hooks;
+  hooks.before_state = [&](Simulation& sim, double x) {
+    if (o.dump_every > 0 && x == moisture) {
+      traj = std::make_unique<TrajectoryWriter>(out_dir);
+      sim.set_observer(o.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
+    }
+  };
+  hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
+    traj.reset();
+    const bool target = st.x_over_x0 == moisture;
+    write_snapshot(sim.model(), sim.state(), target ? out_dir : (fs::path(out_dir) / "fresh").string(), "final");
+  };
+  const SeriesResult sr = run_series(model, init, {moisture}, log_line, print_progress, hooks);
+  ProcedureResult r;
+  r.fresh = sr.fresh;
+  if (moisture < 1.0 && sr.fresh.ok()) r.dried = sr.states.front();
+  r.n_fluid = sr.n_fluid;
+  r.n_wall = sr.n_wall;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   auto j = summary_json(model, r, wall);
   const std::string path = (std::filesystem::path(out_dir) / "summary.json").string();
@@ -109,16 +143,15 @@ int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir)
   return kExitOk;
 }
 
-void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
-
-SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir) {
+SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir,
+                             std::int64_t dump_every) {
   {
     Model model;
     State init;
     initialise(p, res, model, init);
     print_derived(model);
   }
-  SeriesResult r = write_series(p, res, xs, SeriesOutput{dir, log_line, print_progress, {}});
+  SeriesResult r = write_series(p, res, xs, SeriesOutput{dir, log_line, print_progress, {}, dump_every});
   fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, dir);
   for (const auto& st : r.states)
     fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
@@ -130,12 +163,43 @@ int cmd_series(const CommonOptions& o, const std::string& states, const std::str
   set_threads(o.threads);
   const auto xs = parse_states(states);
   Params p = load_params(o.cell, o.sets);
-  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir);
+  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.dump_every);
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
+/// Runs python/celldry_plot.py on an output folder with Debian's python3 (matplotlib).
+int cmd_plot(const std::string& dir, const std::string& out, const std::string& formats) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir))
+    throw InputError(fmt::format("plot: folder '{}' does not exist; allowed: an output folder of run, series or paper", dir));
+  const char* env_script = std::getenv("CELLDRY_PLOT_SCRIPT");
+  const std::string script = env_script ? env_script : std::string(CELLDRY_PYTHON_DIR) + "/celldry_plot.py";
+  if (!fs::is_regular_file(script))
+    throw IoError(fmt::format("plot: the figure script '{}' is missing (set CELLDRY_PLOT_SCRIPT)", script));
+  const char* env_python = std::getenv("CELLDRY_PYTHON");
+  const std::string python = env_python ? env_python : (fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3");
+  std::vector<std::string> args = {python, script, dir, "--formats", formats};
+  if (!out.empty()) { args.push_back("--out"); args.push_back(out); }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw IoError("plot: cannot start the figure script (fork failed)");
+  if (pid == 0) {
+    execvp(argv[0], argv.data());
+    std::fprintf(stderr, "plot: cannot run '%s' (needs Debian's python3 with python3-matplotlib)\n", argv[0]);
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status)) throw IoError("plot: the figure script did not finish");
+  const int rc = WEXITSTATUS(status);
+  if (rc == 0) return kExitOk;
+  return rc == 2 ? kExitInputError : kExitIoError;
+}
+
 int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& states,
-              bool alternatives, const std::string& out_dir) {
+              bool alternatives, std::int64_t dump_every, const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
   opt.resolution = parse_resolution(resolution);
@@ -143,6 +207,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.states = parse_states(states);
   opt.out_dir = out_dir;
   opt.alternatives = alternatives;
+  opt.dump_every = dump_every;
   opt.log = log_line;
   opt.progress = print_progress;
   const PaperResult r = run_paper(opt);
@@ -154,7 +219,10 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
                  st.ok() && sr.fresh.ok() ? st.metrics.projected.mean.diameter / sr.fresh.metrics.projected.mean.diameter
                                           : std::nan(""));
   fmt::print("wrote {}/table3.csv and {}/report.md ({:.1f} s)\n", out_dir, out_dir, r.wall_time);
-  return r.all_ok ? kExitOk : kExitNumericalFailure;
+  const int plot_rc = cmd_plot(out_dir, "", "png,svg");
+  if (plot_rc != kExitOk) fmt::print(stderr, "error: the figures were not drawn (celldry plot {} exited {})\n", out_dir, plot_rc);
+  if (!r.all_ok) return kExitNumericalFailure;
+  return plot_rc;
 }
 
 int cmd_check(const CommonOptions& o) {
@@ -201,6 +269,8 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
+  std::int64_t paper_dump_every = 0;
+  add_dump_option(paper, paper_dump_every);
   bool no_alternatives = false;
   paper->add_flag("--no-alternatives", no_alternatives,
                   "skip the alternative readings (fresh + X/X0 = 0.1 of every cell at coarse resolution under "
@@ -208,7 +278,14 @@ int main(int argc, char** argv) {
 
   CommonOptions check_o;
   auto* check = app.add_subcommand("check", "validate a configuration and print the derived quantities without running");
-  add_common(check, check_o);
+  add_common(check, check_o, false);
+
+  std::string plot_dir, plot_out, plot_formats = "png,svg";
+  auto* plot = app.add_subcommand("plot", "draw the figures of an existing output folder (run, series or paper) "
+                                          "without re-running: DIR/figures/*.png and *.svg");
+  plot->add_option("dir", plot_dir, "output folder of celldry run, series or paper")->required();
+  plot->add_option("--out", plot_out, "figure folder (default DIR/figures)");
+  plot->add_option("--formats", plot_formats, "comma-separated: png, svg, pdf (default png,svg)");
 
   bool schema_json_flag = false;
   auto* schema = app.add_subcommand("schema", "list every configuration key with unit, default, bounds and description");
@@ -223,7 +300,8 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(run_o, moisture, out_dir);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);
-    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_dump_every, paper_out);
+    if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());
       return kExitOk;

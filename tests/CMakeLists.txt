@@ -15,6 +15,7 @@ celldry_test(test_forces unit)
 celldry_test(test_config unit)
 celldry_test(test_geometry unit)
 celldry_test(test_metrics unit)
+celldry_test(test_dump unit)
 celldry_test(test_membrane validation)
 celldry_test(test_cell long)
 celldry_test(test_series long)
@@ -22,3 +23,7 @@ celldry_test(test_series long)
 add_test(NAME cli_refuses_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)
 set_tests_properties(cli_refuses_bad_input PROPERTIES LABELS unit)
+
+add_test(NAME plot_figures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/plot-tmp)
+set_tests_properties(plot_figures PROPERTIES LABELS long ENVIRONMENT "PATH=/usr/bin:/bin")

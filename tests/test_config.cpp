@@ -66,7 +66,9 @@ TEST(Presets, CarryThePapersTableOneValues) {
     EXPECT_DOUBLE_EQ(p.bending_stiffness, 1e-10);
     EXPECT_DOUBLE_EQ(p.contraction_stiffness, 1e4);
     EXPECT_DOUBLE_EQ(p.compression_modulus, 20e6);
-    EXPECT_DOUBLE_EQ(p.time_step, 1e-9);
+    // Table 2's dt = 1e-9 s, except carrot: its damped, contracted wall is unstable at 1e-9 s
+    // (docs/model-choices.md, "Time step"; Config.RefusesCarrotAtThePapersTimeStep)
+    EXPECT_DOUBLE_EQ(p.time_step, r.name == std::string("carrot") ? 8e-10 : 1e-9);
   }
 }
 
@@ -134,6 +136,19 @@ TEST(Config, RefusesTimeStepAboveStabilityLimit) {
   const std::string msg = refusal([&] { initialise(load_params("apple", {"numerics.time_step_s=1e-8"}), Resolution::Paper, m, s); });
   EXPECT_NE(msg.find("numerics.time_step_s"), std::string::npos) << msg;
   EXPECT_NE(msg.find("stability limit"), std::string::npos) << msg;
+}
+
+TEST(Config, RefusesCarrotAtThePapersTimeStep) {
+  Model m;
+  State s;
+  const std::string msg =
+      refusal([&] { initialise(load_params("carrot", {"numerics.time_step_s=1e-9"}), Resolution::Paper, m, s); });
+  EXPECT_NE(msg.find("damped contracted wall"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("allowed: a time step <="), std::string::npos) << msg;
+  // the limit is a property of the model: between the preset's step and the paper's
+  initialise(load_params("carrot"), Resolution::Paper, m, s);
+  EXPECT_GT(m.limits.wall_damped, 8e-10);
+  EXPECT_LT(m.limits.wall_damped, 1e-9);
 }
 
 TEST(Config, SchemaListsEveryKeyWithUnitAndDefault) {

@@ -60,7 +60,7 @@ fs::path fresh_dir(const std::string& name) {
 TEST(Series, CoarseAppleShrinksMonotonicallyAndEveryStateIsConsistent) {
   const fs::path dir = fresh_dir("series");
   const std::vector<double> xs = {1.0, 0.7, 0.4, 0.1};
-  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, SeriesOutput{dir.string(), {}, {}, {}});
+  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, SeriesOutput{dir.string(), {}, {}, {}, 0});
   EXPECT_TRUE(r.all_ok());
   const auto rows = read_csv(dir / "series.csv");
   ASSERT_EQ(rows.size(), xs.size());
@@ -100,9 +100,9 @@ TEST(Series, CoarseAppleShrinksMonotonicallyAndEveryStateIsConsistent) {
 TEST(Series, AFailedStateIsRecordedAndTheOthersAreKept) {
   const fs::path dir = fresh_dir("series-failed");
   const std::vector<double> xs = {1.0, 0.5, 0.1};
-  SeriesOutput out{dir.string(), {}, {}, {}};
+  SeriesOutput out{dir.string(), {}, {}, {}, 0};
   // a NaN in one fluid particle of the X/X0 = 0.5 state only
-  out.before_state = [](Simulation& sim, double x) {
+  out.hooks.before_state = [](Simulation& sim, double x) {
     if (x == 0.5) sim.mutable_state().vf[5].y = std::nan("");
   };
   const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, out);

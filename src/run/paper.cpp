@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "io/dump.hpp"
 #include "io/summary.hpp"
 
 namespace celldry {
@@ -38,7 +40,24 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
   Model model;
   State init;
   initialise(p, res, model, init);
-  SeriesResult r = run_series(model, init, xs, out.log, out.progress, out.before_state);
+  // dumps: the final state of every state always, a trajectory on request
+  std::unique_ptr<TrajectoryWriter> traj;
+  SeriesHooks hooks;
+  hooks.before_state = [&](Simulation& sim, double x) {
+    if (out.hooks.before_state) out.hooks.before_state(sim, x);
+    if (out.dump_every > 0) {
+      traj = std::make_unique<TrajectoryWriter>((fs::path(out.dir) / state_dir_name(x)).string());
+      sim.set_observer(out.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
+    }
+  };
+  hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
+    if (out.hooks.after_state) out.hooks.after_state(sim, st);
+    traj.reset();
+    const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
+    write_snapshot(sim.model(), sim.state(), dir.string(), "final");
+    write_file_atomic((dir / "history.csv").string(), history_csv(st));
+  };
+  SeriesResult r = run_series(model, init, xs, out.log, out.progress, hooks);
   for (const auto& st : r.states) {
     ProcedureResult pr;
     pr.fresh = r.fresh;
@@ -47,7 +66,6 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
     pr.n_wall = r.n_wall;
     const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
     write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
-    write_file_atomic((dir / "history.csv").string(), history_csv(st));
   }
   write_file_atomic((fs::path(out.dir) / "series.csv").string(), series_csv(r, p.cell_name));
   return r;
@@ -120,7 +138,7 @@ PaperResult run_paper(const PaperOptions& opt) {
     initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
   }
   for (const auto& row : t3) {
-    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}};
+    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}, opt.dump_every};
     res.cells.emplace_back(row.cell, write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so));
     res.all_ok = res.all_ok && res.cells.back().second.all_ok();
   }
@@ -237,6 +255,16 @@ PaperResult run_paper(const PaperOptions& opt) {
       rep += a.q.ok ? fmt::format("| {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:+.3f} | {:.1f} |\n", a.label, a.cell,
                                   a.stop, a.q.A, a.q.D, a.q.V, 100 * a.q.mce, a.wall_time)
                     : fmt::format("| {} | {} | {} | - | - | - | - | {:.1f} |\n", a.label, a.cell, a.stop, a.wall_time);
+  }
+  if (opt.link_figures) {
+    rep += "\n## Figures\n\nDrawn by `celldry plot` (python/celldry_plot.py) from the files in this folder.\n\n"
+           "- D/D0 of all cells: ![D/D0](figures/diameter_all_cells.png)\n";
+    for (const auto& [cell, r] : res.cells)
+      rep += fmt::format("- {0}: [ratios](figures/{0}_ratios.png), [3-D views](figures/{0}_states_3d.png), "
+                         "[sections](figures/{0}_states_section.png), [convergence](figures/{0}_convergence.png)\n",
+                         cell);
+    rep += "\nParticle files of every state's final steady state: `<cell>/state_<X>/final.xyz` (OVITO), `final.data` "
+           "(LAMMPS data with the wall bonds), `final.vtp`/`final.pvd` (ParaView).\n";
   }
   rep += "\nSee docs/model-choices.md for every modelling choice behind these numbers.\n";
   write_file_atomic((fs::path(opt.out_dir) / "report.md").string(), rep);

@@ -1,6 +1,7 @@
 // The written products of a series and of the paper replication: per-state summaries, series.csv,
 // table3.csv and report.md. Every file is written atomically; a failed state is recorded, not lost.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,7 +15,8 @@ struct SeriesOutput {
   std::string dir;
   LogFn log;
   ProgressFn progress;
-  StateHook before_state;
+  SeriesHooks hooks;      // called before the writer's own hooks
+  std::int64_t dump_every = 0;  // trajectory frame every N steps (0: final snapshots only)
 };
 
 /// Runs the series of one cell and writes DIR/series.csv and DIR/state_<X>/{summary.json,history.csv}.
@@ -40,6 +42,8 @@ struct PaperOptions {
   /// at `alternatives_resolution` and report how the result moves.
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;
+  std::int64_t dump_every = 0;
+  bool link_figures = true;  // report.md links the figures that `celldry plot` draws
   LogFn log;
   ProgressFn progress;
 };

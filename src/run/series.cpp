@@ -15,14 +15,17 @@ bool SeriesResult::all_ok() const {
 }
 
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& xs, const LogFn& log,
-                        const ProgressFn& progress, const StateHook& before_state) {
+                        const ProgressFn& progress, const SeriesHooks& hooks) {
   const auto t0 = std::chrono::steady_clock::now();
   SeriesResult r;
   r.n_fluid = initial.n_fluid();
   r.n_wall = initial.n_wall();
   Simulation base(model, initial);
   base.set_moisture(1.0);
+  if (hooks.before_state) hooks.before_state(base, 1.0);
   r.fresh = run_state(base, "fresh state", log, progress);
+  base.set_observer(0, {});
+  if (hooks.after_state) hooks.after_state(base, r.fresh);
   if (r.fresh.ok()) base.record_fresh_reference();
   for (double x : xs) {
     if (x == 1.0) { r.states.push_back(r.fresh); continue; }
@@ -37,8 +40,9 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     }
     Simulation sim = base;
     sim.set_moisture(x);
-    if (before_state) before_state(sim, x);
+    if (hooks.before_state) hooks.before_state(sim, x);
     r.states.push_back(run_state(sim, fmt::format("state X/X0={:g}", x), log, progress));
+    if (hooks.after_state) hooks.after_state(sim, r.states.back());
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

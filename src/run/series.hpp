@@ -15,12 +15,17 @@ struct SeriesResult {
   bool all_ok() const;
 };
 
-/// Called with the simulation of each dried state after its moisture is set and before it runs
-/// (observers, dumps, fault injection in tests).
-using StateHook = std::function<void(Simulation& sim, double x_over_x0)>;
+/// Optional calls around every state (the fresh one included): observers and dumps, fault
+/// injection in tests.
+struct SeriesHooks {
+  /// after the state's moisture is set, before it runs
+  std::function<void(Simulation& sim, double x_over_x0)> before_state;
+  /// after it ran (steady or not), with its result
+  std::function<void(const Simulation& sim, const StateResult& result)> after_state;
+};
 
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
-                        const LogFn& log = {}, const ProgressFn& progress = {}, const StateHook& before_state = {});
+                        const LogFn& log = {}, const ProgressFn& progress = {}, const SeriesHooks& hooks = {});
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const std::string& cell);

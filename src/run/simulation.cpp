@@ -277,8 +277,11 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   const std::int64_t budget = p.max_steps;
   const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
   int oscillating_checks = 0;
+  const bool observe = observe_every_ > 0 && observer_;
+  if (observe) observer_(*this);
   while (s_.step < budget) {
     if (start_ok) step();
+    if (observe && s_.step % observe_every_ == 0) observer_(*this);
     // cheap every-step test for NaN/Inf so the first offending particles are the ones named
     const bool blown = !start_ok || !all_finite();
     if (!blown && s_.step % p.check_interval != 0 && s_.step != budget) continue;

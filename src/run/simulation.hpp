@@ -75,6 +75,11 @@ class Simulation {
   void refresh_forces();
   /// Extra uniform pressure on the wall triangles (validation of the membrane law).
   void set_imposed_pressure(double pressure_pa);
+  /// Calls `fn` from run_to_steady every `every` steps (and at the start); 0 switches it off.
+  void set_observer(std::int64_t every, std::function<void(const Simulation&)> fn) {
+    observe_every_ = every;
+    observer_ = std::move(fn);
+  }
 
  private:
   void update_smoothing_length();
@@ -86,6 +91,8 @@ class Simulation {
   std::vector<int> vertex_tri_offset_, vertex_tri_;
   std::vector<double> tri_area0_;
   double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
+  std::int64_t observe_every_ = 0;
+  std::function<void(const Simulation&)> observer_;
 };
 
 }  // namespace celldry

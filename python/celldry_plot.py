@@ -1,0 +1,267 @@
+#!/usr/bin/env python3
+"""Figures from a celldry output folder, without re-running anything.
+
+Usage: celldry_plot.py DIR [--out FIGDIR] [--formats png,svg]
+
+DIR is the output of `celldry paper` (DIR/<cell>/series.csv, DIR/table3.csv), of `celldry series`
+(DIR/series.csv) or of `celldry run` (DIR/history.csv). Figures go to FIGDIR (default DIR/figures):
+  <cell>_ratios.*       A/A0, D/D0, P/P0, R/R0 against X/X0 (the paper's Fig. 8/10/12/14 layout),
+                        the paper's Table 3 point at X/X0 = 0.1 marked; failed states shown as missing
+  diameter_all_cells.*  D/D0 against X/X0 for every cell in DIR
+  <cell>_states_3d.*    every dryness state side by side, 3-D view (wall green, fluid blue; Fig. 4)
+  <cell>_states_section.*  the same, half the cell cut away (side view of the section; Fig. 5)
+  <cell>_convergence.*  kinetic energy, volume and MCE against simulated time for every state
+Needs Debian's python3-matplotlib and python3-numpy.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+# The paper's Table 3 (Rathnayaka et al., Soft Matter 2018) at X/X0 = 0.1.
+TABLE3 = {
+    "apple": {"area_ratio": 0.81, "diameter_ratio": 0.90, "perimeter_ratio": 0.90, "roundness_ratio": 1.0},
+    "potato": {"area_ratio": 0.86, "diameter_ratio": 0.93, "perimeter_ratio": 0.93, "roundness_ratio": 1.0},
+    "grape": {"area_ratio": 0.77, "diameter_ratio": 0.88, "perimeter_ratio": 0.88, "roundness_ratio": 1.0},
+    "carrot": {"area_ratio": 0.45, "diameter_ratio": 0.67, "perimeter_ratio": 0.67, "roundness_ratio": 1.0},
+}
+QUANTITIES = [("area_ratio", "A/A0"), ("diameter_ratio", "D/D0"), ("perimeter_ratio", "P/P0"), ("roundness_ratio", "R/R0")]
+WALL_GREEN, FLUID_BLUE = "#2e8b3d", "#2c6fbb"
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = [line for line in f if line.strip() and not line.startswith("#")]
+    return list(csv.DictReader(rows))
+
+
+def num(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
+
+
+def read_xyz(path):
+    """Last frame of an extended XYZ file: dict species -> (N, 3) positions in um."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    i, frame = 0, None
+    while i < len(lines):
+        n = int(lines[i].split()[0])
+        frame = lines[i + 2:i + 2 + n]
+        i += 2 + n
+    out = {}
+    for line in frame or []:
+        p = line.split()
+        out.setdefault(p[0], []).append((float(p[2]), float(p[3]), float(p[4])))
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def save(fig, figdir, name, formats):
+    paths = []
+    for fmt in formats:
+        path = os.path.join(figdir, f"{name}.{fmt}")
+        tmp = path + ".tmp." + fmt
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=fmt)
+        os.replace(tmp, path)  # atomic: no half-written figure
+        paths.append(path)
+    plt.close(fig)
+    return paths
+
+
+def find_series(root):
+    """[(cell, folder)] of the series folders under root (root itself, or root/<cell>)."""
+    found = []
+    if os.path.isfile(os.path.join(root, "series.csv")):
+        found.append((cell_name(os.path.join(root, "series.csv"), os.path.basename(os.path.abspath(root))), root))
+    for name in sorted(os.listdir(root)):
+        sub = os.path.join(root, name)
+        if os.path.isfile(os.path.join(sub, "series.csv")):
+            found.append((cell_name(os.path.join(sub, "series.csv"), name), sub))
+    order = {c: i for i, c in enumerate(TABLE3)}
+    return sorted(found, key=lambda cf: order.get(cf[0], 99))
+
+
+def cell_name(series_csv, fallback):
+    with open(series_csv) as f:
+        first = f.readline()
+    if "cell " in first:
+        return first.split("cell ", 1)[1].split(";")[0].strip()
+    return fallback
+
+
+def plot_ratios(cell, rows, figdir, formats):
+    x = np.array([num(r["x_over_x0"]) for r in rows])
+    failed = np.array([r.get("steady") != "true" for r in rows])
+    fig, axes = plt.subplots(2, 2, figsize=(8, 6.5), sharex=True)
+    for ax, (key, label) in zip(axes.flat, QUANTITIES):
+        y = np.array([num(r[key]) for r in rows])
+        spread = np.array([num(r.get(key + "_spread")) for r in rows])
+        ok = ~failed & np.isfinite(y)
+        order = np.argsort(x)
+        ax.plot(x[order], np.where(ok, y, np.nan)[order], "o-", color=WALL_GREEN, label="celldry")
+        if np.isfinite(spread).any():
+            ax.errorbar(x[ok], y[ok], yerr=0.5 * spread[ok], fmt="none", ecolor=WALL_GREEN, capsize=3)
+        for xf in x[failed]:
+            ax.axvline(xf, color="0.6", ls=":", lw=1)
+            ax.annotate("failed", (xf, 0.02), xycoords=("data", "axes fraction"), rotation=90, fontsize=7, color="0.4")
+        if cell in TABLE3:
+            ax.plot([0.1], [TABLE3[cell][key]], "s", color="crimson", label="paper, Table 3")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        lo, hi = ax.get_ylim()
+        if hi - lo < 0.1:  # keep small wiggles from looking like large changes
+            mid = 0.5 * (lo + hi)
+            ax.set_ylim(mid - 0.05, mid + 0.05)
+    for ax in axes[1]:
+        ax.set_xlabel("moisture X/X0")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"{cell}: shape ratios against moisture (mean of 3 views; bars: half the spread)")
+    return save(fig, figdir, f"{cell}_ratios", formats)
+
+
+def plot_all_diameters(series, figdir, formats):
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for cell, rows in series:
+        x = np.array([num(r["x_over_x0"]) for r in rows])
+        y = np.array([num(r["diameter_ratio"]) if r.get("steady") == "true" else math.nan for r in rows])
+        order = np.argsort(x)
+        line, = ax.plot(x[order], y[order], "o-", label=cell)
+        if cell in TABLE3:
+            ax.plot([0.1], [TABLE3[cell]["diameter_ratio"]], "s", mfc="none", color=line.get_color())
+    ax.set_xlabel("moisture X/X0")
+    ax.set_ylabel("D/D0")
+    ax.grid(alpha=0.3)
+    ax.legend(title="open squares: paper, Table 3", fontsize=8, title_fontsize=8)
+    return save(fig, figdir, "diameter_all_cells", formats)
+
+
+def state_folders(folder):
+    out = []
+    for name in os.listdir(folder):
+        if name.startswith("state_") and os.path.isdir(os.path.join(folder, name)):
+            try:
+                out.append((float(name[len("state_"):]), os.path.join(folder, name)))
+            except ValueError:
+                pass
+    return sorted(out, reverse=True)
+
+
+def plot_states(cell, folder, figdir, formats):
+    states = [(x, d) for x, d in state_folders(folder) if os.path.isfile(os.path.join(d, "final.xyz"))]
+    if not states:
+        return []
+    paths = []
+    frames = [(x, read_xyz(os.path.join(d, "final.xyz"))) for x, d in states]
+    lim = max(np.abs(f["wall"]).max() for _, f in frames if "wall" in f) * 1.05
+    # 3-D views
+    fig = plt.figure(figsize=(3.2 * len(frames), 3.4))
+    for k, (x, f) in enumerate(frames):
+        ax = fig.add_subplot(1, len(frames), k + 1, projection="3d")
+        c = f["wall"].mean(axis=0)
+        if "fluid" in f:
+            p = f["fluid"] - c
+            ax.scatter(p[:, 0], p[:, 1], p[:, 2], s=1, color=FLUID_BLUE, alpha=0.3, depthshade=False)
+        w = f["wall"] - c
+        ax.scatter(w[:, 0], w[:, 1], w[:, 2], s=2, color=WALL_GREEN, alpha=0.8)
+        ax.set_xlim(-lim, lim); ax.set_ylim(-lim, lim); ax.set_zlim(-lim, lim)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_title(f"X/X0 = {x:g}", fontsize=9)
+        ax.set_axis_off()
+    fig.suptitle(f"{cell}: wall (green) and fluid (blue) at every dryness state")
+    paths += save(fig, figdir, f"{cell}_states_3d", formats)
+    # sections: the half y > centre cut away, seen along -y
+    fig, axes = plt.subplots(1, len(frames), figsize=(2.8 * len(frames), 3.0), squeeze=False)
+    for ax, (x, f) in zip(axes[0], frames):
+        c = f["wall"].mean(axis=0)
+        for kind, color, size in (("fluid", FLUID_BLUE, 4), ("wall", WALL_GREEN, 6)):
+            if kind not in f:
+                continue
+            p = f[kind] - c
+            keep = p[:, 1] <= 0
+            order = np.argsort(p[keep, 1])  # nearer the cut plane drawn last
+            ax.scatter(p[keep, 0][order], p[keep, 2][order], s=size, color=color, alpha=0.7, linewidths=0)
+        ax.set_xlim(-lim, lim); ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_title(f"X/X0 = {x:g}", fontsize=9)
+        ax.set_xlabel("x [um]")
+    axes[0][0].set_ylabel("z [um]")
+    fig.suptitle(f"{cell}: section (half the cell cut away, y > 0 removed)")
+    paths += save(fig, figdir, f"{cell}_states_section", formats)
+    return paths
+
+
+def plot_convergence(cell, folder, figdir, formats):
+    states = [(x, d) for x, d in state_folders(folder) if os.path.isfile(os.path.join(d, "history.csv"))]
+    if not states and os.path.isfile(os.path.join(folder, "history.csv")):
+        states = [(math.nan, folder)]
+    if not states:
+        return []
+    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    for x, d in states:
+        rows = read_csv(os.path.join(d, "history.csv"))
+        t = np.array([num(r["time_s"]) for r in rows]) * 1e6
+        label = f"X/X0 = {x:g}" if math.isfinite(x) else "state"
+        axes[0].semilogy(t, np.maximum([num(r["kinetic_energy_j"]) for r in rows], 1e-40), label=label)
+        axes[1].plot(t, np.array([num(r["volume_m3"]) for r in rows]) * 1e18, label=label)
+        axes[2].plot(t, np.array([num(r["mce"]) for r in rows]) * 100, label=label)
+    axes[0].set_ylabel("kinetic energy [J]")
+    axes[1].set_ylabel("volume [um^3]")
+    axes[2].set_ylabel("MCE [%]")
+    axes[2].set_ylim(-5, 5)
+    axes[2].set_xlabel("simulated time in the state [us]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=3)
+    fig.suptitle(f"{cell}: convergence to the steady state")
+    return save(fig, figdir, f"{cell}_convergence", formats)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir", help="celldry output folder (paper, series or run)")
+    ap.add_argument("--out", help="figure folder (default DIR/figures)")
+    ap.add_argument("--formats", default="png,svg", help="comma-separated formats (default png,svg)")
+    a = ap.parse_args(argv)
+    if not os.path.isdir(a.dir):
+        print(f"celldry plot: '{a.dir}' is not a folder", file=sys.stderr)
+        return 2
+    formats = [f for f in a.formats.split(",") if f]
+    bad = [f for f in formats if f not in ("png", "svg", "pdf")]
+    if bad:
+        print(f"celldry plot: --formats: '{bad[0]}' is not allowed; allowed: png, svg, pdf", file=sys.stderr)
+        return 2
+    figdir = a.out or os.path.join(a.dir, "figures")
+    os.makedirs(figdir, exist_ok=True)
+    series = find_series(a.dir)
+    written = []
+    loaded = []
+    for cell, folder in series:
+        rows = read_csv(os.path.join(folder, "series.csv"))
+        loaded.append((cell, rows))
+        written += plot_ratios(cell, rows, figdir, formats)
+        written += plot_states(cell, folder, figdir, formats)
+        written += plot_convergence(cell, folder, figdir, formats)
+    if loaded:
+        written += plot_all_diameters(loaded, figdir, formats)
+    if not series:  # a single `celldry run` folder
+        written += plot_convergence(os.path.basename(os.path.abspath(a.dir)), a.dir, figdir, formats)
+    if not written:
+        print(f"celldry plot: nothing to plot in '{a.dir}' (no series.csv or history.csv)", file=sys.stderr)
+        return 2
+    for p in written:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

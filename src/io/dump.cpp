@@ -1,0 +1,179 @@
+#include "io/dump.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/summary.hpp"
+#include "physics/forces.hpp"
+#include "physics/laws.hpp"
+
+namespace celldry {
+namespace fs = std::filesystem;
+
+namespace {
+const char* kind_name(ParticleKind k) {
+  switch (k) {
+    case ParticleKind::Fluid: return "fluid";
+    case ParticleKind::Wall: return "wall";
+    default: return "virtual";
+  }
+}
+constexpr double kUm = 1e6;  // m -> um
+}  // namespace
+
+std::vector<DumpParticle> dump_particles(const Model& m, const State& s) {
+  std::vector<DumpParticle> out;
+  const int nf = s.n_fluid(), nv = s.n_wall();
+  out.reserve(static_cast<std::size_t>(nf + nv) + (m.virtual_sites ? m.top.bonds.size() : 0));
+  long id = 1;
+  for (int i = 0; i < nf; ++i)
+    out.push_back({ParticleKind::Fluid, id++, s.xf[i], s.vf[i], s.rho[i],
+                   law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor),
+                   s.mass[i]});
+  for (int i = 0; i < nv; ++i) out.push_back({ParticleKind::Wall, id++, s.xw[i], s.vw[i], 0.0, 0.0, s.wall_mass});
+  if (m.virtual_sites)
+    for (const auto& b : m.top.bonds)
+      out.push_back({ParticleKind::Virtual, id++, (s.xw[b[0]] + s.xw[b[1]]) * 0.5, (s.vw[b[0]] + s.vw[b[1]]) * 0.5, 0.0,
+                     0.0, 0.0});
+  return out;
+}
+
+std::string xyz_frame(const Model& m, const State& s) {
+  const auto ps = dump_particles(m, s);
+  std::string out = fmt::format("{}\n", ps.size());
+  out += fmt::format(
+      "Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1 "
+      "Time={:.9g} pbc=\"F F F\" units=\"pos um, velo m/s, density kg/m^3, pressure Pa (absolute), mass kg, radius um, "
+      "Time s\" cell={} x_over_x0={:g} step={} celldry_version={}\n",
+      s.time, m.p.cell_name, s.x_over_x0, s.step, version_string());
+  const double rf = 0.5 * m.fluid_spacing * kUm, rw = 0.5 * m.r0 * kUm;
+  for (const auto& p : ps)
+    out += fmt::format("{} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.4g}\n", kind_name(p.kind),
+                       p.id, p.x.x * kUm, p.x.y * kUm, p.x.z * kUm, p.v.x, p.v.y, p.v.z, p.density, p.pressure, p.mass,
+                       p.kind == ParticleKind::Fluid ? rf : 0.5 * rw);
+  return out;
+}
+
+std::string lammps_data(const Model& m, const State& s) {
+  // units micro: um, picogram (1e-15 kg), microsecond; velocity um/us = m/s
+  const auto ps = dump_particles(m, s);
+  const int nf = s.n_fluid();
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (const auto& p : ps)
+    for (int d = 0; d < 3; ++d) { lo[d] = std::min(lo[d], p.x[d]); hi[d] = std::max(hi[d], p.x[d]); }
+  const double pad = 0.1 * m.R0;
+  double fluid_mass = 0;
+  for (int i = 0; i < nf; ++i) fluid_mass += s.mass[i];
+  fluid_mass = nf > 0 ? fluid_mass / nf : m.fluid_mass0;
+  const int types = m.virtual_sites ? 3 : 2;
+  std::string out = fmt::format(
+      "celldry {} {} X/X0={:g} t={:.9g} s (LAMMPS units micro: um, pg, us; atom types 1 fluid, 2 wall, 3 virtual)\n\n",
+      version_string(), m.p.cell_name, s.x_over_x0, s.time);
+  out += fmt::format("{} atoms\n{} bonds\n{} atom types\n1 bond types\n\n", ps.size(), m.top.bonds.size(), types);
+  const char* ax[3] = {"x", "y", "z"};
+  for (int d = 0; d < 3; ++d)
+    out += fmt::format("{:.9g} {:.9g} {}lo {}hi\n", (lo[d] - pad) * kUm, (hi[d] + pad) * kUm, ax[d], ax[d]);
+  out += "\nMasses\n\n";
+  out += fmt::format("1 {:.9g}  # fluid (mean; mass transfer changes it per particle)\n", fluid_mass * 1e15);
+  out += fmt::format("2 {:.9g}  # wall\n", s.wall_mass * 1e15);
+  if (m.virtual_sites) out += "3 1e-30  # virtual site (massless; OVITO needs a value)\n";
+  out += "\nAtoms # bond\n\n";
+  for (const auto& p : ps)
+    out += fmt::format("{} 1 {} {:.9g} {:.9g} {:.9g}\n", p.id, static_cast<int>(p.kind) + 1, p.x.x * kUm, p.x.y * kUm,
+                       p.x.z * kUm);
+  out += "\nVelocities\n\n";
+  for (const auto& p : ps) out += fmt::format("{} {:.9g} {:.9g} {:.9g}\n", p.id, p.v.x, p.v.y, p.v.z);
+  out += "\nBonds\n\n";
+  for (std::size_t k = 0; k < m.top.bonds.size(); ++k)
+    out += fmt::format("{} 1 {} {}\n", k + 1, nf + 1 + m.top.bonds[k][0], nf + 1 + m.top.bonds[k][1]);
+  return out;
+}
+
+std::string vtp_file(const Model& m, const State& s) {
+  const int nf = s.n_fluid(), nv = s.n_wall(), n = nf + nv;
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
+  out += fmt::format("  <!-- celldry {} {} X/X0={:g}; points in um, velocity m/s, density kg/m^3, pressure Pa, mass kg -->\n",
+                     version_string(), m.p.cell_name, s.x_over_x0);
+  out += "  <PolyData>\n    <FieldData>\n";
+  out += fmt::format("      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.9g}</DataArray>\n",
+                     s.time);
+  out += "    </FieldData>\n";
+  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
+                     "NumberOfPolys=\"{}\">\n",
+                     n, nf, m.top.triangles.size());
+  auto point = [&](int i) { return i < nf ? s.xf[i] : s.xw[i - nf]; };
+  auto vel = [&](int i) { return i < nf ? s.vf[i] : s.vw[i - nf]; };
+  out += "      <PointData Scalars=\"pressure\" Vectors=\"velocity\">\n";
+  out += "        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) out += fmt::format("{}\n", i + 1);
+  out += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) out += i < nf ? "0\n" : "1\n";
+  out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) { const Vec3 v = vel(i); out += fmt::format("{:.9g} {:.9g} {:.9g}\n", v.x, v.y, v.z); }
+  out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) out += fmt::format("{:.9g}\n", i < nf ? s.rho[i] : 0.0);
+  out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"pressure\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i)
+    out += fmt::format("{:.9g}\n", i < nf ? law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus,
+                                                               m.p.eos_exponent, s.turgor)
+                                          : 0.0);
+  out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"mass\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) out += fmt::format("{:.9g}\n", i < nf ? s.mass[i] : s.wall_mass);
+  out += "        </DataArray>\n      </PointData>\n";
+  out += "      <Points>\n        <DataArray type=\"Float64\" Name=\"position_um\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) { const Vec3 x = point(i); out += fmt::format("{:.9g} {:.9g} {:.9g}\n", x.x * kUm, x.y * kUm, x.z * kUm); }
+  out += "        </DataArray>\n      </Points>\n";
+  out += "      <Verts>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (int i = 0; i < nf; ++i) out += fmt::format("{}\n", i);
+  out += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (int i = 0; i < nf; ++i) out += fmt::format("{}\n", i + 1);
+  out += "        </DataArray>\n      </Verts>\n";
+  out += "      <Polys>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (const auto& t : m.top.triangles) out += fmt::format("{} {} {}\n", nf + t[0], nf + t[1], nf + t[2]);
+  out += "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t k = 0; k < m.top.triangles.size(); ++k) out += fmt::format("{}\n", 3 * (k + 1));
+  out += "        </DataArray>\n      </Polys>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  return out;
+}
+
+std::string pvd_file(const std::vector<std::pair<double, std::string>>& frames) {
+  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                    "  <!-- timestep = simulated time [s] -->\n  <Collection>\n";
+  for (const auto& [t, file] : frames)
+    out += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, file);
+  out += "  </Collection>\n</VTKFile>\n";
+  return out;
+}
+
+void write_snapshot(const Model& m, const State& s, const std::string& dir, const std::string& stem) {
+  const fs::path d(dir);
+  write_file_atomic((d / (stem + ".xyz")).string(), xyz_frame(m, s));
+  write_file_atomic((d / (stem + ".data")).string(), lammps_data(m, s));
+  write_file_atomic((d / (stem + ".vtp")).string(), vtp_file(m, s));
+  write_file_atomic((d / (stem + ".pvd")).string(), pvd_file({{s.time, stem + ".vtp"}}));
+}
+
+TrajectoryWriter::TrajectoryWriter(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir_) / "trajectory", ec);
+  if (ec) throw IoError(fmt::format("cannot create folder '{}': {}", (fs::path(dir_) / "trajectory").string(), ec.message()));
+  fs::remove(fs::path(dir_) / "trajectory.xyz", ec);  // a new run starts a new trajectory
+}
+
+void TrajectoryWriter::write(const Model& m, const State& s) {
+  const std::string name = fmt::format("trajectory/frame_{:06d}.vtp", frames_.size());
+  write_file_atomic((fs::path(dir_) / name).string(), vtp_file(m, s));
+  frames_.emplace_back(s.time, name);
+  write_file_atomic((fs::path(dir_) / "trajectory.pvd").string(), pvd_file(frames_));
+  // a whole frame in one write, so an interrupted run leaves complete frames only
+  const std::string frame = xyz_frame(m, s);
+  std::FILE* f = std::fopen((fs::path(dir_) / "trajectory.xyz").c_str(), "ab");
+  if (!f || std::fwrite(frame.data(), 1, frame.size(), f) != frame.size() || std::fclose(f) != 0)
+    throw IoError(fmt::format("cannot append to '{}'", (fs::path(dir_) / "trajectory.xyz").string()));
+}
+
+}  // namespace celldry

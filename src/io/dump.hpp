@@ -1,0 +1,56 @@
+// Particle files people open in OVITO and ParaView (issue 4):
+//  - extended XYZ (one or more frames): species, id, position [um], velocity [m/s], density
+//    [kg/m^3], pressure [Pa], mass [kg], radius [um]; the simulated time and units in each header;
+//  - LAMMPS data file (atom_style bond, units micro: um, pg, us) carrying the wall bonds;
+//  - VTK XML PolyData (.vtp): fluid as vertices, wall as triangles, per-point fields; a .pvd
+//    collection indexes frames by simulated time.
+// Particle ids are stable across frames: fluid 1..nf, wall nf+1..nf+nw, virtual (bond-midpoint)
+// sites after them.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "state/model.hpp"
+#include "state/state.hpp"
+
+namespace celldry {
+
+enum class ParticleKind { Fluid = 0, Wall = 1, Virtual = 2 };
+
+/// One particle of a frame, in SI units.
+struct DumpParticle {
+  ParticleKind kind;
+  long id;
+  Vec3 x, v;
+  double density, pressure, mass;
+};
+
+/// All particles of the state in id order (virtual sites when the model has them).
+std::vector<DumpParticle> dump_particles(const Model& m, const State& s);
+
+/// One extended-XYZ frame (text, ends with a newline).
+std::string xyz_frame(const Model& m, const State& s);
+/// LAMMPS data file of the state with the wall bonds.
+std::string lammps_data(const Model& m, const State& s);
+/// VTK XML PolyData (ASCII) of the state.
+std::string vtp_file(const Model& m, const State& s);
+/// ParaView collection: (simulated time [s], file name relative to the .pvd) per frame.
+std::string pvd_file(const std::vector<std::pair<double, std::string>>& frames);
+
+/// Writes final.xyz, final.data and final.vtp (+ final.pvd) of the state into dir, atomically.
+void write_snapshot(const Model& m, const State& s, const std::string& dir, const std::string& stem = "final");
+
+/// Trajectory of one state: appends XYZ frames to DIR/trajectory.xyz and writes
+/// DIR/trajectory/frame_<n>.vtp with DIR/trajectory.pvd rewritten after every frame.
+class TrajectoryWriter {
+ public:
+  explicit TrajectoryWriter(std::string dir);
+  void write(const Model& m, const State& s);
+  int frames() const { return static_cast<int>(frames_.size()); }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+}  // namespace celldry

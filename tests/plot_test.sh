@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# `celldry plot` on a small coarse series, and on a copy of it in which one state failed: every
+# figure is a non-empty PNG of a sensible size; the failed state is drawn as missing, not a crash.
+set -euo pipefail
+celldry="$1"
+work="$2"
+rm -rf "$work" && mkdir -p "$work"
+"$celldry" series apple --resolution coarse --states 1,0.5,0.1 --out "$work/ok" > "$work/series.log" 2>&1
+"$celldry" plot "$work/ok" > "$work/plot.log"
+
+# the same folder with the X/X0 = 0.5 state marked as failed (as a failed run writes it)
+cp -r "$work/ok" "$work/failed"
+python3 - "$work/failed/series.csv" <<'PY'
+import csv, sys
+path = sys.argv[1]
+lines = open(path).read().splitlines()
+comments = [l for l in lines if l.startswith("#")]
+rows = list(csv.DictReader([l for l in lines if not l.startswith("#")]))
+for r in rows:
+    if r["x_over_x0"] == "0.5":
+        for k in r:
+            if k.endswith("ratio") or k.endswith("_spread") or k in ("mce", "diameter_um"):
+                r[k] = "nan"
+        r["steady"], r["stop_reason"] = "false", "step_budget_exhausted"
+with open(path, "w", newline="") as f:
+    f.write("\n".join(comments) + "\n")
+    w = csv.DictWriter(f, fieldnames=list(rows[0].keys()), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+PY
+rm -rf "$work/failed/figures"
+"$celldry" plot "$work/failed" > "$work/plot-failed.log"
+
+check_png() {  # file, min width, min height
+  python3 - "$@" <<'PY'
+import struct, sys, os
+path, wmin, hmin = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+data = open(path, "rb").read(32)
+assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path}: not a PNG"
+w, h = struct.unpack(">II", data[16:24])
+size = os.path.getsize(path)
+assert w >= wmin and h >= hmin, f"{path}: {w}x{h} px, expected at least {wmin}x{hmin}"
+assert size > 10000, f"{path}: only {size} bytes"
+print(f"{path}: {w}x{h} px, {size} bytes")
+PY
+}
+for dir in ok failed; do
+  for name in apple_ratios apple_states_3d apple_states_section apple_convergence diameter_all_cells; do
+    check_png "$work/$dir/figures/$name.png" 600 400
+    test -s "$work/$dir/figures/$name.svg"
+  done
+done
+# a folder that does not exist is an input error (exit 2)
+set +e
+"$celldry" plot "$work/does-not-exist" 2> "$work/err.txt"
+rc=$?
+set -e
+test "$rc" -eq 2 || { echo "expected exit 2 for a missing folder, got $rc"; exit 1; }
+grep -q "does not exist" "$work/err.txt"
+echo "plot test passed"
