@@ -41,6 +41,7 @@ add_library(celldry_lib
   src/run/paper.cpp
   src/io/summary.cpp
   src/io/dump.cpp
+  src/io/checkpoint.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
 target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})

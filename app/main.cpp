@@ -17,6 +17,7 @@
 
 #include "config/params.hpp"
 #include "core/error.hpp"
+#include "io/checkpoint.hpp"
 #include "io/dump.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
@@ -28,19 +29,42 @@ using namespace celldry;
 
 namespace {
 
+/// Trajectories, checkpoints and resuming (run, series, paper).
+struct OutputOptions {
+  std::int64_t dump_every = 0;
+  std::int64_t checkpoint_every = 50000;
+  bool no_resume = false;
+};
+
 struct CommonOptions {
   std::string cell;
   std::string resolution = "paper";
   std::vector<std::string> sets;
   int threads = 0;
-  std::int64_t dump_every = 0;
+  OutputOptions out;
 };
 
-void add_dump_option(CLI::App* sub, std::int64_t& every) {
-  sub->add_option("--dump-every", every,
+void add_output_options(CLI::App* sub, OutputOptions& o) {
+  sub->add_option("--checkpoint-every", o.checkpoint_every,
+                  "steps between checkpoints of a running state (DIR/.../checkpoint.ckpt, the last two kept; a "
+                  "multiple of numerics.check_interval; 0: none; default 50000). A finished state always leaves "
+                  "final.ckpt")
+      ->check(CLI::Range(static_cast<std::int64_t>(0), static_cast<std::int64_t>(1) << 40));
+  sub->add_flag("--no-resume", o.no_resume,
+                "start from scratch even if the output folder holds checkpoints of an earlier run (by default finished "
+                "states are loaded and an interrupted state continues, bit for bit)");
+  sub->add_option("--dump-every", o.dump_every,
                   "also write a trajectory frame every N steps (trajectory.xyz, trajectory.pvd + trajectory/*.vtp); "
                   "the final state of every state is always written as final.xyz, final.data, final.vtp")
       ->check(CLI::Range(static_cast<std::int64_t>(1), static_cast<std::int64_t>(1) << 40));
+}
+
+/// --checkpoint-every must hit health checks, where the run's monitor is complete.
+void check_checkpoint_interval(const OutputOptions& o, const Params& p) {
+  if (o.checkpoint_every > 0 && o.checkpoint_every % p.check_interval != 0)
+    throw InputError(fmt::format("--checkpoint-every = {} is not allowed; allowed: 0 or a multiple of "
+                                 "numerics.check_interval = {}",
+                                 o.checkpoint_every, p.check_interval));
 }
 
 void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
@@ -53,7 +77,7 @@ void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
       ->allow_extra_args(false);
   sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 4096));
-  if (with_dump) add_dump_option(sub, o.dump_every);
+  if (with_dump) add_output_options(sub, o.out);
 }
 
 void set_threads(int n) {
@@ -86,31 +110,53 @@ void print_derived(const Model& m) {
 
 void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
 
-int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir) {
+int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const std::string& restart) {
   set_threads(o.threads);
   if (!(moisture > 0 && moisture <= 1))
     throw InputError(fmt::format("--moisture = {} is not allowed; allowed: 0 < X/X0 <= 1", moisture));
   Params p = load_params(o.cell, o.sets);
+  check_checkpoint_interval(o.out, p);
+  namespace fs = std::filesystem;
+  if (!restart.empty()) {
+    // --restart FILE: the run's folder is the checkpoint's (fresh/ holds a dried run's fresh state)
+    const Checkpoint c = read_checkpoint(restart);
+    const fs::path folder = fs::absolute(restart).parent_path();
+    const fs::path run_dir = folder.filename() == "fresh" ? folder.parent_path() : folder;
+    const double x = c.state.x_over_x0;
+    if (x != moisture && !(folder.filename() == "fresh" && x == 1.0))
+      throw InputError(fmt::format("--restart {}: the checkpoint is of X/X0 = {:g}, this run asks --moisture = {:g}; "
+                                   "allowed: the same --moisture as the interrupted run",
+                                   restart, x, moisture));
+    if (o.out.no_resume) throw InputError("--restart and --no-resume contradict each other; allowed: one of them");
+    out_dir = run_dir.string();
+  }
   Model model;
   State init;
   initialise(p, parse_resolution(o.resolution), model, init);
   print_derived(model);
   const auto t0 = std::chrono::steady_clock::now();
-  namespace fs = std::filesystem;
   std::unique_ptr<TrajectoryWriter> traj;
   SeriesHooks hooks;
   hooks.before_state = [&](Simulation& sim, double x) {
-    if (o.dump_every > 0 && x == moisture) {
+    if (o.out.dump_every > 0 && x == moisture) {
       traj = std::make_unique<TrajectoryWriter>(out_dir);
-      sim.set_observer(o.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
+      sim.set_observer(o.out.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
     }
   };
   hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
     traj.reset();
     const bool target = st.x_over_x0 == moisture;
-    write_snapshot(sim.model(), sim.state(), target ? out_dir : (fs::path(out_dir) / "fresh").string(), "final");
+    const std::string dir = target ? out_dir : (fs::path(out_dir) / "fresh").string();
+    write_snapshot(sim.model(), sim.state(), dir, "final");
+    if (!st.outcome.health.ok)
+      write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
+                           st.outcome.health.particle_ids, dir);
   };
-  const SeriesResult sr = run_series(model, init, {moisture}, log_line, print_progress, hooks);
+  CheckpointOptions ck;
+  ck.dir_for = [&](double x) { return x == moisture ? out_dir : (fs::path(out_dir) / "fresh").string(); };
+  ck.every = o.out.checkpoint_every;
+  ck.resume = !o.out.no_resume;
+  const SeriesResult sr = run_series(model, init, {moisture}, log_line, print_progress, hooks, &ck);
   ProcedureResult r;
   r.fresh = sr.fresh;
   if (moisture < 1.0 && sr.fresh.ok()) r.dried = sr.states.front();
@@ -144,14 +190,16 @@ int cmd_run(const CommonOptions& o, double moisture, const std::string& out_dir)
 }
 
 SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir,
-                             std::int64_t dump_every) {
+                             const OutputOptions& oo) {
+  check_checkpoint_interval(oo, p);
   {
     Model model;
     State init;
     initialise(p, res, model, init);
     print_derived(model);
   }
-  SeriesResult r = write_series(p, res, xs, SeriesOutput{dir, log_line, print_progress, {}, dump_every});
+  SeriesResult r = write_series(
+      p, res, xs, SeriesOutput{dir, log_line, print_progress, {}, oo.dump_every, oo.checkpoint_every, !oo.no_resume});
   fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, dir);
   for (const auto& st : r.states)
     fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
@@ -163,7 +211,7 @@ int cmd_series(const CommonOptions& o, const std::string& states, const std::str
   set_threads(o.threads);
   const auto xs = parse_states(states);
   Params p = load_params(o.cell, o.sets);
-  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.dump_every);
+  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.out);
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
@@ -199,7 +247,7 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
 }
 
 int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& states,
-              bool alternatives, std::int64_t dump_every, const std::string& out_dir) {
+              bool alternatives, const OutputOptions& oo, const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
   opt.resolution = parse_resolution(resolution);
@@ -207,7 +255,10 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.states = parse_states(states);
   opt.out_dir = out_dir;
   opt.alternatives = alternatives;
-  opt.dump_every = dump_every;
+  opt.dump_every = oo.dump_every;
+  opt.checkpoint_every = oo.checkpoint_every;
+  opt.resume = !oo.no_resume;
+  for (const auto& row : paper_table3()) check_checkpoint_interval(oo, load_params(row.cell, sets));
   opt.log = log_line;
   opt.progress = print_progress;
   const PaperResult r = run_paper(opt);
@@ -249,6 +300,10 @@ int main(int argc, char** argv) {
   add_common(run, run_o);
   run->add_option("--moisture", moisture, "dryness state X/X0 in (0, 1] (default 1: fresh); a dried state runs the fresh state first");
   run->add_option("--out", out_dir, "output folder (default celldry-out)");
+  std::string restart;
+  run->add_option("--restart", restart,
+                  "continue an interrupted run from its checkpoint FILE (DIR/checkpoint.ckpt, or DIR/fresh/checkpoint.ckpt "
+                  "during a dried run's fresh state); the output folder is the checkpoint's");
 
   CommonOptions series_o;
   std::string states = "1,0.9,0.7,0.5,0.3,0.1";
@@ -269,8 +324,8 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
-  std::int64_t paper_dump_every = 0;
-  add_dump_option(paper, paper_dump_every);
+  OutputOptions paper_oo;
+  add_output_options(paper, paper_oo);
   bool no_alternatives = false;
   paper->add_flag("--no-alternatives", no_alternatives,
                   "skip the alternative readings (fresh + X/X0 = 0.1 of every cell at coarse resolution under "
@@ -297,10 +352,10 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitInputError;
   }
   try {
-    if (*run) return cmd_run(run_o, moisture, out_dir);
+    if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);
-    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_dump_every, paper_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_oo, paper_out);
     if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());

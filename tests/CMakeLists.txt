@@ -27,3 +27,8 @@ set_tests_properties(cli_refuses_bad_input PROPERTIES LABELS unit)
 add_test(NAME plot_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/plot-tmp)
 set_tests_properties(plot_figures PROPERTIES LABELS long ENVIRONMENT "PATH=/usr/bin:/bin")
+
+celldry_test(test_restart long)
+add_test(NAME series_resumes_after_kill
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/resume-tmp)
+set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long)

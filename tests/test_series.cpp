@@ -60,7 +60,7 @@ fs::path fresh_dir(const std::string& name) {
 TEST(Series, CoarseAppleShrinksMonotonicallyAndEveryStateIsConsistent) {
   const fs::path dir = fresh_dir("series");
   const std::vector<double> xs = {1.0, 0.7, 0.4, 0.1};
-  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, SeriesOutput{dir.string(), {}, {}, {}, 0});
+  const auto r = write_series(load_params("apple"), Resolution::Coarse, xs, SeriesOutput{dir.string(), {}, {}, {}, 0, 0, false});
   EXPECT_TRUE(r.all_ok());
   const auto rows = read_csv(dir / "series.csv");
   ASSERT_EQ(rows.size(), xs.size());
@@ -100,7 +100,7 @@ TEST(Series, CoarseAppleShrinksMonotonicallyAndEveryStateIsConsistent) {
 TEST(Series, AFailedStateIsRecordedAndTheOthersAreKept) {
   const fs::path dir = fresh_dir("series-failed");
   const std::vector<double> xs = {1.0, 0.5, 0.1};
-  SeriesOutput out{dir.string(), {}, {}, {}, 0};
+  SeriesOutput out{dir.string(), {}, {}, {}, 0, 0, false};
   // a NaN in one fluid particle of the X/X0 = 0.5 state only
   out.hooks.before_state = [](Simulation& sim, double x) {
     if (x == 0.5) sim.mutable_state().vf[5].y = std::nan("");
@@ -118,6 +118,25 @@ TEST(Series, AFailedStateIsRecordedAndTheOthersAreKept) {
   const auto j = nlohmann::json::parse(read(dir / "state_0.5" / "summary.json"));
   EXPECT_EQ(j.at("stop_reason"), "non_finite");
   EXPECT_EQ(j.at("failure").at("ids"), nlohmann::json::array({5}));
+  // crash snapshot: the last good state, and the failed state with the offending particle marked
+  EXPECT_TRUE(fs::exists(dir / "state_0.5" / "crash_last_good.xyz"));
+  EXPECT_TRUE(fs::exists(dir / "state_0.5" / "crash_last_good.vtp"));
+  std::ifstream crash(dir / "state_0.5" / "crash_at_failure.xyz");
+  std::string line;
+  std::getline(crash, line);
+  std::getline(crash, line);
+  EXPECT_NE(line.find(":offending:I:1"), std::string::npos) << line;
+  int marked = 0;
+  long marked_id = 0;
+  while (std::getline(crash, line)) {
+    std::stringstream row(line);
+    std::vector<std::string> cols;
+    std::string c;
+    while (row >> c) cols.push_back(c);
+    if (cols.size() == 13 && cols.back() == "1") { ++marked; marked_id = std::stol(cols[1]); }
+  }
+  EXPECT_EQ(marked, 1);
+  EXPECT_EQ(marked_id, 6);  // fluid particle 5 (0-based) has id 6
 }
 
 TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {

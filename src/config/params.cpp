@@ -313,9 +313,17 @@ Params load_params(const std::string& preset_or_file, const std::vector<std::str
     for (const auto& n : names) presets += (presets.empty() ? "" : ", ") + n;
     throw InputError(fmt::format("'{}' is neither a preset ({}) nor an existing TOML file", preset_or_file, presets));
   }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("cannot read the configuration file '{}'", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_params(text.str(), path, overrides);
+}
+
+Params parse_params(const std::string& toml_text, const std::string& path, const std::vector<std::string>& overrides) {
   toml::table tbl;
   try {
-    tbl = toml::parse_file(path);
+    tbl = toml::parse(toml_text, path);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, b.line, b.column, e.description()));

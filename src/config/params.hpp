@@ -117,6 +117,9 @@ std::vector<std::string> preset_names();
 /// `key=value` overrides. Throws InputError naming file, key, value and what is allowed.
 Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides = {});
 
+/// The same from TOML text; `source` names it in messages (a file path).
+Params parse_params(const std::string& toml_text, const std::string& source, const std::vector<std::string>& overrides = {});
+
 /// Applies one `key=value` override.
 void apply_override(Params& p, const std::string& assignment);
 

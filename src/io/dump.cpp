@@ -42,20 +42,43 @@ std::vector<DumpParticle> dump_particles(const Model& m, const State& s) {
   return out;
 }
 
-std::string xyz_frame(const Model& m, const State& s) {
+namespace {
+std::string xyz_text(const Model& m, const State& s, const std::vector<char>* offending) {
   const auto ps = dump_particles(m, s);
   std::string out = fmt::format("{}\n", ps.size());
   out += fmt::format(
-      "Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1 "
+      "Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1{} "
       "Time={:.9g} pbc=\"F F F\" units=\"pos um, velo m/s, density kg/m^3, pressure Pa (absolute), mass kg, radius um, "
       "Time s\" cell={} x_over_x0={:g} step={} celldry_version={}\n",
-      s.time, m.p.cell_name, s.x_over_x0, s.step, version_string());
+      offending ? ":offending:I:1" : "", s.time, m.p.cell_name, s.x_over_x0, s.step, version_string());
   const double rf = 0.5 * m.fluid_spacing * kUm, rw = 0.5 * m.r0 * kUm;
-  for (const auto& p : ps)
-    out += fmt::format("{} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.4g}\n", kind_name(p.kind),
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    const auto& p = ps[i];
+    out += fmt::format("{} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.4g}", kind_name(p.kind),
                        p.id, p.x.x * kUm, p.x.y * kUm, p.x.z * kUm, p.v.x, p.v.y, p.v.z, p.density, p.pressure, p.mass,
                        p.kind == ParticleKind::Fluid ? rf : 0.5 * rw);
+    out += offending ? fmt::format(" {}\n", i < offending->size() && (*offending)[i] ? 1 : 0) : std::string("\n");
+  }
   return out;
+}
+}  // namespace
+
+std::string xyz_frame(const Model& m, const State& s) { return xyz_text(m, s, nullptr); }
+
+void write_crash_snapshot(const Model& m, const State& last_good, const State& at_failure, const std::string& id_kind,
+                          const std::vector<int>& ids, const std::string& dir) {
+  write_snapshot(m, last_good, dir, "crash_last_good");
+  const std::size_t nf = at_failure.xf.size(), nw = at_failure.xw.size();
+  std::vector<char> flag(nf + nw + (m.virtual_sites ? m.top.bonds.size() : 0), 0);
+  for (int id : ids) {
+    if (id < 0) continue;
+    const auto k = static_cast<std::size_t>(id);
+    if (id_kind == "fluid" && k < nf) flag[k] = 1;
+    else if (id_kind == "wall" && k < nw) flag[nf + k] = 1;
+    else if (id_kind == "triangle" && k < m.top.triangles.size())
+      for (int v : m.top.triangles[k]) flag[nf + static_cast<std::size_t>(v)] = 1;
+  }
+  write_file_atomic((fs::path(dir) / "crash_at_failure.xyz").string(), xyz_text(m, at_failure, &flag));
 }
 
 std::string lammps_data(const Model& m, const State& s) {

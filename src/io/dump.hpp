@@ -37,6 +37,13 @@ std::string vtp_file(const Model& m, const State& s);
 /// ParaView collection: (simulated time [s], file name relative to the .pvd) per frame.
 std::string pvd_file(const std::vector<std::pair<double, std::string>>& frames);
 
+/// Crash snapshot after a numerical failure: DIR/crash_last_good.{xyz,data,vtp,pvd} (the state at
+/// the last health check that passed) and DIR/crash_at_failure.xyz (the state at the failure, with
+/// an `offending` column: 1 for the particles the health check named, or the corners of the
+/// triangles it named).
+void write_crash_snapshot(const Model& m, const State& last_good, const State& at_failure, const std::string& id_kind,
+                          const std::vector<int>& ids, const std::string& dir);
+
 /// Writes final.xyz, final.data and final.vtp (+ final.pvd) of the state into dir, atomically.
 void write_snapshot(const Model& m, const State& s, const std::string& dir, const std::string& stem = "final");
 

@@ -194,6 +194,13 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
 
 }  // namespace
 
+void rebuild_neighbour_lists(const Model& m, const State& at_reference, Workspace& w) {
+  w.lists.valid = false;
+  if (at_reference.n_fluid() == 0) return;
+  update_sites(m, at_reference, w.sites);
+  update_lists(m, at_reference, w, true);
+}
+
 double wall_surface_area(const Model& m, const State& s) {
   double a = 0;
   for (const auto& t : m.top.triangles) a += 0.5 * norm(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]));

@@ -59,6 +59,10 @@ struct ImposedPressure {
 void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw = {},
                     const ImposedPressure& imposed = {});
 
+/// Rebuilds the Verlet lists from `at_reference` (the positions and h of the last rebuild), so
+/// that a restored run sees the very lists, in the very order, of the run it continues.
+void rebuild_neighbour_lists(const Model& m, const State& at_reference, Workspace& w);
+
 /// Positions of the wall sites (vertices followed by bond midpoints when virtual particles are on).
 void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites);
 

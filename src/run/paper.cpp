@@ -55,9 +55,16 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
     traj.reset();
     const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
     write_snapshot(sim.model(), sim.state(), dir.string(), "final");
+    if (!st.outcome.health.ok)
+      write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
+                           st.outcome.health.particle_ids, dir.string());
     write_file_atomic((dir / "history.csv").string(), history_csv(st));
   };
-  SeriesResult r = run_series(model, init, xs, out.log, out.progress, hooks);
+  CheckpointOptions ck;
+  ck.dir_for = [&](double x) { return (fs::path(out.dir) / state_dir_name(x)).string(); };
+  ck.every = out.checkpoint_every;
+  ck.resume = out.resume;
+  SeriesResult r = run_series(model, init, xs, out.log, out.progress, hooks, &ck);
   for (const auto& st : r.states) {
     ProcedureResult pr;
     pr.fresh = r.fresh;
@@ -138,7 +145,8 @@ PaperResult run_paper(const PaperOptions& opt) {
     initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
   }
   for (const auto& row : t3) {
-    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}, opt.dump_every};
+    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}, opt.dump_every,
+                    opt.checkpoint_every, opt.resume};
     res.cells.emplace_back(row.cell, write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so));
     res.all_ok = res.all_ok && res.cells.back().second.all_ok();
   }

@@ -17,9 +17,12 @@ struct SeriesOutput {
   ProgressFn progress;
   SeriesHooks hooks;      // called before the writer's own hooks
   std::int64_t dump_every = 0;  // trajectory frame every N steps (0: final snapshots only)
+  std::int64_t checkpoint_every = 50000;  // steps between checkpoints of a running state (0: none)
+  bool resume = true;  // skip states finished in DIR earlier and continue an interrupted one
 };
 
-/// Runs the series of one cell and writes DIR/series.csv and DIR/state_<X>/{summary.json,history.csv}.
+/// Runs the series of one cell and writes DIR/series.csv and DIR/state_<X>/: summary.json,
+/// history.csv, final.{xyz,data,vtp,pvd}, final.ckpt (and crash_* after a numerical failure).
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
 
 /// Parses "1,0.9,0.5" into X/X0 values in (0, 1]; InputError naming the bad item otherwise.
@@ -43,6 +46,8 @@ struct PaperOptions {
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;
   std::int64_t dump_every = 0;
+  std::int64_t checkpoint_every = 50000;
+  bool resume = true;
   bool link_figures = true;  // report.md links the figures that `celldry plot` draws
   LogFn log;
   ProgressFn progress;

@@ -16,14 +16,15 @@ Measurements measure(const Simulation& sim) {
   return mm;
 }
 
-StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log, const ProgressFn& progress) {
+StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log, const ProgressFn& progress,
+                      const RunMonitor* resume) {
   StateResult r;
   r.x_over_x0 = sim.state().x_over_x0;
   r.turgor = sim.state().turgor_to;
   if (log) log(fmt::format("{}: X/X0 = {:g}, turgor {:g} kPa, {} fluid + {} wall particles, dt = {:g} s", label,
                            r.x_over_x0, sim.state().turgor_to / 1e3, sim.state().n_fluid(), sim.state().n_wall(),
                            sim.model().p.time_step));
-  r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); });
+  r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); }, resume);
   r.metrics = measure(sim);
   if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,
                            r.outcome.steps, r.outcome.simulated_time, r.outcome.wall_time, r.outcome.message));

@@ -39,7 +39,8 @@ using LogFn = std::function<void(const std::string&)>;
 using ProgressFn = std::function<void(const std::string& label, const Progress&)>;
 
 /// Runs `sim` from its current state to steady state and measures it; `label` names it in the log.
-StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log = {}, const ProgressFn& progress = {});
+StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log = {}, const ProgressFn& progress = {},
+                      const RunMonitor* resume = nullptr);
 
 /// Runs the fresh state, then (if x_over_x0 < 1) the dried state from the fresh steady state.
 /// Numerical failures are recorded in the outcome, not thrown.

@@ -1,9 +1,13 @@
 #include "run/series.hpp"
 
 #include <chrono>
+#include <filesystem>
 
 #include <fmt/format.h>
 
+#include "core/error.hpp"
+
+#include "io/checkpoint.hpp"
 #include "io/summary.hpp"
 
 namespace celldry {
@@ -14,8 +18,66 @@ bool SeriesResult::all_ok() const {
   return fresh.ok();
 }
 
+namespace {
+
+/// Runs one state with its checkpoints: loads it if finished, resumes it if interrupted.
+StateResult run_checkpointed(Simulation& sim, double x, const std::string& label, const LogFn& log,
+                             const ProgressFn& progress, const CheckpointOptions* ck) {
+  if (!ck) return run_state(sim, label, log, progress);
+  namespace fs = std::filesystem;
+  const fs::path dir = ck->dir_for(x);
+  const std::string final_path = (dir / "final.ckpt").string(), part_path = (dir / "checkpoint.ckpt").string();
+  std::error_code ec;
+  if (!ck->resume) {
+    for (const auto& f : {final_path, part_path, part_path + ".prev"}) fs::remove(f, ec);
+  }
+  if (ck->resume && fs::exists(final_path)) {
+    const Checkpoint c = read_checkpoint(final_path);
+    require_same_configuration(c, sim.model(), final_path);
+    sim.restore(c.state, c.lists);
+    StateResult r;
+    r.x_over_x0 = x;
+    r.turgor = sim.state().turgor_to;
+    r.outcome = c.outcome;
+    r.metrics = measure(sim);
+    if (log) log(fmt::format("{}: finished earlier ({}), loaded from {}", label, r.outcome.stop_reason, final_path));
+    return r;
+  }
+  RunMonitor monitor;
+  bool resumed = false;
+  if (ck->resume && fs::exists(part_path)) {
+    Checkpoint c;
+    try {
+      c = read_checkpoint(part_path);
+    } catch (const IoError& e) {
+      // the newest checkpoint is damaged (killed while renaming?): fall back to the previous one
+      if (!fs::exists(part_path + ".prev")) throw;
+      if (log) log(fmt::format("{}: {}; using {}.prev", label, e.what(), part_path));
+      c = read_checkpoint(part_path + ".prev");
+    }
+    require_same_configuration(c, sim.model(), part_path);
+    sim.restore(c.state, c.lists);
+    monitor = c.monitor;
+    resumed = true;
+    if (log) log(fmt::format("{}: resuming from step {} ({})", label, sim.state().step, part_path));
+  }
+  sim.set_checkpointer(ck->every, [&](const Simulation& s, const RunMonitor& m) {
+    write_checkpoint(part_path, make_checkpoint(s, m));
+  });
+  StateResult r = run_state(sim, label, log, progress, resumed ? &monitor : nullptr);
+  sim.set_checkpointer(0, {});
+  Checkpoint done = make_checkpoint(sim, RunMonitor{r.outcome.history, 0, r.outcome.wall_time});
+  done.finished = true;
+  done.outcome = r.outcome;
+  write_checkpoint(final_path, done);
+  for (const auto& f : {part_path, part_path + ".prev", final_path + ".prev"}) fs::remove(f, ec);
+  return r;
+}
+
+}  // namespace
+
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& xs, const LogFn& log,
-                        const ProgressFn& progress, const SeriesHooks& hooks) {
+                        const ProgressFn& progress, const SeriesHooks& hooks, const CheckpointOptions* ck) {
   const auto t0 = std::chrono::steady_clock::now();
   SeriesResult r;
   r.n_fluid = initial.n_fluid();
@@ -23,7 +85,7 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
   Simulation base(model, initial);
   base.set_moisture(1.0);
   if (hooks.before_state) hooks.before_state(base, 1.0);
-  r.fresh = run_state(base, "fresh state", log, progress);
+  r.fresh = run_checkpointed(base, 1.0, "fresh state", log, progress, ck);
   base.set_observer(0, {});
   if (hooks.after_state) hooks.after_state(base, r.fresh);
   if (r.fresh.ok()) base.record_fresh_reference();
@@ -41,7 +103,7 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     Simulation sim = base;
     sim.set_moisture(x);
     if (hooks.before_state) hooks.before_state(sim, x);
-    r.states.push_back(run_state(sim, fmt::format("state X/X0={:g}", x), log, progress));
+    r.states.push_back(run_checkpointed(sim, x, fmt::format("state X/X0={:g}", x), log, progress, ck));
     if (hooks.after_state) hooks.after_state(sim, r.states.back());
   }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

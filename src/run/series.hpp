@@ -1,6 +1,8 @@
 // The moisture-domain series (MODEL section 6): the fresh state once, then every dried state from
 // the fresh steady state. A failed state is recorded with its reason; the others go on.
 #pragma once
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "run/procedure.hpp"
@@ -24,8 +26,19 @@ struct SeriesHooks {
   std::function<void(const Simulation& sim, const StateResult& result)> after_state;
 };
 
+/// Checkpoints of a series: every state's folder holds checkpoint.ckpt (+ .prev) while it runs and
+/// final.ckpt once it has finished (steady or failed). With `resume`, finished states found there
+/// are loaded instead of run, and an interrupted state continues from its last checkpoint, bit
+/// for bit as if it had not been interrupted.
+struct CheckpointOptions {
+  std::function<std::string(double x_over_x0)> dir_for;
+  std::int64_t every = 0;  // steps between checkpoints while a state runs (0: finished states only)
+  bool resume = true;
+};
+
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
-                        const LogFn& log = {}, const ProgressFn& progress = {}, const SeriesHooks& hooks = {});
+                        const LogFn& log = {}, const ProgressFn& progress = {}, const SeriesHooks& hooks = {},
+                        const CheckpointOptions* checkpoints = nullptr);
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const std::string& cell);

@@ -194,12 +194,14 @@ HealthReport Simulation::check_health() const {
     if (!finite(s_.xf[i]) || !finite(s_.vf[i]) || !std::isfinite(s_.rho[i]) || !std::isfinite(s_.mass[i]))
       h.particle_ids.push_back(i);
   if (!h.particle_ids.empty()) {
+    h.id_kind = "fluid";
     fail("non_finite", fmt::format("non-finite position, velocity, density or mass of fluid particles {}", ids_text(h.particle_ids)));
     return h;
   }
   for (int i = 0; i < nv; ++i)
     if (!finite(s_.xw[i]) || !finite(s_.vw[i])) h.particle_ids.push_back(i);
   if (!h.particle_ids.empty()) {
+    h.id_kind = "wall";
     fail("non_finite", fmt::format("non-finite position or velocity of wall particles {}", ids_text(h.particle_ids)));
     return h;
   }
@@ -207,6 +209,7 @@ HealthReport Simulation::check_health() const {
   for (int i = 0; i < nf; ++i)
     if (std::abs(s_.rho[i] / rho0 - 1.0) > band) h.particle_ids.push_back(i);
   if (!h.particle_ids.empty()) {
+    h.id_kind = "fluid";
     fail("density_out_of_band", fmt::format("fluid density outside rho0 (1 +- {}) for particles {}", band, ids_text(h.particle_ids)));
     return h;
   }
@@ -224,11 +227,13 @@ HealthReport Simulation::check_health() const {
   }
   if (!inverted.empty()) {
     h.particle_ids = inverted;
+    h.id_kind = "triangle";
     fail("inverted_triangle", fmt::format("wall triangles turned inside out: {}", ids_text(inverted)));
     return h;
   }
   if (!degenerate.empty()) {
     h.particle_ids = degenerate;
+    h.id_kind = "triangle";
     fail("degenerate_triangle", fmt::format("wall triangles collapsed below 1e-3 of their initial area: {}", ids_text(degenerate)));
     return h;
   }
@@ -262,23 +267,52 @@ HealthReport Simulation::check_health() const {
     if (out[i]) h.particle_ids.push_back(i);
   h.leaked_fluid = static_cast<int>(h.particle_ids.size());
   if (!h.particle_ids.empty()) {
+    h.id_kind = "fluid";
     fail("fluid_leak", fmt::format("fluid particles outside the wall: {}", ids_text(h.particle_ids)));
     return h;
   }
   return h;
 }
 
-RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress) {
+void Simulation::restore(const State& state, const IntegratorState& carried) {
+  if (state.n_fluid() != s_.n_fluid() || state.n_wall() != s_.n_wall())
+    throw std::invalid_argument("restore: the checkpoint has other particle counts than the model");
+  s_ = state;
+  if (carried.lists_valid) {
+    State at_ref = s_;
+    at_ref.xf = carried.xf_ref;
+    at_ref.xw = carried.xw_ref;
+    at_ref.h = carried.h_ref;
+    rebuild_neighbour_lists(m_, at_ref, w_);
+  } else {
+    w_.lists.valid = false;
+  }
+  refresh_forces();
+  if (carried.fluid_acceleration.size() == s_.xf.size() && carried.wall_force.size() == s_.xw.size()) {
+    w_.af = carried.fluid_acceleration;
+    w_.fw = carried.wall_force;
+  }
+}
+
+IntegratorState Simulation::integrator_state() const {
+  return IntegratorState{w_.lists.valid, w_.lists.xf_ref, w_.lists.xw_ref, w_.lists.h_ref, w_.af, w_.fw};
+}
+
+RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress, const RunMonitor* resume) {
   RunOutcome out;
   const auto& p = m_.p;
   const auto t_start = Clock::now();
   auto last_report = t_start;
-  out.history.push_back(sample());
+  const double wall_before = resume ? resume->wall_time : 0.0;
+  const std::int64_t step0 = s_.step;
+  if (resume) out.history = resume->history;
+  else out.history.push_back(sample());
+  last_good_ = s_;
   const std::int64_t budget = p.max_steps;
   const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
-  int oscillating_checks = 0;
+  int oscillating_checks = resume ? resume->oscillating_checks : 0;
   const bool observe = observe_every_ > 0 && observer_;
-  if (observe) observer_(*this);
+  if (observe && !resume) observer_(*this);
   while (s_.step < budget) {
     if (start_ok) step();
     if (observe && s_.step % observe_every_ == 0) observer_(*this);
@@ -330,7 +364,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       pr.step = s_.step;
       pr.max_steps = budget;
       pr.time = s_.time;
-      pr.steps_per_s = static_cast<double>(s_.step) / std::max(now_s, 1e-9);
+      pr.steps_per_s = static_cast<double>(s_.step - step0) / std::max(now_s, 1e-9);
       pr.eta_s = static_cast<double>(budget - s_.step) / std::max(pr.steps_per_s, 1e-9);
       pr.volume_drift = dv;
       pr.radius_drift = dr;
@@ -341,10 +375,16 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
         dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol && v_half < p.steady_speed_tol) {
       out.steady = true;
       out.stop_reason = "steady_state";
+      last_good_ = s_;
       out.message = fmt::format("steady at step {}: volume drift {:.2e}, radius drift {:.2e}, pressure drift {:.2e} "
                                 "over {:.3g} s, rms fluid speed {:.2e} m/s, rms wall half-step speed {:.2e} m/s",
                                 s_.step, dv, dr, dp, p.steady_window, ms.rms_speed, v_half);
       break;
+    }
+    last_good_ = s_;
+    if (checkpoint_every_ > 0 && checkpointer_ && s_.step % checkpoint_every_ == 0 && s_.step < budget) {
+      const double spent = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
+      checkpointer_(*this, RunMonitor{out.history, oscillating_checks, spent});
     }
   }
   if (out.stop_reason.empty()) {
@@ -353,7 +393,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   }
   out.steps = s_.step;
   out.simulated_time = s_.time;
-  out.wall_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  out.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   return out;
 }
 

@@ -17,7 +17,8 @@ struct HealthReport {
   std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
                           // | wall_oscillation (found by run_to_steady)
   std::string message;
-  std::vector<int> particle_ids;  // offending fluid (or wall, for triangle checks) particle ids
+  std::vector<int> particle_ids;  // offending particles or triangles, 0-based, of kind id_kind
+  std::string id_kind;            // fluid | wall | triangle | (empty: none)
   int leaked_fluid = 0;
 };
 
@@ -42,14 +43,35 @@ struct RunOutcome {
   std::vector<MonitorSample> history;
 };
 
+/// What run_to_steady has seen so far (for checkpoints: a restarted run decides exactly as the
+/// uninterrupted one).
+struct RunMonitor {
+  std::vector<MonitorSample> history;
+  int oscillating_checks = 0;
+  double wall_time = 0;  // wall-clock seconds spent before this (re)start
+};
+
+/// What the integrator carries from one step to the next besides the State: the Verlet lists'
+/// reference (positions and h at their last rebuild) and the accelerations of the last force
+/// evaluation. Those were computed with the half-step velocities and the density before its
+/// update, so they cannot be recomputed from the State; a restart needs them for bit-for-bit.
+struct IntegratorState {
+  bool lists_valid = false;
+  std::vector<Vec3> xf_ref, xw_ref;
+  double h_ref = 0;
+  std::vector<Vec3> fluid_acceleration;  // [m/s^2]
+  std::vector<Vec3> wall_force;          // [N]
+};
+
 class Simulation {
  public:
   Simulation(Model model, State state);
 
   /// One velocity-Verlet step of all particles, density and mass.
   void step();
-  /// Runs until steady state, a health failure or the step budget.
-  RunOutcome run_to_steady(const std::function<void(const Progress&)>& progress = {});
+  /// Runs until steady state, a health failure or the step budget; `resume` continues the monitor
+  /// of an interrupted run (restored with `restore`).
+  RunOutcome run_to_steady(const std::function<void(const Progress&)>& progress = {}, const RunMonitor* resume = nullptr);
 
   /// Moisture state X/X0: turgor P_T0 X, Pi = Pi0 X, contraction target factor 1 - (a/b)(1 - X).
   /// Requires the fresh reference (record_fresh_reference) for X < 1.
@@ -75,6 +97,17 @@ class Simulation {
   void refresh_forces();
   /// Extra uniform pressure on the wall triangles (validation of the membrane law).
   void set_imposed_pressure(double pressure_pa);
+  /// Calls `fn` with the monitor at every health check whose step is a multiple of `every`
+  /// (and the run goes on); 0 switches it off.
+  void set_checkpointer(std::int64_t every, std::function<void(const Simulation&, const RunMonitor&)> fn) {
+    checkpoint_every_ = every;
+    checkpointer_ = std::move(fn);
+  }
+  /// Continues from a checkpointed state: the state and the integrator's carried data.
+  void restore(const State& state, const IntegratorState& carried);
+  IntegratorState integrator_state() const;
+  /// The state at the last health check that passed (for crash snapshots).
+  const State& last_good_state() const { return last_good_; }
   /// Calls `fn` from run_to_steady every `every` steps (and at the start); 0 switches it off.
   void set_observer(std::int64_t every, std::function<void(const Simulation&)> fn) {
     observe_every_ = every;
@@ -93,6 +126,9 @@ class Simulation {
   double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
   std::int64_t observe_every_ = 0;
   std::function<void(const Simulation&)> observer_;
+  std::int64_t checkpoint_every_ = 0;
+  std::function<void(const Simulation&, const RunMonitor&)> checkpointer_;
+  State last_good_;
 };
 
 }  // namespace celldry

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# A series killed (SIGKILL) in the middle of a state and started again with the same output folder
+# skips the finished state, resumes the interrupted one from its checkpoint, and writes the same
+# results as an uninterrupted series (every column but the wall times).
+set -euo pipefail
+celldry="$1"
+work="$2"
+rm -rf "$work" && mkdir -p "$work"
+args=(series apple --resolution coarse --states 1,0.5 --checkpoint-every 2000)
+"$celldry" "${args[@]}" --out "$work/whole" > "$work/whole.log" 2>&1
+
+"$celldry" "${args[@]}" --out "$work/killed" > "$work/first.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$work/killed/state_0.5/checkpoint.ckpt" ] && break
+  sleep 0.1
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+test -f "$work/killed/state_0.5/checkpoint.ckpt" || { echo "no checkpoint was written before the kill"; exit 1; }
+test ! -f "$work/killed/series.csv" || { echo "the series finished before it was killed"; exit 1; }
+
+"$celldry" "${args[@]}" --out "$work/killed" > "$work/second.log" 2>&1
+grep -q "fresh state: finished earlier" "$work/second.log" || { echo "the finished fresh state was run again"; cat "$work/second.log"; exit 1; }
+grep -q "state X/X0=0.5: resuming from step" "$work/second.log" || { echo "the interrupted state did not resume"; exit 1; }
+test ! -f "$work/killed/state_0.5/checkpoint.ckpt" || { echo "the running checkpoint was not removed"; exit 1; }
+
+# identical results, wall times aside
+strip() { grep -v '^#' "$1" | python3 -c '
+import csv, sys
+rows = list(csv.DictReader(sys.stdin))
+for r in rows:
+    r.pop("wall_time_s")
+    print(",".join(f"{k}={v}" for k, v in r.items()))'; }
+diff <(strip "$work/whole/series.csv") <(strip "$work/killed/series.csv")
+
+# a changed configuration in the same folder is refused, naming the key (exit 2)
+set +e
+"$celldry" "${args[@]}" --set fluid.viscosity_pa_s=0.2 --out "$work/killed" > "$work/third.log" 2>&1
+rc=$?
+set -e
+test "$rc" -eq 2 || { echo "expected exit 2 for another configuration, got $rc"; exit 1; }
+grep -q "fluid.viscosity_pa_s" "$work/third.log"
+echo "resume test passed"
