@@ -9,7 +9,13 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(CELLDRY_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CELLDRY_BUILD_BENCH "Build the Google Benchmark program bench/celldry_bench" ON)
 option(CELLDRY_WERROR "Treat compiler warnings as errors" ON)
+set(CELLDRY_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (CI runs the unit tests so)")
+if(CELLDRY_SANITIZE)
+  add_compile_options(-fsanitize=${CELLDRY_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${CELLDRY_SANITIZE})
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -17,12 +23,16 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Qhull REQUIRED)
-find_package(Eigen3 REQUIRED NO_MODULE)
 
 set(CELLDRY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # GCC 12 reports a false -Wrestrict inside libstdc++'s std::string (GCC bug 105329)
   list(APPEND CELLDRY_WARNINGS -Wno-restrict)
+endif()
+if(CELLDRY_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # the sanitizers' instrumentation makes GCC 12 report false "maybe uninitialized" warnings
+  # inside libstdc++ (std::regex's std::function); the normal build keeps the warning
+  list(APPEND CELLDRY_WARNINGS -Wno-maybe-uninitialized)
 endif()
 if(CELLDRY_WERROR)
   list(APPEND CELLDRY_WARNINGS -Werror)
@@ -49,12 +59,16 @@ target_compile_definitions(celldry_lib PUBLIC
   CELLDRY_VERSION="${PROJECT_VERSION}"
   CELLDRY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
 target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r Eigen3::Eigen)
+  nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r)
 
 add_executable(celldry app/main.cpp)
 target_compile_options(celldry PRIVATE ${CELLDRY_WARNINGS})
 target_link_libraries(celldry PRIVATE celldry_lib CLI11::CLI11)
 target_compile_definitions(celldry PRIVATE CELLDRY_PYTHON_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python")
+
+if(CELLDRY_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(CELLDRY_BUILD_TESTS)
   enable_testing()

@@ -183,13 +183,18 @@ def plot_states(cell, folder, figdir, formats):
     fig, axes = plt.subplots(1, len(frames), figsize=(2.8 * len(frames), 3.0), squeeze=False)
     for ax, (x, f) in zip(axes[0], frames):
         c = f["wall"].mean(axis=0)
+        pts, colors, sizes = [], [], []
         for kind, color, size in (("fluid", FLUID_BLUE, 4), ("wall", WALL_GREEN, 6)):
-            if kind not in f:
-                continue
-            p = f[kind] - c
-            keep = p[:, 1] <= 0
-            order = np.argsort(p[keep, 1])  # nearer the cut plane drawn last
-            ax.scatter(p[keep, 0][order], p[keep, 2][order], s=size, color=color, alpha=0.7, linewidths=0)
+            if kind in f:
+                p = f[kind] - c
+                p = p[p[:, 1] <= 0]
+                pts.append(p)
+                colors += [color] * len(p)
+                sizes += [size] * len(p)
+        p = np.concatenate(pts)
+        order = np.argsort(p[:, 1])  # far side first, the cut plane (y = 0) on top
+        ax.scatter(p[order, 0], p[order, 2], s=np.array(sizes)[order], c=np.array(colors)[order], alpha=0.8,
+                   linewidths=0)
         ax.set_xlim(-lim, lim); ax.set_ylim(-lim, lim)
         ax.set_aspect("equal")
         ax.set_title(f"X/X0 = {x:g}", fontsize=9)

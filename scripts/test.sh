@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
 # Installs what celldry needs (Debian 12), builds it and runs the whole test suite
-# (unit tests, the membrane validation and the coarse whole-cell runs).
+# (unit tests, the membrane validation and the coarse whole-cell runs), then the unit tests under
+# ASan+UBSan and a one-minute fuzz run of the configuration reader.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
 ctest --test-dir build -j"$(nproc)" --output-on-failure --timeout 1500
+# the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLDRY_SANITIZE=address,undefined -DCELLDRY_BUILD_BENCH=OFF
+cmake --build build-asan -j"$(nproc)"
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -L unit -j"$(nproc)" --output-on-failure --timeout 1500
+# a short, bounded fuzz run of the configuration reader (libFuzzer); longer: bash scripts/fuzz.sh 3600
+bash scripts/fuzz.sh 60

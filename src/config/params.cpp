@@ -332,7 +332,9 @@ Params parse_params(const std::string& toml_text, const std::string& path, const
   std::vector<std::pair<std::string, const toml::node*>> items;
   flatten(tbl, "", items);
   std::vector<std::string> given;
-  for (const auto& [key, node] : items) {
+  for (const auto& item : items) {
+    const std::string& key = item.first;  // not a structured binding: clang 14 cannot capture those
+    const toml::node* node = item.second;
     const ParamSpec* s = find_spec(key);
     if (!s) throw InputError(fmt::format("{}: unknown key '{}'{}", path, key, suggestion(key)));
     auto type_error = [&](const char* got) {

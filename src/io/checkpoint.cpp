@@ -143,6 +143,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.pod<std::uint8_t>(o.health.ok ? 1 : 0);
   w.str(o.health.criterion); w.str(o.health.message); w.vec(o.health.particle_ids); w.pod(o.health.leaked_fluid);
   w.vec(o.history);
+  w.pod(o.phases); w.pod(o.particles); w.pod(o.steps_this_run);
   w.pod(fnv1a(w.bytes()));
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -187,6 +188,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   o.health.criterion = r.str(); o.health.message = r.str(); o.health.particle_ids = r.vec<int>();
   o.health.leaked_fluid = r.pod<int>();
   o.history = r.vec<MonitorSample>();
+  o.phases = r.pod<PhaseTimes>(); o.particles = r.pod<std::int64_t>(); o.steps_this_run = r.pod<std::int64_t>();
   if (r.at() != body.size()) r.fail("unexpected bytes after the data");
   return c;
 }

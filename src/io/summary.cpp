@@ -41,6 +41,19 @@ nlohmann::json state_json(const StateResult& r) {
   j["turgor_pa"] = r.turgor;
   j["steady"] = r.outcome.steady;
   j["stop_reason"] = r.outcome.stop_reason;
+  {
+    const auto& t = r.outcome.phases;
+    const double loop = t.total();
+    j["performance"] = {
+        {"steps_this_run", r.outcome.steps_this_run},
+        {"loop_time_s", loop},
+        {"particle_steps_per_s", loop > 0 ? static_cast<double>(r.outcome.steps_this_run) *
+                                                static_cast<double>(r.outcome.particles) / loop
+                                          : 0.0},
+        {"phase_time_s",
+         {{"neighbours", t.neighbours}, {"sph", t.sph}, {"wall", t.wall}, {"coupling", t.coupling},
+          {"mass_transfer", t.transfer}, {"integration", t.integrate}, {"checks", t.checks}}}};
+  }
   j["message"] = r.outcome.message;
   j["steps"] = r.outcome.steps;
   j["simulated_time_s"] = r.outcome.simulated_time;

@@ -28,6 +28,7 @@ StateResult run_state(Simulation& sim, const std::string& label, const LogFn& lo
   r.metrics = measure(sim);
   if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,
                            r.outcome.steps, r.outcome.simulated_time, r.outcome.wall_time, r.outcome.message));
+  if (log) log(fmt::format("{}: {}", label, performance_summary(r.outcome)));
   return r;
 }
 

@@ -298,6 +298,20 @@ IntegratorState Simulation::integrator_state() const {
   return IntegratorState{w_.lists.valid, w_.lists.xf_ref, w_.lists.xw_ref, w_.lists.h_ref, w_.af, w_.fw};
 }
 
+std::string performance_summary(const RunOutcome& o) {
+  const auto& t = o.phases;
+  const double loop = t.total();
+  if (o.steps_this_run <= 0 || loop <= 0) return "performance: no steps";
+  auto pct = [&](double x) { return 100.0 * x / loop; };
+  return fmt::format(
+      "performance: {} steps of {} particles in {:.2f} s loop time: {:.3g} particle-steps/s, {:.0f} steps/s; "
+      "neighbours {:.1f}%, SPH {:.1f}%, wall {:.1f}%, coupling {:.1f}%, mass transfer {:.1f}%, integration {:.1f}%, "
+      "checks {:.1f}%",
+      o.steps_this_run, o.particles, loop, static_cast<double>(o.steps_this_run) * static_cast<double>(o.particles) / loop,
+      static_cast<double>(o.steps_this_run) / loop, pct(t.neighbours), pct(t.sph), pct(t.wall), pct(t.coupling),
+      pct(t.transfer), pct(t.integrate), pct(t.checks));
+}
+
 RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress, const RunMonitor* resume) {
   RunOutcome out;
   const auto& p = m_.p;
@@ -305,6 +319,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   auto last_report = t_start;
   const double wall_before = resume ? resume->wall_time : 0.0;
   const std::int64_t step0 = s_.step;
+  const PhaseTimes times0 = w_.times;
   if (resume) out.history = resume->history;
   else out.history.push_back(sample());
   last_good_ = s_;
@@ -393,6 +408,16 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   }
   out.steps = s_.step;
   out.simulated_time = s_.time;
+  out.particles = s_.n_fluid() + s_.n_wall();
+  out.phases = w_.times;
+  out.phases.neighbours -= times0.neighbours;
+  out.phases.sph -= times0.sph;
+  out.phases.wall -= times0.wall;
+  out.phases.coupling -= times0.coupling;
+  out.phases.transfer -= times0.transfer;
+  out.phases.integrate -= times0.integrate;
+  out.phases.checks -= times0.checks;
+  out.steps_this_run = s_.step - step0;
   out.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   return out;
 }

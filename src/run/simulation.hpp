@@ -41,7 +41,13 @@ struct RunOutcome {
   double simulated_time = 0, wall_time = 0;
   HealthReport health;
   std::vector<MonitorSample> history;
+  PhaseTimes phases;  // wall-clock seconds per phase in this run (since the last (re)start)
+  std::int64_t particles = 0;  // fluid + wall particles stepped
+  std::int64_t steps_this_run = 0;  // steps since the last (re)start (the phases' denominator)
 };
+
+/// One line like LAMMPS's loop summary: steps, loop time, particle-steps/s and the share per phase.
+std::string performance_summary(const RunOutcome& o);
 
 /// What run_to_steady has seen so far (for checkpoints: a restarted run decides exactly as the
 /// uninterrupted one).
@@ -93,6 +99,7 @@ class Simulation {
   const State& state() const { return s_; }
   State& mutable_state() { return s_; }
   const Workspace& workspace() const { return w_; }
+  const PhaseTimes& phase_times() const { return w_.times; }
   /// Recomputes forces for the current state (after external changes to the state).
   void refresh_forces();
   /// Extra uniform pressure on the wall triangles (validation of the membrane law).
