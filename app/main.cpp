@@ -108,6 +108,33 @@ void print_derived(const Model& m) {
              L.wall_spring, L.wall_damped, L.coupling);
 }
 
+/// `check`: the derived quantities in full, to stdout.
+void print_check(const Model& m) {
+  const auto& L = m.limits;
+  const double nb = static_cast<double>(m.top.bonds.size());
+  // resident memory estimate: particle arrays, the wall topology, Verlet lists (~40 fluid
+  // neighbours and ~12 sites per fluid particle) and the workspace
+  const double n_sites = m.n_wall + (m.virtual_sites ? nb : 0.0);
+  const double bytes = m.n_fluid * (6 * 24.0 + 4 * 8.0 + 52 * 4.0) + m.n_wall * (5 * 24.0) +
+                       nb * (2 * 4.0 + 3 * 8.0 + 4 * 4.0 + 24.0 + 4 * 24.0 + 8.0) + n_sites * (2 * 24.0 + 4.0);
+  fmt::print("cell {} at {} resolution (celldry {})\n", m.p.cell_name, to_string(m.resolution), version_string());
+  fmt::print("  particles: {} fluid + {} wall ({} bonds, {} triangles, {} virtual sites)\n", m.n_fluid, m.n_wall,
+             m.top.bonds.size(), m.top.triangles.size(), m.virtual_sites ? m.top.bonds.size() : 0);
+  fmt::print("  lengths: R0 = {:.4g} um, h0 = {:.4g} um, fluid spacing = {:.4g} um, wall-fluid gap r0 = {:.4g} um, "
+             "r_cut = {:.4g} um\n",
+             m.R0 * 1e6, m.h0 * 1e6, m.fluid_spacing * 1e6, m.r0 * 1e6, m.rcut * 1e6);
+  fmt::print("  masses: fluid particle {:.4g} kg, wall particle {:.4g} kg; f0_rep = {:.4g} N m, f0_att = {:.4g} N m\n",
+             m.fluid_mass0, m.p.wall_density * m.p.wall_thickness * m.site_area, m.f0_rep, m.f0_att);
+  fmt::print("  sound speed c0 = {:.4g} m/s; limit pressure 1.24 G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n",
+             L.sound_speed, 1.24 * m.p.shear_modulus * m.p.wall_thickness / m.R0 / 1e3, m.p.turgor / 1e3);
+  fmt::print("  time step {:.3g} s; limits: CFL 0.25 h/c0 {:.3g} s, viscous {:.3g} s, wall spring {:.3g} s, damped "
+             "contracted wall {:.3g} s (omega_max {:.3g} rad/s, damping rate {:.3g} 1/s), wall-fluid {:.3g} s\n",
+             m.p.time_step, L.cfl, L.viscous, L.wall_spring, L.wall_damped, L.omega_max, L.damping_rate_max,
+             L.coupling);
+  fmt::print("  step budget {} steps ({:.3g} s simulated) per state; estimated memory {:.1f} MB\n", m.p.max_steps,
+             static_cast<double>(m.p.max_steps) * m.p.time_step, bytes / 1e6);
+}
+
 void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
 
 int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const std::string& restart) {
@@ -119,6 +146,9 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
   namespace fs = std::filesystem;
   if (!restart.empty()) {
     // --restart FILE: the run's folder is the checkpoint's (fresh/ holds a dried run's fresh state)
+    if (!fs::is_regular_file(restart))
+      throw InputError(fmt::format("--restart {}: no such checkpoint file; allowed: a checkpoint.ckpt written by "
+                                   "'celldry run'", restart));
     const Checkpoint c = read_checkpoint(restart);
     const fs::path folder = fs::absolute(restart).parent_path();
     const fs::path run_dir = folder.filename() == "fresh" ? folder.parent_path() : folder;
@@ -281,7 +311,7 @@ int cmd_check(const CommonOptions& o) {
   Model model;
   State init;
   initialise(p, parse_resolution(o.resolution), model, init);
-  print_derived(model);
+  print_check(model);
   fmt::print("{}: valid\n", o.cell);
   return kExitOk;
 }

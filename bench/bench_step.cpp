@@ -86,7 +86,9 @@ BENCHMARK(BM_StepSynthetic)
 
 /// The LAMMPS-like workload of issue 5: apple's fluid (SPH, continuity equation, Tait, Morris-type
 /// viscosity) inside the apple's wall held fixed, with the repulsive wall-fluid force only; no wall
-/// forces, no mass transfer. Counted particles: fluid + shell (as LAMMPS counts atoms). Args: threads.
+/// forces, no mass transfer. Counted particles: fluid + wall particles (as LAMMPS counts its fluid
+/// and shell atoms); celldry's shell also carries one virtual site per bond, which LAMMPS's has
+/// not, so this case does about three times LAMMPS's wall-fluid work. Args: threads.
 void BM_SphOnlyLammpsCase(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));
   Model m;
@@ -111,8 +113,9 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
       s.rho[i] += w.drho[i] * dt;
     }
   }
-  const double n = s.n_fluid() + s.n_wall() + (m.virtual_sites ? static_cast<double>(m.top.bonds.size()) : 0.0);
+  const double n = s.n_fluid() + s.n_wall();
   st.counters["particles"] = n;
+  st.counters["wall_sites"] = static_cast<double>(w.sites.size());
   st.counters["particle_steps_per_s"] = benchmark::Counter(n * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   const double total = w.times.total() - t0.total();
   if (total > 0) st.counters["share_sph"] = (w.times.sph - t0.sph) / total;

@@ -18,8 +18,31 @@ expect 2 "limit pressure" -- run apple --set cell.turgor_kpa=5000 --set cell.osm
 expect 2 "moisture" -- run apple --moisture 1.5
 expect 2 "neither a preset" -- run banana
 expect 2 "numerics.time_step_s" -- run apple --set numerics.time_step_s=1e-7
+expect 2 "cell.n_wall = 0" -- run apple --set cell.n_wall=0
+expect 2 "cell.wall_thickness_um = 0" -- run apple --set cell.wall_thickness_um=0
+expect 2 "cell.shear_modulus_mpa = -1" -- run apple --set cell.shear_modulus_mpa=-1
+expect 2 "finite" -- run apple --set cell.radius_um=inf
+expect 2 "moisture" -- run apple --moisture 0
+expect 2 "osmotic" -- run apple --set cell.osmotic_potential_kpa=-150
+expect 2 "allowed: one of 'one_sided', 'two_sided'" -- run apple --set wall.contraction_mode=sideways
+expect 2 "--checkpoint-every = 1234" -- run apple --checkpoint-every 1234
+expect 2 "no such checkpoint" -- run apple --restart "$tmp/none.ckpt"
+expect 2 "--states: 'abc'" -- series apple --states 1,abc
+expect 2 "damped contracted wall" -- run carrot --set numerics.time_step_s=1e-9
+# in a file: the file, the key, the value and what is allowed
+printf '[cell]\nname = "x"\nradius_um = "big"\n' > "$tmp/type.toml"
+expect 2 "type.toml: cell.radius_um has the wrong type" -- run "$tmp/type.toml"
+sed 's/^turgor_kpa/turgr_kpa/' "$(dirname "$0")/../presets/apple.toml" > "$tmp/typo.toml"
+expect 2 "typo.toml: unknown key 'cell.turgr_kpa'" -- run "$tmp/typo.toml"
+printf '[cell\nradius_um = 5\n' > "$tmp/syntax.toml"
+expect 2 "syntax.toml:1:" -- run "$tmp/syntax.toml"
+sed '/^radius_um/d' "$(dirname "$0")/../presets/apple.toml" > "$tmp/missing.toml"
+expect 2 "required key 'cell.radius_um' is missing" -- run "$tmp/missing.toml"
 if [ -e "$tmp/out/summary.json" ]; then echo "FAIL: a refused run wrote summary.json"; fail=1; fi
 "$exe" schema | grep -q "cell.radius_um" || { echo "FAIL: schema lacks cell.radius_um"; fail=1; }
-"$exe" check apple --resolution coarse >/dev/null 2>&1 || { echo "FAIL: check apple"; fail=1; }
+out=$("$exe" check apple 2>&1) || { echo "FAIL: check apple: $out"; fail=1; }
+for want in "sound speed" "damped contracted wall" "wall particle" "estimated memory" "3082 fluid"; do
+  grep -q "$want" <<<"$out" || { echo "FAIL: check apple lacks '$want': $out"; fail=1; }
+done
 [ $fail -eq 0 ] && echo "cli_errors: all refusals as expected"
 exit $fail

@@ -121,7 +121,8 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   double traction = imposed.active ? imposed.pressure : 0.0;
   if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
   if (traction != 0.0) {
-    std::vector<Vec3> fp(static_cast<std::size_t>(nv));
+    auto& fp = w.traction;
+    fp.assign(static_cast<std::size_t>(nv), Vec3{});
     for (const auto& t : top.triangles) {
       const Vec3 N = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
       for (int v : t) fp[v] += N * (traction / 3.0);
@@ -239,6 +240,7 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   t0 = Clock::now();
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < nf; ++i)
     w.pressure[i] = law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor) -
                     gauge_offset;
@@ -263,6 +265,7 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   if (sw.transfer && m.p.mass_transfer && nf > 0) {
     // dm/dt = -(A_c L_p rho / n_f)(P + Pi); continuity gains (rho/m) dm/dt
     const double coef = w.wall_area * m.p.permeability / nf;
+#pragma omp parallel for schedule(static)
     for (int i = 0; i < nf; ++i) {
       const double dm = -coef * s.rho[i] * (w.pressure[i] + gauge_offset + s.osmotic);
       w.dmass[i] = dm;

@@ -38,6 +38,7 @@ struct Workspace {
   std::vector<double> bond_tension;  // stiff + contraction tension per bond [N]
   std::vector<Vec3> bond_force;      // total bond force on bonds[k][0] (tension + damping) [N]
   std::vector<std::array<Vec3, 4>> hinge_force;
+  std::vector<Vec3> traction;  // turgor traction on each wall vertex [N] (scratch)
   CellList fluid_cells, site_cells;
   NeighbourLists lists;
   double wall_area = 0;        // current wall surface area A_c [m^2]

@@ -29,7 +29,12 @@ struct CubicSpline {
 
 /// Tait-like equation of state P = P_T + K ((rho/rho0)^n - 1).
 inline double tait_pressure(double rho, double rho0, double K, double n, double turgor) {
-  return turgor + K * (std::pow(rho / rho0, n) - 1.0);
+  const double x = rho / rho0;
+  if (n == 7.0) {  // the usual exponent: multiplications instead of pow (same value to rounding)
+    const double x2 = x * x, x4 = x2 * x2;
+    return turgor + K * (x4 * x2 * x - 1.0);
+  }
+  return turgor + K * (std::pow(x, n) - 1.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -38,7 +43,10 @@ inline double tait_pressure(double rho, double rho0, double K, double n, double 
 struct StiffBond {
   double c;   // prefactor [N]
   double l0;  // initial length [m]
-  double tension(double l) const { const double lam = l / l0; return c * (lam - std::pow(lam, -5)); }
+  double tension(double l) const {
+    const double lam = l / l0, lam2 = lam * lam;
+    return c * (lam - 1.0 / (lam2 * lam2 * lam));
+  }
   double energy(double l) const { const double lam = l / l0; return c * l0 * (0.5 * lam * lam + 0.25 * std::pow(lam, -4)); }
 };
 

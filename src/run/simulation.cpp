@@ -97,11 +97,15 @@ void Simulation::step() {
     s_.vf[i] += w_.af[i] * (0.5 * dt);
     s_.xf[i] += s_.vf[i] * dt;
   }
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < nv; ++i) {
     s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
     s_.xw[i] += s_.vw[i] * dt;
   }
-  wall_half_step_rms_ = rms_relative_to_mean(s_.vw);
+  // needed only by the health check that follows this step (run_to_steady checks at multiples of
+  // check_interval and at the budget)
+  const std::int64_t next = s_.step + 1;
+  if (next % m_.p.check_interval == 0 || next == m_.p.max_steps) wall_half_step_rms_ = rms_relative_to_mean(s_.vw);
   s_.time += dt;
   ++s_.step;
   update_drying();
@@ -114,6 +118,7 @@ void Simulation::step() {
     s_.rho[i] += w_.drho[i] * dt;
     s_.mass[i] += w_.dmass[i] * dt;
   }
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < nv; ++i) s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
   w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
 }
