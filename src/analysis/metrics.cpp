@@ -102,25 +102,21 @@ Outline raster_outline(const std::vector<P2>& p, const std::vector<std::array<in
   {
     const double w[4] = {1.0, std::exp(-0.5), std::exp(-2.0), std::exp(-4.5)};
     const double norm_w = w[0] + 2 * (w[1] + w[2] + w[3]);
+    // one 1-D pass along x (dx = 1) or y (dy = 1), from `in` to `out`
+    auto pass = [&](const std::vector<double>& in, std::vector<double>& out, int dx, int dy) {
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          double acc = 0;
+          for (int d = -3; d <= 3; ++d) {
+            const int ii = i + d * dx, jj = j + d * dy;
+            if (ii >= 0 && ii < nx && jj >= 0 && jj < ny) acc += w[std::abs(d)] * in[static_cast<std::size_t>(jj) * nx + ii];
+          }
+          out[static_cast<std::size_t>(j) * nx + i] = acc / norm_w;
+        }
+    };
     std::vector<double> tmp(cov.size(), 0.0);
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        double acc = 0;
-        for (int d = -3; d <= 3; ++d) {
-          const int ii = i + d;
-          if (ii >= 0 && ii < nx) acc += w[std::abs(d)] * cov[static_cast<std::size_t>(j) * nx + ii];
-        }
-        tmp[static_cast<std::size_t>(j) * nx + i] = acc / norm_w;
-      }
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        double acc = 0;
-        for (int d = -3; d <= 3; ++d) {
-          const int jj = j + d;
-          if (jj >= 0 && jj < ny) acc += w[std::abs(d)] * tmp[static_cast<std::size_t>(jj) * nx + i];
-        }
-        cov[static_cast<std::size_t>(j) * nx + i] = acc / norm_w;
-      }
+    pass(cov, tmp, 1, 0);
+    pass(tmp, cov, 0, 1);
   }
   // marching squares on the pixel-centre grid at iso-level 0.5
   auto val = [&](int i, int j) { return cov[static_cast<std::size_t>(j) * nx + i]; };
