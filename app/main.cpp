@@ -196,8 +196,8 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
   auto j = summary_json(model, r, wall);
   const std::string path = (std::filesystem::path(out_dir) / "summary.json").string();
   write_file_atomic(path, j.dump(2) + "\n");
-  write_file_atomic((std::filesystem::path(out_dir) / "history_fresh.csv").string(), history_csv(r.fresh));
-  if (r.dried) write_file_atomic((std::filesystem::path(out_dir) / "history.csv").string(), history_csv(*r.dried));
+  write_file_atomic((std::filesystem::path(out_dir) / "history_fresh.csv").string(), history_csv(r.fresh, model.p));
+  if (r.dried) write_file_atomic((std::filesystem::path(out_dir) / "history.csv").string(), history_csv(*r.dried, model.p));
   const auto& t = r.target();
   fmt::print("cell {}  X/X0 = {:g}  steady = {}  ({})\n", model.p.cell_name, moisture, t.outcome.steady ? "yes" : "no",
              t.outcome.stop_reason);

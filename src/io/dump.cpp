@@ -49,8 +49,8 @@ std::string xyz_text(const Model& m, const State& s, const std::vector<char>* of
   out += fmt::format(
       "Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1{} "
       "Time={:.9g} pbc=\"F F F\" units=\"pos um, velo m/s, density kg/m^3, pressure Pa (absolute), mass kg, radius um, "
-      "Time s\" cell={} x_over_x0={:g} step={} celldry_version={}\n",
-      offending ? ":offending:I:1" : "", s.time, m.p.cell_name, s.x_over_x0, s.step, version_string());
+      "Time s\" cell={} x_over_x0={:g} step={} celldry_version={} seed={} parameters=\"see summary.json\"\n",
+      offending ? ":offending:I:1" : "", s.time, m.p.cell_name, s.x_over_x0, s.step, version_string(), m.p.seed);
   const double rf = 0.5 * m.fluid_spacing * kUm, rw = 0.5 * m.r0 * kUm;
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto& p = ps[i];
@@ -94,8 +94,9 @@ std::string lammps_data(const Model& m, const State& s) {
   fluid_mass = nf > 0 ? fluid_mass / nf : m.fluid_mass0;
   const int types = m.virtual_sites ? 3 : 2;
   std::string out = fmt::format(
-      "celldry {} {} X/X0={:g} t={:.9g} s (LAMMPS units micro: um, pg, us; atom types 1 fluid, 2 wall, 3 virtual)\n\n",
-      version_string(), m.p.cell_name, s.x_over_x0, s.time);
+      "celldry {} {} X/X0={:g} t={:.9g} s seed={} (LAMMPS units micro: um, pg, us; atom types 1 fluid, 2 wall, 3 "
+      "virtual)\n\n",
+      version_string(), m.p.cell_name, s.x_over_x0, s.time, m.p.seed);
   out += fmt::format("{} atoms\n{} bonds\n{} atom types\n1 bond types\n\n", ps.size(), m.top.bonds.size(), types);
   const char* ax[3] = {"x", "y", "z"};
   for (int d = 0; d < 3; ++d)
@@ -121,6 +122,12 @@ std::string vtp_file(const Model& m, const State& s) {
   std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
   out += fmt::format("  <!-- celldry {} {} X/X0={:g}; points in um, velocity m/s, density kg/m^3, pressure Pa, mass kg -->\n",
                      version_string(), m.p.cell_name, s.x_over_x0);
+  {
+    // the full configuration as an XML comment ("--" may not appear inside one)
+    std::string params = params_to_json(m.p).dump();
+    for (std::size_t at = params.find("--"); at != std::string::npos; at = params.find("--", at)) params.replace(at, 2, "- -");
+    out += fmt::format("  <!-- seed {}; parameters: {} -->\n", m.p.seed, params);
+  }
   out += "  <PolyData>\n    <FieldData>\n";
   out += fmt::format("      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{:.9g}</DataArray>\n",
                      s.time);

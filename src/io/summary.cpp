@@ -141,8 +141,13 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   return j;
 }
 
-std::string history_csv(const StateResult& r) {
+std::string provenance_comment(const Params& p) {
+  return fmt::format("# celldry {}, seed {}, parameters: {}\n", version_string(), p.seed, params_to_json(p).dump());
+}
+
+std::string history_csv(const StateResult& r, const Params& p) {
   std::string out = fmt::format("# celldry {} convergence history, X/X0 = {:g}\n", version_string(), r.x_over_x0);
+  out += provenance_comment(p);
   out += "step,time_s,volume_m3,radius_m,mean_pressure_pa,rms_fluid_speed_m_per_s,kinetic_energy_j,mce\n";
   for (const auto& h : r.outcome.history)
     out += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}\n", h.step, h.time, h.volume, h.radius,

@@ -18,7 +18,11 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
 
 std::string version_string();
 
+/// One comment line for text result files: "# celldry <version>, seed <seed>, parameters: {...}"
+/// (the full resolved configuration as compact JSON, units in the key names).
+std::string provenance_comment(const Params& p);
+
 /// Convergence history of a state (one row per check) as CSV with units in the header.
-std::string history_csv(const StateResult& r);
+std::string history_csv(const StateResult& r, const Params& p);
 
 }  // namespace celldry

@@ -58,7 +58,7 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
     if (!st.outcome.health.ok)
       write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
                            st.outcome.health.particle_ids, dir.string());
-    write_file_atomic((dir / "history.csv").string(), history_csv(st));
+    write_file_atomic((dir / "history.csv").string(), history_csv(st, sim.model().p));
   };
   CheckpointOptions ck;
   ck.dir_for = [&](double x) { return (fs::path(out.dir) / state_dir_name(x)).string(); };
@@ -74,7 +74,7 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
     const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
     write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
   }
-  write_file_atomic((fs::path(out.dir) / "series.csv").string(), series_csv(r, p.cell_name));
+  write_file_atomic((fs::path(out.dir) / "series.csv").string(), series_csv(r, p));
   return r;
 }
 
@@ -201,6 +201,13 @@ PaperResult run_paper(const PaperOptions& opt) {
     }
     table += q.ok ? fmt::format(" | {:.3f} |\n", worst) : " | - |\n";
     d_end.push_back(q.D);
+  }
+  {
+    std::string head = fmt::format("# celldry {} replication of Rathnayaka et al. 2018, Table 3 at X/X0 = 0.1, {} "
+                                   "resolution; one line per cell with its full resolved configuration\n",
+                                   version_string(), to_string(opt.resolution));
+    for (const auto& row : t3) head += fmt::format("# {}: ", row.cell) + provenance_comment(load_params(row.cell, opt.sets)).substr(2);
+    csv = head + csv;
   }
   const std::string table3_path = (fs::path(opt.out_dir) / "table3.csv").string();
   if (find_state(res.cells.front().second, x_end)) write_file_atomic(table3_path, csv);

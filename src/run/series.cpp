@@ -110,12 +110,14 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
   return r;
 }
 
-std::string series_csv(const SeriesResult& r, const std::string& cell) {
+std::string series_csv(const SeriesResult& r, const Params& p) {
+  const std::string& cell = p.cell_name;
   std::string out = fmt::format(
       "# celldry {} moisture series, cell {}; ratios normalised by the fresh state (X/X0 = 1); shape ratios are "
       "the mean over the views along x, y and z, *_spread the (max - min) over the views of the same ratio; "
       "volume and wall area are the true 3-D values of the wall polyhedron\n",
       version_string(), cell);
+  out += provenance_comment(p);
   out += "x_over_x0,turgor_kpa,area_ratio,diameter_ratio,perimeter_ratio,roundness_ratio,mce,steady,stop_reason,steps,"
          "simulated_time_s,wall_time_s,area_ratio_spread,diameter_ratio_spread,perimeter_ratio_spread,"
          "roundness_ratio_spread,volume_ratio,wall_area_ratio,diameter_um,projected_area_um2,perimeter_um,volume_um3,"

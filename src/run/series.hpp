@@ -41,6 +41,6 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
                         const CheckpointOptions* checkpoints = nullptr);
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
-std::string series_csv(const SeriesResult& r, const std::string& cell);
+std::string series_csv(const SeriesResult& r, const Params& p);
 
 }  // namespace celldry
