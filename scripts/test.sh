@@ -7,6 +7,9 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
+# one OpenMP thread per test and one test per core: OpenMP's spinning threads make an
+# oversubscribed machine several times slower (the thread-count tests set their own threads)
+export OMP_NUM_THREADS=1
 ctest --test-dir build -j"$(nproc)" --output-on-failure --timeout 1500
 # the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLDRY_SANITIZE=address,undefined -DCELLDRY_BUILD_BENCH=OFF

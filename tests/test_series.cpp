@@ -144,6 +144,7 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
   PaperOptions opt;
   opt.resolution = Resolution::Coarse;
   opt.out_dir = dir.string();
+  opt.alternative_cells = {"apple"};  // the alternatives' code path, at a quarter of the cost
   const auto r = run_paper(opt);
   EXPECT_TRUE(r.all_ok);
   const auto rows = read_csv(dir / "table3.csv");
@@ -166,4 +167,6 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
     EXPECT_NE(rep.find(section), std::string::npos) << section;
   EXPECT_NE(rep.find("every state steady down to X/X0 = 0.1: met"), std::string::npos) << rep;
   for (const char* cell : cells) EXPECT_TRUE(fs::exists(dir / cell / "series.csv")) << cell;
+  EXPECT_NE(rep.find("| no mass transfer (fluid.mass_transfer=false) | apple |"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("figures/diameter_all_cells.png"), std::string::npos);
 }

@@ -158,6 +158,9 @@ PaperResult run_paper(const PaperOptions& opt) {
   if (opt.alternatives) {
     for (const auto& alt : paper_alternatives())
       for (const auto& row : t3) {
+        if (!opt.alternative_cells.empty() &&
+            std::find(opt.alternative_cells.begin(), opt.alternative_cells.end(), row.cell) == opt.alternative_cells.end())
+          continue;
         auto sets = opt.sets;
         sets.insert(sets.end(), alt.sets.begin(), alt.sets.end());
         Model m;

@@ -45,6 +45,7 @@ struct PaperOptions {
   /// at `alternatives_resolution` and report how the result moves.
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;
+  std::vector<std::string> alternative_cells;  // cells re-run under the alternatives (empty: all four)
   std::int64_t dump_every = 0;
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
