@@ -194,6 +194,10 @@ Checkpoint read_checkpoint(const std::string& path) {
 }
 
 void require_same_configuration(const Checkpoint& c, const Model& model, const std::string& path) {
+  if (c.celldry_version != version_string())
+    throw InputError(fmt::format("checkpoint '{}' was written by celldry {}, this is celldry {}; allowed: the same "
+                                 "version, or a new output folder (or --no-resume)",
+                                 path, c.celldry_version, version_string()));
   if (c.resolution != to_string(model.resolution))
     throw InputError(fmt::format("checkpoint '{}' was written at {} resolution, this run is at {}; allowed: the same "
                                  "resolution, or a new output folder (or --no-resume)",

@@ -34,8 +34,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& c);
 /// Throws IoError for a missing, foreign, truncated or corrupted file.
 Checkpoint read_checkpoint(const std::string& path);
 
-/// Throws InputError naming the first differing parameter if the checkpoint was written with a
-/// different configuration or resolution than `model`.
+/// Throws InputError naming the first differing parameter if the checkpoint was written by another
+/// celldry version or with a different configuration or resolution than `model`.
 void require_same_configuration(const Checkpoint& c, const Model& model, const std::string& path);
 
 }  // namespace celldry
