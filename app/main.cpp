@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,7 +17,6 @@
 #include "config/params.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
-#include "io/dump.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
 #include "run/paper.hpp"
@@ -165,28 +163,13 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
   initialise(p, parse_resolution(o.resolution), model, init);
   print_derived(model);
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<TrajectoryWriter> traj;
-  SeriesHooks hooks;
-  hooks.before_state = [&](Simulation& sim, double x) {
-    if (o.out.dump_every > 0 && x == moisture) {
-      traj = std::make_unique<TrajectoryWriter>(out_dir);
-      sim.set_observer(o.out.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
-    }
-  };
-  hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
-    traj.reset();
-    const bool target = st.x_over_x0 == moisture;
-    const std::string dir = target ? out_dir : (fs::path(out_dir) / "fresh").string();
-    write_snapshot(sim.model(), sim.state(), dir, "final");
-    if (!st.outcome.health.ok)
-      write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
-                           st.outcome.health.particle_ids, dir);
-  };
-  CheckpointOptions ck;
-  ck.dir_for = [&](double x) { return x == moisture ? out_dir : (fs::path(out_dir) / "fresh").string(); };
-  ck.every = o.out.checkpoint_every;
-  ck.resume = !o.out.no_resume;
-  const SeriesResult sr = run_series(model, init, {moisture}, log_line, print_progress, hooks, &ck);
+  // the target state in DIR, a dried run's fresh state in DIR/fresh; a trajectory of the target only
+  const StateFolders folders{
+      [&](double x) { return x == moisture ? out_dir : (fs::path(out_dir) / "fresh").string(); },
+      [&](double x) { return x == moisture; }};
+  const SeriesOutput so{out_dir, log_line, print_progress, {}, o.out.dump_every, o.out.checkpoint_every,
+                        !o.out.no_resume};
+  const SeriesResult sr = run_series_with_files(model, init, {moisture}, so, folders);
   ProcedureResult r;
   r.fresh = sr.fresh;
   if (moisture < 1.0 && sr.fresh.ok()) r.dried = sr.states.front();

@@ -33,18 +33,18 @@ std::unique_ptr<Simulation> prepared(const Params& p, Resolution res, int warmup
 
 void report(benchmark::State& st, const Simulation& sim, const PhaseTimes& t0) {
   const double n = sim.state().n_fluid() + sim.state().n_wall();
-  const PhaseTimes& t = sim.phase_times();
-  const double total = t.total() - t0.total();
+  const PhaseTimes t = sim.phase_times() - t0;
+  const double total = t.total();
   st.counters["particles"] = n;
   st.counters["particle_steps_per_s"] = benchmark::Counter(n * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   if (total > 0) {
-    st.counters["share_neighbours"] = (t.neighbours - t0.neighbours) / total;
-    st.counters["share_sph"] = (t.sph - t0.sph) / total;
-    st.counters["share_wall"] = (t.wall - t0.wall) / total;
-    st.counters["share_coupling"] = (t.coupling - t0.coupling) / total;
-    st.counters["share_transfer"] = (t.transfer - t0.transfer) / total;
-    st.counters["share_integrate"] = (t.integrate - t0.integrate) / total;
+    st.counters["share_neighbours"] = t.neighbours / total;
+    st.counters["share_sph"] = t.sph / total;
+    st.counters["share_wall"] = t.wall / total;
+    st.counters["share_coupling"] = t.coupling / total;
+    st.counters["share_transfer"] = t.transfer / total;
+    st.counters["share_integrate"] = t.integrate / total;
   }
 }
 
@@ -117,8 +117,8 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
   st.counters["particles"] = n;
   st.counters["wall_sites"] = static_cast<double>(w.sites.size());
   st.counters["particle_steps_per_s"] = benchmark::Counter(n * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
-  const double total = w.times.total() - t0.total();
-  if (total > 0) st.counters["share_sph"] = (w.times.sph - t0.sph) / total;
+  const PhaseTimes t = w.times - t0;
+  if (t.total() > 0) st.counters["share_sph"] = t.sph / t.total();
 }
 BENCHMARK(BM_SphOnlyLammpsCase)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 

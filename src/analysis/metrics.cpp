@@ -183,11 +183,11 @@ ProjectedMetrics projected_metrics(const std::vector<Vec3>& x, const std::vector
   return pm;
 }
 
-OutlineOptions outline_options(const Model& m) {
+OutlineOptions outline_options(const Params& p) {
   OutlineOptions o;
-  o.method = m.p.outline_method;
-  o.pixel = m.R0 / m.p.pixels_per_radius;
-  o.supersample = m.p.outline_supersample;
+  o.method = p.outline_method;
+  o.pixel = p.radius / p.pixels_per_radius;
+  o.supersample = p.outline_supersample;
   return o;
 }
 

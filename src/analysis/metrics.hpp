@@ -43,8 +43,8 @@ struct ProjectedMetrics {
 };
 ProjectedMetrics projected_metrics(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles,
                                    const OutlineOptions& opt);
-/// The options the model's parameters ask for (metrics.outline, metrics.pixels_per_radius).
-OutlineOptions outline_options(const Model& m);
+/// The options the parameters ask for (analysis.outline, analysis.pixels_per_radius, ...).
+OutlineOptions outline_options(const Params& p);
 
 struct WallGeometry {
   Vec3 centroid;         // mean wall particle position [m]

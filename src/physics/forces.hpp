@@ -16,6 +16,11 @@ struct PhaseTimes {
   double neighbours = 0, sph = 0, wall = 0, coupling = 0, transfer = 0, integrate = 0, checks = 0;
   double total() const { return neighbours + sph + wall + coupling + transfer + integrate + checks; }
 };
+/// Time spent between two readings of the accumulated phase times.
+inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
+  return {a.neighbours - b.neighbours, a.sph - b.sph,           a.wall - b.wall,      a.coupling - b.coupling,
+          a.transfer - b.transfer,     a.integrate - b.integrate, a.checks - b.checks};
+}
 
 /// Verlet neighbour lists (CSR) with a skin; rebuilt when particles have moved far enough.
 struct NeighbourLists {

@@ -36,43 +36,54 @@ std::vector<double> parse_states(const std::string& text) {
 
 std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
 
-SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
-  Model model;
-  State init;
-  initialise(p, res, model, init);
-  // dumps: the final state of every state always, a trajectory on request
+SeriesResult run_series_with_files(const Model& model, const State& initial, const std::vector<double>& xs,
+                                   const SeriesOutput& out, const StateFolders& folders) {
+  // the final state of every state always, a crash snapshot after a failure, a trajectory on request
   std::unique_ptr<TrajectoryWriter> traj;
   SeriesHooks hooks;
   hooks.before_state = [&](Simulation& sim, double x) {
     if (out.hooks.before_state) out.hooks.before_state(sim, x);
-    if (out.dump_every > 0) {
-      traj = std::make_unique<TrajectoryWriter>((fs::path(out.dir) / state_dir_name(x)).string());
+    if (out.dump_every > 0 && (!folders.with_trajectory || folders.with_trajectory(x))) {
+      traj = std::make_unique<TrajectoryWriter>(folders.dir_for(x));
       sim.set_observer(out.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
     }
   };
   hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
     if (out.hooks.after_state) out.hooks.after_state(sim, st);
     traj.reset();
-    const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
-    write_snapshot(sim.model(), sim.state(), dir.string(), "final");
+    const std::string dir = folders.dir_for(st.x_over_x0);
+    write_snapshot(sim.model(), sim.state(), dir, "final");
     if (!st.outcome.health.ok)
       write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
-                           st.outcome.health.particle_ids, dir.string());
-    write_file_atomic((dir / "history.csv").string(), history_csv(st, sim.model().p));
+                           st.outcome.health.particle_ids, dir);
   };
   CheckpointOptions ck;
-  ck.dir_for = [&](double x) { return (fs::path(out.dir) / state_dir_name(x)).string(); };
+  ck.dir_for = folders.dir_for;
   ck.every = out.checkpoint_every;
   ck.resume = out.resume;
-  SeriesResult r = run_series(model, init, xs, out.log, out.progress, hooks, &ck);
+  return run_series(model, initial, xs, out.log, out.progress, hooks, &ck);
+}
+
+SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
+  Model model;
+  State init;
+  initialise(p, res, model, init);
+  auto state_dir = [&](double x) { return fs::path(out.dir) / state_dir_name(x); };
+  SeriesOutput with_history = out;
+  with_history.hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
+    if (out.hooks.after_state) out.hooks.after_state(sim, st);
+    write_file_atomic((state_dir(st.x_over_x0) / "history.csv").string(), history_csv(st, model.p));
+  };
+  const SeriesResult r = run_series_with_files(model, init, xs, with_history,
+                                               StateFolders{[&](double x) { return state_dir(x).string(); }, {}});
   for (const auto& st : r.states) {
     ProcedureResult pr;
     pr.fresh = r.fresh;
     if (st.x_over_x0 < 1.0) pr.dried = st;
     pr.n_fluid = r.n_fluid;
     pr.n_wall = r.n_wall;
-    const fs::path dir = fs::path(out.dir) / state_dir_name(st.x_over_x0);
-    write_file_atomic((dir / "summary.json").string(), summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
+    write_file_atomic((state_dir(st.x_over_x0) / "summary.json").string(),
+                      summary_json(model, pr, st.outcome.wall_time).dump(2) + "\n");
   }
   write_file_atomic((fs::path(out.dir) / "series.csv").string(), series_csv(r, p));
   return r;
@@ -218,15 +229,13 @@ PaperResult run_paper(const PaperOptions& opt) {
   // report.md
   std::string rep = fmt::format("# celldry {}: replication of Rathnayaka et al., Soft Matter 2018\n\n", version_string());
   {
-    Model m;
-    State s;
-    initialise(load_params("apple", opt.sets), opt.resolution, m, s);
-    const auto oo = outline_options(m);
+    const Params apple = load_params("apple", opt.sets);
+    const auto oo = outline_options(apple);
     rep += fmt::format(
         "Resolution: {}. Wall time: {:.1f} s in all ({:.1f} s for the four series). Ratios are normalised by the "
         "fresh state. Shape metrics: the cell's orthographic projection along x, y and z ({} outline, pixel = R0/{:g}, "
         "{:.3g} um for apple), averaged over the three views; ± is half the spread (max - min) over the views.\n\n",
-        to_string(opt.resolution), res.wall_time, series_time, oo.method, m.p.pixels_per_radius, oo.pixel * 1e6);
+        to_string(opt.resolution), res.wall_time, series_time, oo.method, apple.pixels_per_radius, oo.pixel * 1e6);
   }
   rep += "## Table 3 (X/X0 = 0.1)\n\n" + table;
   rep += "\n## Every state\n\nV/V0 and S/S0 are the true 3-D volume and wall area of the wall polyhedron.\n\n"

@@ -21,6 +21,18 @@ struct SeriesOutput {
   bool resume = true;  // skip states finished in DIR earlier and continue an interrupted one
 };
 
+/// Where each state of a series keeps its files, and which states write a trajectory.
+struct StateFolders {
+  std::function<std::string(double x_over_x0)> dir_for;
+  std::function<bool(double x_over_x0)> with_trajectory;  // empty: every state (with dump_every > 0)
+};
+
+/// Runs a series with the per-state files of `out` in `folders`: final.{xyz,data,vtp,pvd}, crash
+/// snapshots after a failure, trajectories (out.dump_every), checkpoints and resuming. Writes no
+/// summaries; `out.dir` is not used.
+SeriesResult run_series_with_files(const Model& model, const State& initial, const std::vector<double>& states,
+                                   const SeriesOutput& out, const StateFolders& folders);
+
 /// Runs the series of one cell and writes DIR/series.csv and DIR/state_<X>/: summary.json,
 /// history.csv, final.{xyz,data,vtp,pvd}, final.ckpt (and crash_* after a numerical failure).
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);

@@ -11,7 +11,7 @@ Measurements measure(const Simulation& sim) {
   mm.consistency = model_consistency(m, s);
   mm.fluid = fluid_summary(m, s);
   mm.wall = wall_geometry(m, s);
-  mm.projected = projected_metrics(s.xw, m.top.triangles, outline_options(m));
+  mm.projected = projected_metrics(s.xw, m.top.triangles, outline_options(m.p));
   mm.leaked_fluid = sim.check_health().leaked_fluid;
   return mm;
 }

@@ -414,14 +414,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   out.steps = s_.step;
   out.simulated_time = s_.time;
   out.particles = s_.n_fluid() + s_.n_wall();
-  out.phases = w_.times;
-  out.phases.neighbours -= times0.neighbours;
-  out.phases.sph -= times0.sph;
-  out.phases.wall -= times0.wall;
-  out.phases.coupling -= times0.coupling;
-  out.phases.transfer -= times0.transfer;
-  out.phases.integrate -= times0.integrate;
-  out.phases.checks -= times0.checks;
+  out.phases = w_.times - times0;
   out.steps_this_run = s_.step - step0;
   out.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   return out;
