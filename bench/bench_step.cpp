@@ -8,10 +8,15 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "io/summary.hpp"
 #include "run/simulation.hpp"
 
 using namespace celldry;
@@ -122,6 +127,76 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
 }
 BENCHMARK(BM_SphOnlyLammpsCase)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// Writes the LAMMPS input of the same workload as BM_SphOnlyLammpsCase (issue 5): apple's
+/// initial fluid (type 1, SPH, sph/taitwater/morris with the continuity equation) inside apple's
+/// wall particles (type 2, held fixed), with a purely repulsive WCA lj/cut wall-fluid force whose
+/// cut-off is celldry's gap r0. Same h (LAMMPS's cut-off is the kernel support 2h), spacing, sound
+/// speed, masses, viscosity, time step and Verlet skin. scripts/lammps_compare.sh runs it.
+void write_lammps_case(const std::string& dir, long steps) {
+  Model m;
+  State s;
+  initialise(load_params("apple", {"fluid.mass_transfer=false", "steady.method=dynamic"}), Resolution::Paper, m, s);
+  const double pad = 10 * m.h0;
+  Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
+  for (const auto* xs : {&s.xf, &s.xw})
+    for (const auto& x : *xs) {
+      lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+      hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+    }
+  std::string data = fmt::format("celldry {} apple initial state for LAMMPS atom_style sph (SI units)\n\n{} atoms\n2 atom types\n\n",
+                                 version_string(), s.n_fluid() + s.n_wall());
+  data += fmt::format("{:.9e} {:.9e} xlo xhi\n{:.9e} {:.9e} ylo yhi\n{:.9e} {:.9e} zlo zhi\n\nMasses\n\n1 {:.9e}\n2 {:.9e}\n\nAtoms # sph\n\n",
+                      lo.x - pad, hi.x + pad, lo.y - pad, hi.y + pad, lo.z - pad, hi.z + pad, s.mass[0], s.wall_mass);
+  int id = 1;
+  for (int i = 0; i < s.n_fluid(); ++i)
+    data += fmt::format("{} 1 {:.9e} 0 1 {:.9e} {:.9e} {:.9e}\n", id++, s.rho[i], s.xf[i].x, s.xf[i].y, s.xf[i].z);
+  for (int i = 0; i < s.n_wall(); ++i)
+    data += fmt::format("{} 2 {:.9e} 0 1 {:.9e} {:.9e} {:.9e}\n", id++, m.p.density, s.xw[i].x, s.xw[i].y, s.xw[i].z);
+  // WCA: cut-off 2^(1/6) sigma = r0; epsilon gives a repulsion of the order of celldry's at 0.9 r0
+  const double sigma = m.r0 / std::pow(2.0, 1.0 / 6.0);
+  const double r = 0.9 * m.r0, q = m.r0 / r;
+  const double f_celldry = m.f0_rep * (std::pow(q, 8) - std::pow(q, 4)) / r;
+  const double sr6 = std::pow(sigma / r, 6);
+  const double eps = f_celldry * r / (24.0 * (2.0 * sr6 * sr6 - sr6));
+  std::string in = fmt::format(
+      "# celldry {}: the LAMMPS side of issue 5's comparison (see bench/bench_step.cpp, write_lammps_case)\n"
+      "units si\natom_style sph\ndimension 3\nboundary f f f\nnewton on\natom_modify map array\n"
+      "read_data data.apple\ngroup fluid type 1\ngroup shell type 2\n"
+      "pair_style hybrid sph/taitwater/morris lj/cut {:.9e}\n"
+      "pair_coeff 1 1 sph/taitwater/morris {:.9e} {:.9e} {:.9e} {:.9e}\n"
+      "pair_coeff 1 2 lj/cut {:.9e} {:.9e} {:.9e}\npair_coeff 2 2 none\n"
+      "comm_modify vel yes\nneighbor {:.9e} bin\nneigh_modify every 1 delay 0 check yes\n"
+      "fix integrate fluid sph\ntimestep {:.9e}\nthermo 1000\nrun {}\n",
+      version_string(), m.r0, m.p.density, m.limits.sound_speed, m.p.viscosity, 2.0 * m.h0, eps, sigma, m.r0,
+      m.p.neighbour_skin * m.h0, m.p.time_step, steps);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/data.apple") << data;
+  std::ofstream(dir + "/in.apple") << in;
+  fmt::print("wrote {}/data.apple ({} fluid + {} wall particles) and {}/in.apple ({} steps)\n", dir, s.n_fluid(),
+             s.n_wall(), dir, steps);
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // --write-lammps-case=DIR [--lammps-steps=N]: write the LAMMPS input instead of benchmarking
+  std::string lammps_dir;
+  long lammps_steps = 2000;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--write-lammps-case=", 0) == 0) lammps_dir = a.substr(20);
+    else if (a.rfind("--lammps-steps=", 0) == 0) lammps_steps = std::stol(a.substr(15));
+    else rest.push_back(argv[i]);
+  }
+  if (!lammps_dir.empty()) {
+    write_lammps_case(lammps_dir, lammps_steps);
+    return 0;
+  }
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -6,7 +6,9 @@ set -euo pipefail
 celldry="$1"
 work="$2"
 rm -rf "$work" && mkdir -p "$work"
-args=(series apple --resolution coarse --states 1,0.5 --checkpoint-every 2000)
+# the dynamic method: its states are long enough to be killed in the middle (the relaxation
+# method restarts bit for bit too: test_restart)
+args=(series apple --resolution coarse --states 1,0.5 --checkpoint-every 2000 --set steady.method=dynamic)
 "$celldry" "${args[@]}" --out "$work/whole" > "$work/whole.log" 2>&1
 
 "$celldry" "${args[@]}" --out "$work/killed" > "$work/first.log" 2>&1 &

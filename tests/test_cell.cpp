@@ -49,7 +49,7 @@ TEST(Cell, DriedAppleIsSmallerAndSteady) {
 TEST(Cell, TooSmallStepBudgetIsReportedNotHidden) {
   Model m;
   State s;
-  initialise(load_params("apple", {"numerics.max_steps=2000"}), Resolution::Coarse, m, s);
+  initialise(load_params("apple", {"numerics.max_steps=1000"}), Resolution::Coarse, m, s);
   const auto r = run_procedure(m, s, 1.0);
   EXPECT_FALSE(r.fresh.ok());
   EXPECT_EQ(r.fresh.outcome.stop_reason, "step_budget_exhausted");
@@ -108,7 +108,9 @@ TEST(Cell, WallOscillationAboveTheDampedLimitIsDetected) {
   fresh.record_fresh_reference();
   // bypass the input check on purpose: 1.3 times the damped-wall limit
   Model fast = m;
+  fast.p.steady_method = "dynamic";
   fast.p.time_step = 1.3 * m.limits.wall_damped;
+  fast.dt = fast.p.time_step;
   Simulation sim(fast, fresh.state());
   sim.set_moisture(0.1);
   const auto out = sim.run_to_steady();

@@ -104,28 +104,38 @@ TEST(Forces, WallFluidCouplingObeysNewtonsThirdLaw) {
   EXPECT_LT(norm(on_fluid + on_sites), 1e-10 * scale);
 }
 
-TEST(Forces, IdenticalForOneAndTwoThreads) {
+TEST(Forces, IdenticalForOneTwoAndThreeThreads) {
   Model m;
   State s;
   initialise(load_params("apple"), Resolution::Coarse, m, s);
-  auto run = [&](int threads) {
+  auto run = [&](int threads, bool damped) {
     omp_set_num_threads(threads);
-    Simulation sim(m, s);
+    State start = s;
+    start.damped = damped;  // the relaxation stage: velocity damping and the capped faster mass transfer
+    Simulation sim(m, start);
     for (int k = 0; k < 300; ++k) sim.step();
     return sim.state();
   };
   const int before = omp_get_max_threads();
-  const State a = run(1), b = run(2);
+  for (const bool damped : {false, true}) {
+    SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
+    const State a = run(1, damped);
+    for (const int threads : {2, 3}) {
+      SCOPED_TRACE(threads);
+      const State b = run(threads, damped);
+      for (int i = 0; i < a.n_fluid(); ++i) {
+        EXPECT_EQ(a.xf[i].x, b.xf[i].x);
+        EXPECT_EQ(a.xf[i].y, b.xf[i].y);
+        EXPECT_EQ(a.xf[i].z, b.xf[i].z);
+        EXPECT_EQ(a.vf[i].x, b.vf[i].x);
+        EXPECT_EQ(a.rho[i], b.rho[i]);
+        EXPECT_EQ(a.mass[i], b.mass[i]);
+      }
+      for (int i = 0; i < a.n_wall(); ++i) {
+        EXPECT_EQ(a.xw[i].x, b.xw[i].x);
+        EXPECT_EQ(a.vw[i].z, b.vw[i].z);
+      }
+    }
+  }
   omp_set_num_threads(before);
-  for (int i = 0; i < a.n_fluid(); ++i) {
-    EXPECT_EQ(a.xf[i].x, b.xf[i].x);
-    EXPECT_EQ(a.xf[i].y, b.xf[i].y);
-    EXPECT_EQ(a.xf[i].z, b.xf[i].z);
-    EXPECT_EQ(a.rho[i], b.rho[i]);
-    EXPECT_EQ(a.mass[i], b.mass[i]);
-  }
-  for (int i = 0; i < a.n_wall(); ++i) {
-    EXPECT_EQ(a.xw[i].x, b.xw[i].x);
-    EXPECT_EQ(a.vw[i].z, b.vw[i].z);
-  }
 }

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
+#include "core/error.hpp"
 #include "neighbours/cell_list.hpp"
 #include "physics/forces.hpp"
 
@@ -58,4 +60,25 @@ TEST(VerletLists, ReusedListsGiveTheSameForcesAsFreshOnes) {
     EXPECT_NEAR(w.drho[i], fresh.drho[i], 1e-9 * (std::abs(fresh.drho[i]) + 1.0));
   }
   for (int i = 0; i < s.n_wall(); ++i) EXPECT_NEAR(norm(w.fw[i] - fresh.fw[i]), 0.0, 1e-12 + 1e-9 * norm(fresh.fw[i]));
+}
+
+// A blown-up run must end as a named numerical failure, not as out-of-range cell indices.
+TEST(CellList, RefusesNonFiniteOrExplodedPositions) {
+  CellList c;
+  std::vector<Vec3> x = {{0, 0, 0}, {1e-6, 0, 0}, {0, std::nan(""), 0}};
+  try {
+    c.build(x, 1e-6);
+    FAIL() << "no failure for a NaN position";
+  } catch (const NumericalFailure& e) {
+    EXPECT_EQ(e.criterion, "non_finite");
+  }
+  x[2] = {1e20, -1e20, 1e20};
+  try {
+    c.build(x, 1e-6);
+    FAIL() << "no failure for particles spread over 1e20 m";
+  } catch (const NumericalFailure& e) {
+    EXPECT_EQ(e.criterion, "particles_escaped");
+  }
+  x[2] = {3e-6, 0, 0};
+  EXPECT_NO_THROW(c.build(x, 1e-6));
 }

@@ -2,6 +2,7 @@
 // the uninterrupted one ends; damaged or foreign checkpoints and other configurations are refused.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -43,43 +44,83 @@ fs::path tmp(const std::string& name) {
 
 }  // namespace
 
-TEST(Restart, InterruptedAndRestartedRunEqualsTheUninterruptedOneBitForBit) {
+namespace {
+
+/// The uninterrupted reference: the fresh state, then X/X0 = 0.5 (the drying ramp is crossed).
+struct Reference {
   Model m;
   State s0;
-  initialise(load_params("apple"), Resolution::Coarse, m, s0);
-  // the uninterrupted reference: fresh state, then X/X0 = 0.5 (the drying ramp is crossed)
+  Simulation fresh_steady;
+  Simulation dried;
+  RunOutcome full;
+};
+
+Reference reference(const std::string& method) {
+  Model m;
+  State s0;
+  initialise(load_params("apple", {"steady.method=" + method}), Resolution::Coarse, m, s0);
   Simulation ref(m, s0);
   ref.set_moisture(1.0);
-  ASSERT_TRUE(ref.run_to_steady().steady);
+  EXPECT_TRUE(ref.run_to_steady().steady);
   ref.record_fresh_reference();
   Simulation fresh_steady = ref;
   ref.set_moisture(0.5);
-  const RunOutcome full = ref.run_to_steady();
-  ASSERT_TRUE(full.steady) << full.message;
+  RunOutcome full = ref.run_to_steady();
+  EXPECT_TRUE(full.steady) << full.message;
+  return Reference{m, s0, fresh_steady, ref, full};
+}
 
-  // the same dried state, checkpointed every 2000 steps and killed at step 7300 (mid-ramp)
-  const fs::path dir = tmp("bits");
+/// The same dried state, checkpointed every `every` steps and killed at step `kill`; then a new
+/// bare simulation restores the last checkpoint (expected at step `expect_at`) and finishes.
+void expect_restart_is_bit_for_bit(const Reference& r, const std::string& name, std::int64_t every,
+                                   std::int64_t kill, std::int64_t expect_at, bool expect_damped) {
+  SCOPED_TRACE(name);
+  const fs::path dir = tmp(name);
   const std::string ck = (dir / "checkpoint.ckpt").string();
-  Simulation a = fresh_steady;
+  Simulation a = r.fresh_steady;
   a.set_moisture(0.5);
-  a.set_checkpointer(2000, [&](const Simulation& s, const RunMonitor& mon) { write_checkpoint(ck, make_checkpoint(s, mon)); });
-  a.set_observer(7300, [](const Simulation& s) {
-    if (s.state().step == 7300) throw Interrupted();
+  a.set_checkpointer(every, [&](const Simulation& s, const RunMonitor& mon) { write_checkpoint(ck, make_checkpoint(s, mon)); });
+  a.set_observer(kill, [kill](const Simulation& s) {
+    if (s.state().step == kill) throw Interrupted();
   });
   EXPECT_THROW(a.run_to_steady(), Interrupted);
   ASSERT_TRUE(fs::exists(ck));
   ASSERT_TRUE(fs::exists(ck + ".prev"));  // the last two are kept
 
   const Checkpoint c = read_checkpoint(ck);
-  EXPECT_EQ(c.state.step, 6000);
-  require_same_configuration(c, m, ck);  // same model: accepted
-  Simulation b(m, s0);  // a new process: a bare simulation of the same model
+  EXPECT_EQ(c.state.step, expect_at);
+  EXPECT_EQ(c.state.damped, expect_damped);
+  require_same_configuration(c, r.m, ck);  // same model: accepted
+  Simulation b(r.m, r.s0);  // a new process: a bare simulation of the same model
   b.restore(c.state, c.lists);
   const RunOutcome rest = b.run_to_steady({}, &c.monitor);
   ASSERT_TRUE(rest.steady) << rest.message;
-  EXPECT_EQ(rest.steps, full.steps);
-  EXPECT_EQ(rest.history.size(), full.history.size());
-  expect_identical(b.state(), ref.state());
+  EXPECT_EQ(rest.steps, r.full.steps);
+  EXPECT_EQ(rest.history.size(), r.full.history.size());
+  EXPECT_EQ(rest.damping_off_at, r.full.damping_off_at);
+  expect_identical(b.state(), r.dried.state());
+}
+
+}  // namespace
+
+TEST(Restart, InterruptedAndRestartedRunEqualsTheUninterruptedOneBitForBit) {
+  // the paper-faithful dynamic method: killed at step 7300, mid-ramp
+  const Reference r = reference("dynamic");
+  expect_restart_is_bit_for_bit(r, "bits", 2000, 7300, 6000, false);
+}
+
+TEST(Restart, RelaxationMethodRestartsBitForBitInBothStages) {
+  const Reference r = reference("relaxation");
+  ASSERT_GT(r.full.damping_off_at, 0.0);
+  const int interval = r.m.p.check_interval;
+  const auto off = static_cast<std::int64_t>(std::llround(r.full.damping_off_at / r.m.dt));  // a check step
+  ASSERT_EQ(off % interval, 0);
+  ASSERT_GT(r.full.steps, off);
+  // killed during the undamped verification: restored from the check at which the damping went off
+  expect_restart_is_bit_for_bit(r, "bits-verify", interval, off + interval / 2, off, false);
+  // killed during the damped stage: restored from the check before it
+  ASSERT_GE(off, 2 * interval) << "the damped stage is too short to be interrupted in this test";
+  expect_restart_is_bit_for_bit(r, "bits-damped", interval, off - interval / 2, off - interval, true);
 }
 
 TEST(Restart, DamagedForeignOrOtherVersionCheckpointsAreRefused) {

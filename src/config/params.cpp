@@ -174,6 +174,30 @@ std::vector<ParamSpec> build_table() {
                    "max rms speed of the fluid particles and of the wall particles at the half step, both relative to their mean velocity"));
   t.push_back(real("steady.min_time_s", "s", 1, 0, 1, false, FIELD(min_time),
                    "no steady state is declared before this simulated time", false));
+  t.push_back(text("steady.method", {"relaxation", "dynamic"}, false, FIELD(steady_method),
+                   "how a state reaches its steady state: 'dynamic' integrates the model's equations with the "
+                   "fixed numerics.time_step_s until the steady criteria hold over steady.window_s (paper-faithful, "
+                   "with steady.min_time_s and procedure.ramp_time_s); 'relaxation' runs at relaxation.time_step_safety "
+                   "times the smallest stability limit, damps all velocities at relaxation.damping_rate_per_s and speeds up the "
+                   "mass transfer by relaxation.permeability_factor until the "
+                   "criteria hold over relaxation.window_s, then switches the damping off and declares the state "
+                   "steady only when the criteria hold again over a whole window of the undamped equations"));
+  t.push_back(real("relaxation.damping_rate_per_s", "1/s", 1, 0, 1e12, false, FIELD(relaxation_rate),
+                   "velocity damping rate of the relaxation stage (steady.method = relaxation): v <- v exp(-rate dt) "
+                   "every step"));
+  t.push_back(real("relaxation.ramp_time_s", "s", 1, 0, 1, false, FIELD(relaxation_ramp_time),
+                   "dried-state ramp of turgor, osmotic potential and contraction target under steady.method = "
+                   "relaxation (procedure.ramp_time_s is the ramp of the dynamic method)", false));
+  t.push_back(real("relaxation.window_s", "s", 1, 0, 1, false, FIELD(relaxation_window),
+                   "window of the steady criteria under steady.method = relaxation, for the damped stage and for "
+                   "the undamped verification that follows it"));
+  t.push_back(real("relaxation.permeability_factor", "-", 1, 1, 1e4, false, FIELD(relaxation_permeability_factor),
+                   "the damped stage multiplies the permeability L_p by this factor, so the fluid mass reaches its "
+                   "equilibrium (P + Pi = 0, which does not depend on L_p) sooner; the verification uses L_p itself",
+                   false));
+  t.push_back(real("relaxation.time_step_safety", "-", 1, 0, 1, false, FIELD(relaxation_dt_safety),
+                   "time step under steady.method = relaxation as a fraction of the smallest stability limit "
+                   "('celldry check' prints them); numerics.time_step_s is the dynamic method's"));
   t.push_back(real("health.density_band", "-", 1, 0, 1, false, FIELD(density_band),
                    "a fluid density outside rho0 (1 +- band) is a numerical failure"));
   // analysis

@@ -73,6 +73,16 @@ struct Params {
   double steady_speed_tol = 2e-3;     // max rms fluid speed [m/s]
   double steady_pressure_tol = 5e-3;  // max relative drift of mean fluid pressure over the window [-]
   double min_time = 2e-5;             // no steady state is declared before this simulated time [s]
+  // How a state reaches its steady state (docs/model-choices.md, "Reaching the steady state"):
+  // "dynamic" integrates the paper's equations with the fixed numerics.time_step_s until the
+  // steady criteria hold (paper-faithful); "relaxation" adds a velocity damping stage at the
+  // largest stable time step and then verifies the steady state with the undamped equations.
+  std::string steady_method = "relaxation";  // relaxation | dynamic
+  double relaxation_rate = 2e6;       // velocity damping rate of the relaxation stage [1/s]
+  double relaxation_ramp_time = 2e-6;  // dried-state ramp under the relaxation method [s]
+  double relaxation_window = 1e-6;    // steady window under the relaxation method [s]
+  double relaxation_permeability_factor = 10;  // L_p multiplier of the damped stage [-]
+  double relaxation_dt_safety = 0.95;  // relaxation time step = this * the smallest stability limit [-]
   double density_band = 0.2;          // health: |rho/rho0 - 1| must stay below this [-]
 
   // --- analysis ---

@@ -174,6 +174,16 @@ WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::a
     for (int k = 0; k < nb; ++k)
       for (int s = 0; s < 4; ++s) top.vertex_hinge_slot[fill[top.hinges[k][s]]++] = 4 * k + s;
   }
+  top.vertex_tri_offset.assign(nv + 1, 0);
+  for (const auto& t : top.triangles)
+    for (int v : t) ++top.vertex_tri_offset[v + 1];
+  for (int i = 0; i < nv; ++i) top.vertex_tri_offset[i + 1] += top.vertex_tri_offset[i];
+  top.vertex_tri.resize(top.vertex_tri_offset[nv]);
+  {
+    std::vector<int> fill(top.vertex_tri_offset.begin(), top.vertex_tri_offset.end() - 1);
+    for (std::size_t k = 0; k < top.triangles.size(); ++k)
+      for (int v : top.triangles[k]) top.vertex_tri[fill[v]++] = static_cast<int>(k);
+  }
   return top;
 }
 

@@ -90,8 +90,9 @@ void put_state(Writer& w, const State& s) {
   w.vec(s.xw); w.vec(s.vw); w.pod(s.wall_mass); w.vec(s.bond_ref);
   w.pod(s.h); w.pod(s.time); w.pod(s.step);
   for (double v : {s.x_over_x0, s.turgor, s.osmotic, s.contraction_factor, s.turgor_from, s.turgor_to, s.osmotic_from,
-                   s.osmotic_to, s.factor_from, s.factor_to, s.ramp_time})
+                   s.osmotic_to, s.factor_from, s.factor_to, s.ramp_time, s.verify_from})
     w.pod(v);
+  w.pod<std::uint8_t>(s.damped ? 1 : 0);
 }
 
 State get_state(Reader& r) {
@@ -100,8 +101,9 @@ State get_state(Reader& r) {
   s.xw = r.vec<Vec3>(); s.vw = r.vec<Vec3>(); s.wall_mass = r.pod<double>(); s.bond_ref = r.vec<double>();
   s.h = r.pod<double>(); s.time = r.pod<double>(); s.step = r.pod<std::int64_t>();
   for (double* v : {&s.x_over_x0, &s.turgor, &s.osmotic, &s.contraction_factor, &s.turgor_from, &s.turgor_to,
-                    &s.osmotic_from, &s.osmotic_to, &s.factor_from, &s.factor_to, &s.ramp_time})
+                    &s.osmotic_from, &s.osmotic_to, &s.factor_from, &s.factor_to, &s.ramp_time, &s.verify_from})
     *v = r.pod<double>();
+  s.damped = r.pod<std::uint8_t>() != 0;
   if (s.vf.size() != s.xf.size() || s.rho.size() != s.xf.size() || s.mass.size() != s.xf.size() ||
       s.vw.size() != s.xw.size())
     r.fail("particle arrays of different lengths");

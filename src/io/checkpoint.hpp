@@ -13,7 +13,7 @@
 
 namespace celldry {
 
-constexpr std::uint32_t kCheckpointFormat = 1;
+constexpr std::uint32_t kCheckpointFormat = 2;  // 2: the relaxation stage (State::damped, verify_from)
 
 struct Checkpoint {
   std::string celldry_version;

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
 namespace celldry {
 
 void CellList::cell_of(const Vec3& p, int c[3]) const {
@@ -20,10 +24,20 @@ void CellList::build(const std::vector<Vec3>& x, double cell_size) {
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
   for (const auto& p : x) {
+    if (!finite(p)) throw NumericalFailure("non_finite", "non-finite particle positions reached the neighbour search");
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
   }
   if (x.empty()) lo = hi = Vec3{};
+  // a blown-up run spreads its particles over a box with more cells than memory can hold
+  const double max_cells = std::max(1e7, 64.0 * static_cast<double>(x.size()));
+  double cells = 1;
+  for (int d = 0; d < 3; ++d) cells *= std::floor((hi[d] - lo[d]) * inv_) + 1;
+  if (cells > max_cells)
+    throw NumericalFailure("particles_escaped",
+                           fmt::format("the particles spread over a box of {:.3g} x {:.3g} x {:.3g} m ({:.3g} cells of {:.3g} m): "
+                                       "the simulation blew up",
+                                       hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, cells, cell_size));
   origin_ = lo;
   for (int d = 0; d < 3; ++d) n_[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) * inv_)) + 1);
   const int ncell = n_[0] * n_[1] * n_[2];

@@ -1,5 +1,6 @@
 #include "physics/forces.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -14,28 +15,63 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   const int n = s.n_fluid();
   const double h = s.h, support2 = 4.0 * h * h;
-  const double mu = m.p.viscosity;
+  const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
+  // per-particle factors, once per step instead of once per pair: P/rho^2 and 1/rho
+  auto& pr2 = w.p_over_rho2;
+  auto& inv_rho = w.inv_rho;
+  pr2.resize(n);
+  inv_rho.resize(n);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
-    const double Pi = w.pressure[i], rhoi = s.rho[i];
-    const double pi_rho2 = Pi / (rhoi * rhoi);
-    Vec3 acc{};
-    double drho = 0;
-    const Vec3 vi = s.vf[i];
+    inv_rho[i] = 1.0 / s.rho[i];
+    pr2[i] = w.pressure[i] * inv_rho[i] * inv_rho[i];
+  }
+  // every pair once (half list): with gradW = rij F and vij = vi - vj,
+  //   C = -gradW (Pi/rhoi^2 + Pj/rhoj^2) + vij 2 mu F / (rhoi rhoj),  S = vij . gradW;
+  //   dvi/dt += mj C, dvj/dt -= mi C, drhoi/dt += mj S, drhoj/dt += mi S
+  const law::CubicSpline::Derivative dW{h};
+  auto& C = w.ff_pair_acc;
+  auto& S = w.ff_pair_drho;
+  C.resize(L.ff.size());
+  S.resize(L.ff.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int i = 0; i < n; ++i) {
+    const double pi_rho2 = pr2[i];
+    const double visc_i = two_mu * inv_rho[i];
+    const Vec3 xi = s.xf[i], vi = s.vf[i];
     for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
       const int j = L.ff[e];
-      const Vec3 rij = s.xf[i] - s.xf[j];
+      const Vec3 rij = xi - s.xf[j];
       const double r2 = norm2(rij);
-      if (r2 >= support2) continue;
+      if (r2 >= support2) {
+        C[e] = Vec3{};
+        S[e] = 0.0;
+        continue;
+      }
       const double r = std::sqrt(r2);
-      const double dW = law::CubicSpline::dW(r, h);
-      const Vec3 gradW = rij * (dW / r);
-      const double pj_rho2 = w.pressure[j] / (s.rho[j] * s.rho[j]);
+      const double F = dW(r) / r;
+      const Vec3 gradW = rij * F;
       const Vec3 vij = vi - s.vf[j];
-      acc -= gradW * (s.mass[j] * (pi_rho2 + pj_rho2));
-      acc += vij * (s.mass[j] * 2.0 * mu / (rhoi * s.rho[j]) * dW / r);
-      drho += s.mass[j] * dot(vij, gradW);
+      C[e] = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
+      S[e] = dot(vij, gradW);
+    }
+  }
+  // gather: the pairs in which i is first, then those in which it is second, in list order
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    Vec3 acc{};
+    double drho = 0;
+    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
+      const double mj = s.mass[L.ff[e]];
+      acc += C[e] * mj;
+      drho += S[e] * mj;
+    }
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
+      const int p = L.ff_second_pair[e];
+      const double mk = s.mass[L.ff_second_first[e]];
+      acc -= C[p] * mk;
+      drho += S[p] * mk;
     }
     w.af[i] = acc;
     w.drho[i] = drho;
@@ -46,25 +82,25 @@ void wall_fluid(const Model& m, const State& s, Workspace& w) {
   const law::WallFluidLJ lj{m.r0, m.rcut, m.f0_rep, m.f0_att};
   const int nf = s.n_fluid();
   const int ns = static_cast<int>(w.sites.size());
-  // on fluid particles: gather over nearby sites
   const auto& L = w.lists;
+  auto& fp = w.fs_pair_force;
+  fp.resize(L.fs.size());
+  // on fluid particles: each pair once, kept for the sites
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < nf; ++i) {
     Vec3 f{};
     for (int e = L.fs_offset[i]; e < L.fs_offset[i + 1]; ++e) {
       const Vec3 r = s.xf[i] - w.sites[L.fs[e]];
-      f += r * lj.f_over_r(norm2(r));
+      fp[e] = r * lj.f_over_r(norm2(r));
+      f += fp[e];
     }
     w.af[i] += f / s.mass[i];
   }
-  // on sites: gather over nearby fluid particles
+  // on sites: the opposite of their pairs' forces, gathered in increasing fluid order
 #pragma omp parallel for schedule(static)
   for (int k = 0; k < ns; ++k) {
     Vec3 f{};
-    for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) {
-      const Vec3 r = w.sites[k] - s.xf[L.sf[e]];  // force on the site pushes it away from the fluid
-      f += r * lj.f_over_r(norm2(r));
-    }
+    for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) f -= fp[L.sf[e]];
     w.fsite[k] = f;
   }
 }
@@ -117,17 +153,18 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
     w.fw[i] = f;
   }
   // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
-  // each triangle pushes its vertices with P * (area vector) / 3
+  // each triangle pushes its vertices with P * (area vector) / 3 (gathered per vertex, in the
+  // fixed triangle order, so the sum does not depend on the thread count)
   double traction = imposed.active ? imposed.pressure : 0.0;
   if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
   if (traction != 0.0) {
-    auto& fp = w.traction;
-    fp.assign(static_cast<std::size_t>(nv), Vec3{});
-    for (const auto& t : top.triangles) {
-      const Vec3 N = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
-      for (int v : t) fp[v] += N * (traction / 3.0);
+    const double third = traction / 3.0;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nv; ++i) {
+      Vec3 f{};
+      for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) f += w.tri_area_vector[top.vertex_tri[e]];
+      w.fw[i] += f * third;
     }
-    for (int i = 0; i < nv; ++i) w.fw[i] += fp[i];
   }
 }
 
@@ -137,15 +174,22 @@ double max_displacement(const std::vector<Vec3>& x, const std::vector<Vec3>& ref
   return std::sqrt(d2);
 }
 
+/// Transpose of a CSR list: for each column c, the entries e (positions in idx) with idx[e] == c,
+/// in increasing row order, and their rows.
 void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& idx, int n_cols,
-               std::vector<int>& t_off, std::vector<int>& t_idx) {
+               std::vector<int>& t_off, std::vector<int>& t_entry, std::vector<int>* t_row) {
   t_off.assign(static_cast<std::size_t>(n_cols) + 1, 0);
   for (int v : idx) ++t_off[v + 1];
   for (int c = 0; c < n_cols; ++c) t_off[c + 1] += t_off[c];
-  t_idx.resize(idx.size());
+  t_entry.resize(idx.size());
+  if (t_row) t_row->resize(idx.size());
   std::vector<int> fill(t_off.begin(), t_off.end() - 1);
   for (int r = 0; r < n_rows; ++r)
-    for (int e = off[r]; e < off[r + 1]; ++e) t_idx[fill[idx[e]]++] = r;  // rows in increasing order
+    for (int e = off[r]; e < off[r + 1]; ++e) {
+      const int at = fill[idx[e]]++;
+      t_entry[at] = e;
+      if (t_row) (*t_row)[at] = r;
+    }
 }
 
 /// Rebuilds the Verlet lists when a particle may have entered an interaction range.
@@ -170,7 +214,7 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < nf; ++i) {
     rows[i].clear();
-    w.fluid_cells.for_each_within(s.xf[i], rff, s.xf, [&](int j, const Vec3&, double) { if (j != i) rows[i].push_back(j); });
+    w.fluid_cells.for_each_within(s.xf[i], rff, s.xf, [&](int j, const Vec3&, double) { if (j > i) rows[i].push_back(j); });
   }
   auto flatten_rows = [](const std::vector<std::vector<int>>& r, std::vector<int>& off, std::vector<int>& idx) {
     off.assign(r.size() + 1, 0);
@@ -179,6 +223,7 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
     for (std::size_t i = 0; i < r.size(); ++i) std::copy(r[i].begin(), r[i].end(), idx.begin() + off[i]);
   };
   flatten_rows(rows, L.ff_offset, L.ff);
+  transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair, &L.ff_second_first);
   // fluid -> site, site -> fluid
   if (coupling) {
     const double rfs = m.rcut + skin;
@@ -189,7 +234,7 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
       w.site_cells.for_each_within(s.xf[i], rfs, w.sites, [&](int k, const Vec3&, double) { rows[i].push_back(k); });
     }
     flatten_rows(rows, L.fs_offset, L.fs);
-    transpose(nf, L.fs_offset, L.fs, static_cast<int>(w.sites.size()), L.sf_offset, L.sf);
+    transpose(nf, L.fs_offset, L.fs, static_cast<int>(w.sites.size()), L.sf_offset, L.sf, nullptr);
   }
 }
 
@@ -202,11 +247,23 @@ void rebuild_neighbour_lists(const Model& m, const State& at_reference, Workspac
   update_lists(m, at_reference, w, true);
 }
 
-double wall_surface_area(const Model& m, const State& s) {
+namespace {
+/// Area vector (outward normal times area) of every wall triangle, and their total area.
+double triangle_area_vectors(const Model& m, const State& s, std::vector<Vec3>& av, std::vector<double>& area) {
+  const int nt = static_cast<int>(m.top.triangles.size());
+  av.resize(nt);
+  area.resize(nt);
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < nt; ++k) {
+    const auto& t = m.top.triangles[k];
+    av[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
+    area[k] = norm(av[k]);
+  }
   double a = 0;
-  for (const auto& t : m.top.triangles) a += 0.5 * norm(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]));
+  for (double x : area) a += x;  // serial, in triangle order: the same sum for any thread count
   return a;
 }
+}  // namespace
 
 void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
   const int nv = s.n_wall();
@@ -257,14 +314,29 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   w.times.coupling += seconds_since(t0);
 
   t0 = Clock::now();
+  w.wall_area = triangle_area_vectors(m, s, w.tri_area_vector, w.tri_area);
   if (sw.wall) wall_internal(m, s, w, imposed);
   w.times.wall += seconds_since(t0);
 
   t0 = Clock::now();
-  w.wall_area = wall_surface_area(m, s);
   if (sw.transfer && m.p.mass_transfer && nf > 0) {
     // dm/dt = -(A_c L_p rho / n_f)(P + Pi); continuity gains (rho/m) dm/dt
-    const double coef = w.wall_area * m.p.permeability / nf;
+    double lp = m.p.permeability;
+    if (s.damped && m.p.relaxation_permeability_factor > 1.0) {
+      // The relaxation stage's faster mass transfer, capped where the explicit update of a
+      // particle's pressure would lose its margin: P_i relaxes at the rate
+      // k_i = (dP/drho) (rho_i / m_i) A_c L_p rho_i / n_f, with dP/drho = n (P - P_T + K) / rho
+      // for the Tait law, and k_i dt is kept <= 0.5 (forward Euler is stable below 2).
+      double k_over_lp = 0;
+      const double base = gauge_offset - s.turgor + m.p.compression_modulus;
+#pragma omp parallel for schedule(static) reduction(max : k_over_lp)
+      for (int i = 0; i < nf; ++i)
+        k_over_lp = std::max(k_over_lp, m.p.eos_exponent * (w.pressure[i] + base) * s.rho[i] / s.mass[i]);
+      k_over_lp *= w.wall_area / nf;
+      const double cap = k_over_lp > 0 ? 0.5 / (k_over_lp * m.p.permeability * m.dt) : m.p.relaxation_permeability_factor;
+      lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
+    }
+    const double coef = w.wall_area * lp / nf;
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < nf; ++i) {
       const double dm = -coef * s.rho[i] * (w.pressure[i] + gauge_offset + s.osmotic);

@@ -23,10 +23,15 @@ inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
 }
 
 /// Verlet neighbour lists (CSR) with a skin; rebuilt when particles have moved far enough.
+/// Each pair's force is computed once, into a per-pair buffer, and every particle then gathers its
+/// pairs in a fixed order: the sums do not depend on the number of threads.
 struct NeighbourLists {
-  std::vector<int> ff_offset, ff;  // fluid -> fluid within 2h + skin
-  std::vector<int> fs_offset, fs;  // fluid -> wall site within r_cut + skin
-  std::vector<int> sf_offset, sf;  // wall site -> fluid (transpose of fs)
+  // fluid-fluid half list: row i holds the j > i within 2h + skin; pair p is the entry ff[p]
+  std::vector<int> ff_offset, ff;
+  // its transpose: row j holds the pairs p (with first particle ff_first[e]) in which j is second
+  std::vector<int> ff_second_offset, ff_second_pair, ff_second_first;
+  std::vector<int> fs_offset, fs;  // fluid -> wall site within r_cut + skin; pair p is the entry fs[p]
+  std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
   std::vector<Vec3> xf_ref, xw_ref;
   double h_ref = 0;
   bool valid = false;
@@ -37,13 +42,18 @@ struct Workspace {
   std::vector<Vec3> af;        // fluid acceleration [m/s^2]
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
   std::vector<double> drho, dmass;
+  std::vector<double> p_over_rho2, inv_rho;  // per fluid particle: pressure / rho^2 and 1 / rho (scratch)
+  std::vector<Vec3> ff_pair_acc;     // per fluid-fluid pair: acceleration on i per unit mass of j (scratch)
+  std::vector<double> ff_pair_drho;  // per fluid-fluid pair: density rate on either per unit partner mass (scratch)
+  std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   std::vector<double> bond_tension;  // stiff + contraction tension per bond [N]
   std::vector<Vec3> bond_force;      // total bond force on bonds[k][0] (tension + damping) [N]
   std::vector<std::array<Vec3, 4>> hinge_force;
-  std::vector<Vec3> traction;  // turgor traction on each wall vertex [N] (scratch)
+  std::vector<Vec3> tri_area_vector;  // per wall triangle: outward normal times area [m^2]
+  std::vector<double> tri_area;       // per wall triangle: area [m^2]
   CellList fluid_cells, site_cells;
   NeighbourLists lists;
   double wall_area = 0;        // current wall surface area A_c [m^2]
@@ -75,6 +85,5 @@ void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites);
 /// Current target length of every bond's contraction, or empty if contraction is off.
 double contraction_target(const State& s, std::size_t bond);
 
-double wall_surface_area(const Model& m, const State& s);
 
 }  // namespace celldry

@@ -18,6 +18,18 @@ struct CubicSpline {
     if (s < 2.0) { const double t = 2.0 - s; return alpha(h) * t * t * t / 6.0; }
     return 0.0;
   }
+  /// dW/dr for one h, with the constants computed once (the inner loop of the SPH sums); the
+  /// same function as dW(r, h).
+  struct Derivative {
+    double inv_h, c;  // 1/h, alpha(h)/h
+    explicit Derivative(double h) : inv_h(1.0 / h), c(alpha(h) / h) {}
+    double operator()(double r) const {
+      const double q = r * inv_h;
+      if (q < 1.0) return c * (-2.0 * q + 1.5 * q * q);
+      if (q < 2.0) { const double t = 2.0 - q; return -c * 0.5 * t * t; }
+      return 0.0;
+    }
+  };
   /// dW/dr
   static double dW(double r, double h) {
     const double s = r / h;
@@ -69,8 +81,9 @@ struct WallFluidLJ {
   /// f(r): multiply by r_vec to get the force on the fluid particle.
   double f_over_r(double r2) const {
     if (r2 >= rcut * rcut) return 0.0;
-    const double q2 = r0 * r0 / r2, q4 = q2 * q2;
-    return f0(std::sqrt(r2)) * (q4 * q4 - q4) / r2;
+    const double inv_r2 = 1.0 / r2;
+    const double q2 = r0 * r0 * inv_r2, q4 = q2 * q2;
+    return (r2 < r0 * r0 ? f0_rep : f0_att) * (q4 * q4 - q4) * inv_r2;
   }
   /// Potential whose -dU/dr equals |F| (continuous at r0 when f0_rep == f0_att; zero at r_cut).
   double energy(double r) const {

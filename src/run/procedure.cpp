@@ -23,7 +23,7 @@ StateResult run_state(Simulation& sim, const std::string& label, const LogFn& lo
   r.turgor = sim.state().turgor_to;
   if (log) log(fmt::format("{}: X/X0 = {:g}, turgor {:g} kPa, {} fluid + {} wall particles, dt = {:g} s", label,
                            r.x_over_x0, sim.state().turgor_to / 1e3, sim.state().n_fluid(), sim.state().n_wall(),
-                           sim.model().p.time_step));
+                           sim.model().dt));
   r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); }, resume);
   r.metrics = measure(sim);
   if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,

@@ -44,15 +44,6 @@ double rms_relative_to_mean(const std::vector<Vec3>& v) {
 }  // namespace
 
 Simulation::Simulation(Model model, State state) : m_(std::move(model)), s_(std::move(state)) {
-  const int nv = m_.top.n_vertices;
-  vertex_tri_offset_.assign(nv + 1, 0);
-  for (const auto& t : m_.top.triangles)
-    for (int v : t) ++vertex_tri_offset_[v + 1];
-  for (int i = 0; i < nv; ++i) vertex_tri_offset_[i + 1] += vertex_tri_offset_[i];
-  vertex_tri_.resize(vertex_tri_offset_[nv]);
-  std::vector<int> fill(vertex_tri_offset_.begin(), vertex_tri_offset_.end() - 1);
-  for (std::size_t k = 0; k < m_.top.triangles.size(); ++k)
-    for (int v : m_.top.triangles[k]) vertex_tri_[fill[v]++] = static_cast<int>(k);
   for (const auto& t : m_.top.triangles)
     tri_area0_.push_back(0.5 * norm(cross(s_.xw[t[1]] - s_.xw[t[0]], s_.xw[t[2]] - s_.xw[t[0]])));
   refresh_forces();
@@ -88,7 +79,7 @@ void Simulation::set_imposed_pressure(double pressure_pa) {
 }
 
 void Simulation::step() {
-  const double dt = m_.p.time_step;
+  const double dt = m_.dt;
   auto t0 = Clock::now();
   const int nf = s_.n_fluid(), nv = s_.n_wall();
   const double inv_mw = 1.0 / s_.wall_mass;
@@ -120,6 +111,14 @@ void Simulation::step() {
   }
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < nv; ++i) s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+  if (s_.damped) {
+    // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting)
+    const double f = std::exp(-m_.p.relaxation_rate * dt);
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nf; ++i) s_.vf[i] *= f;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nv; ++i) s_.vw[i] *= f;
+  }
   w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
@@ -140,12 +139,13 @@ void Simulation::set_moisture(double X) {
   s_.osmotic_from = s_.osmotic_to = m_.p.osmotic_potential * X;
   s_.factor_from = s_.factor_to = 1.0 - (m_.p.contraction_a / m_.p.contraction_b) * (1.0 - X);
   s_.ramp_time = 0;
-  if (X < 1.0 && m_.p.ramp_time > 0) {
-    // start from the current (fresh) values and move to the state's values over ramp_time
+  const double ramp = m_.relaxation() ? m_.p.relaxation_ramp_time : m_.p.ramp_time;
+  if (X < 1.0 && ramp > 0) {
+    // start from the current (fresh) values and move to the state's values over the ramp
     s_.turgor_from = s_.turgor;
     s_.osmotic_from = s_.osmotic;
     s_.factor_from = s_.contraction_factor;
-    s_.ramp_time = m_.p.ramp_time;
+    s_.ramp_time = ramp;
   }
   if (m_.p.dried_fluid_mass == "scaled") {
     const double r = s_.factor_to / old_factor;
@@ -258,8 +258,8 @@ HealthReport Simulation::check_health() const {
       if (cd > best_dot) { best_dot = cd; best = v; }
     }
     double t = -1;
-    for (int e = vertex_tri_offset_[best]; e < vertex_tri_offset_[best + 1] && t < 0; ++e) {
-      const auto& tri = m_.top.triangles[vertex_tri_[e]];
+    for (int e = m_.top.vertex_tri_offset[best]; e < m_.top.vertex_tri_offset[best + 1] && t < 0; ++e) {
+      const auto& tri = m_.top.triangles[m_.top.vertex_tri[e]];
       t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
     }
     for (std::size_t k = 0; k < m_.top.triangles.size() && t < 0; ++k) {
@@ -325,8 +325,15 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   const double wall_before = resume ? resume->wall_time : 0.0;
   const std::int64_t step0 = s_.step;
   const PhaseTimes times0 = w_.times;
-  if (resume) out.history = resume->history;
-  else out.history.push_back(sample());
+  if (resume) {
+    out.history = resume->history;
+  } else {
+    s_.damped = m_.relaxation();  // the relaxation method starts every run with its damped stage
+    s_.verify_from = -1;
+    out.history.push_back(sample());
+  }
+  const double window = m_.relaxation() ? p.relaxation_window : p.steady_window;
+  const double min_time = m_.relaxation() ? 0.0 : p.min_time;
   last_good_ = s_;
   const std::int64_t budget = p.max_steps;
   const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
@@ -334,7 +341,19 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   const bool observe = observe_every_ > 0 && observer_;
   if (observe && !resume) observer_(*this);
   while (s_.step < budget) {
-    if (start_ok) step();
+    if (start_ok) {
+      try {
+        step();
+      } catch (const NumericalFailure& e) {  // the particles spread so far that no neighbour search is possible
+        out.steady = false;
+        out.stop_reason = e.criterion;
+        out.message = fmt::format("numerical failure at step {} (t = {:.6g} s): {}", s_.step, s_.time, e.what());
+        out.health.ok = false;
+        out.health.criterion = e.criterion;
+        out.health.message = e.what();
+        break;
+      }
+    }
     if (observe && s_.step % observe_every_ == 0) observer_(*this);
     // cheap every-step test for NaN/Inf so the first offending particles are the ones named
     const bool blown = !start_ok || !all_finite();
@@ -353,9 +372,10 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
         h.criterion = "wall_oscillation";
         h.message = fmt::format(
             "the wall oscillates at the time-step frequency (rms wall speed {:.3g} m/s at the half step, {:.3g} m/s "
-            "at the full step): numerics.time_step_s = {:.3g} s is above the wall's stability limit in this state; "
-            "allowed: a smaller time step ('celldry check' prints the limits)",
-            v_half, v_full, p.time_step);
+            "at the full step): the time step {:.3g} s is above the wall's stability limit in this state; "
+            "allowed: a smaller {} ('celldry check' prints the limits)",
+            v_half, v_full, m_.dt,
+            m_.relaxation() ? "relaxation.time_step_safety (steady.method = relaxation)" : "numerics.time_step_s");
       }
     } else {
       oscillating_checks = 0;
@@ -367,10 +387,14 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       out.health = h;
       break;
     }
-    // steady state: drifts over the window since the last sample at least `window` old
+    // steady state: drifts over the window since the last sample at least `window` old (in the
+    // relaxation method's verification, a sample taken after the damping was switched off)
     const MonitorSample* old = nullptr;
     for (auto it = out.history.rbegin(); it != out.history.rend(); ++it)
-      if (it->time <= ms.time - p.steady_window + 0.5 * p.time_step) { old = &*it; break; }
+      if (it->time <= ms.time - window + 0.5 * m_.dt) {
+        if (it->time >= s_.verify_from - 0.5 * m_.dt) old = &*it;
+        break;
+      }
     double dv = 1, dr = 1, dp = 1;
     if (old) {
       dv = std::abs(ms.volume - old->volume) / ms.volume;
@@ -391,14 +415,24 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       pr.rms_speed = ms.rms_speed;
       progress(pr);
     }
-    if (old && s_.time >= std::max(p.min_time, s_.ramp_time + p.steady_window) && dv < p.steady_volume_tol && dr < p.steady_radius_tol &&
-        dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol && v_half < p.steady_speed_tol) {
+    const bool criteria = old && s_.time >= std::max(min_time, s_.ramp_time + window) && dv < p.steady_volume_tol &&
+                          dr < p.steady_radius_tol && dp < p.steady_pressure_tol && ms.rms_speed < p.steady_speed_tol &&
+                          v_half < p.steady_speed_tol;
+    if (criteria && s_.damped) {
+      // relaxation method: the damped stage has settled; verify with the undamped equations
+      s_.damped = false;
+      s_.verify_from = s_.time;
+    } else if (criteria) {
       out.steady = true;
       out.stop_reason = "steady_state";
       last_good_ = s_;
       out.message = fmt::format("steady at step {}: volume drift {:.2e}, radius drift {:.2e}, pressure drift {:.2e} "
                                 "over {:.3g} s, rms fluid speed {:.2e} m/s, rms wall half-step speed {:.2e} m/s",
-                                s_.step, dv, dr, dp, p.steady_window, ms.rms_speed, v_half);
+                                s_.step, dv, dr, dp, window, ms.rms_speed, v_half);
+      if (m_.relaxation())
+        out.message += fmt::format(" (relaxation method, dt = {:.3g} s: damping switched off at t = {:.3g} s, then "
+                                   "steady over {:.3g} s of the undamped equations)",
+                                   m_.dt, s_.verify_from, s_.time - s_.verify_from);
       break;
     }
     last_good_ = s_;
@@ -413,6 +447,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   }
   out.steps = s_.step;
   out.simulated_time = s_.time;
+  out.damping_off_at = s_.verify_from;
   out.particles = s_.n_fluid() + s_.n_wall();
   out.phases = w_.times - times0;
   out.steps_this_run = s_.step - step0;

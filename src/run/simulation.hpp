@@ -15,6 +15,7 @@ namespace celldry {
 struct HealthReport {
   bool ok = true;
   std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
+                          // | particles_escaped (thrown by the neighbour search)
                           // | wall_oscillation (found by run_to_steady)
   std::string message;
   std::vector<int> particle_ids;  // offending particles or triangles, 0-based, of kind id_kind
@@ -44,6 +45,7 @@ struct RunOutcome {
   PhaseTimes phases;  // wall-clock seconds per phase in this run (since the last (re)start)
   std::int64_t particles = 0;  // fluid + wall particles stepped
   std::int64_t steps_this_run = 0;  // steps since the last (re)start (the phases' denominator)
+  double damping_off_at = -1;  // steady.method = relaxation: simulated time the damping went off [s] (-1: never)
 };
 
 /// One line like LAMMPS's loop summary: steps, loop time, particle-steps/s and the share per phase.
@@ -128,7 +130,6 @@ class Simulation {
   State s_;
   Workspace w_;
   ImposedPressure imposed_;
-  std::vector<int> vertex_tri_offset_, vertex_tri_;
   std::vector<double> tri_area0_;
   double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
   std::int64_t observe_every_ = 0;

@@ -159,6 +159,9 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
     const double dFdr = m.f0_rep * (9.0 * std::pow(q, 8) - 5.0 * std::pow(q, 4)) / (r * r);
     L.coupling = 2.0 / std::sqrt(6.0 * dFdr / m.fluid_mass0);
   }
+  m.dt = m.relaxation() ? p.relaxation_dt_safety * L.min() : p.time_step;
+  // validated under either method: it is the dynamic method's step, and a file that names an
+  // unstable one is wrong even while steady.method = relaxation picks its own
   if (p.time_step > L.min())
     throw InputError(fmt::format(
         "numerics.time_step_s = {:.3g} is not allowed at {} resolution: it exceeds a stability limit "

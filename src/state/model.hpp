@@ -44,10 +44,14 @@ struct Model {
   WallTopology top;
   std::vector<double> bond_coeff;  // stiff-bond prefactor c per bond [N]
   TimeStepLimits limits;
+  /// The time step the integrator uses [s]: numerics.time_step_s under steady.method = dynamic,
+  /// relaxation.time_step_safety * limits.min() under steady.method = relaxation.
+  double dt = 0;
+  bool relaxation() const { return p.steady_method == "relaxation"; }
 };
 
 /// Builds the model and the initial particle configuration (MODEL section 3). Throws InputError
-/// if the time step exceeds a stability limit.
+/// if numerics.time_step_s (the dynamic method's step) exceeds a stability limit.
 void initialise(const Params& p, Resolution res, Model& model, State& state);
 
 }  // namespace celldry

@@ -21,6 +21,8 @@ struct WallTopology {
   std::vector<int> vertex_bond_offset, vertex_bond;
   // vertex -> (hinge * 4 + slot) entries (CSR)
   std::vector<int> vertex_hinge_offset, vertex_hinge_slot;
+  // vertex -> incident triangles, in increasing order (CSR)
+  std::vector<int> vertex_tri_offset, vertex_tri;
 };
 
 /// Everything that evolves in time, plus the per-state drying settings.
@@ -46,6 +48,11 @@ struct State {
   double contraction_factor = 1.0;  // target length = bond_ref * factor
   double turgor_from = 0, turgor_to = 0, osmotic_from = 0, osmotic_to = 0, factor_from = 1, factor_to = 1;
   double ramp_time = 0;  // [s]
+
+  // steady.method = relaxation: the damped stage is on (velocities damped every step) until the
+  // steady criteria first hold; then the undamped verification runs from `verify_from` [s]
+  bool damped = false;
+  double verify_from = -1;
 
   int n_fluid() const { return static_cast<int>(xf.size()); }
   int n_wall() const { return static_cast<int>(xw.size()); }

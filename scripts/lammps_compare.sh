@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Issue 5's comparison, side by side on this machine in one run: LAMMPS (Debian's own source
+# package, built with its SPH package) and celldry on the same SPH-only workload, apple's fluid
+# inside apple's fixed wall particles (bench/bench_step.cpp: write_lammps_case and
+# BM_SphOnlyLammpsCase). Prints particle-steps/s of both and their ratio, for 1 and 2 cores.
+#
+#   bash scripts/lammps_compare.sh            # STEPS=2000 REPETITIONS=3 by default
+#
+# LAMMPS is built once into $CELLDRY_LAMMPS_DIR (default ~/.cache/celldry-lammps), outside the
+# source tree; building needs a deb-src entry for bookworm in /etc/apt/sources.list.d and
+# about 15 minutes on 2 cores. Two-core LAMMPS runs need MPI (Debian's openmpi-bin and
+# libopenmpi-dev, installed before the build): LAMMPS's SPH styles have no OpenMP variants.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+lammps_dir="${CELLDRY_LAMMPS_DIR:-$HOME/.cache/celldry-lammps}"
+steps="${STEPS:-2000}"
+reps="${REPETITIONS:-3}"
+lmp="$lammps_dir/build/lmp"
+
+if [ ! -x "$lmp" ]; then
+  mkdir -p "$lammps_dir"
+  cd "$lammps_dir"
+  if ! ls lammps_*.orig.tar.* > /dev/null 2>&1; then
+    if ! apt-get source --download-only lammps; then
+      echo "lammps_compare: 'apt-get source lammps' failed; add a deb-src entry, e.g. the file" >&2
+      echo "  /etc/apt/sources.list.d/debian-src.sources with 'Types: deb-src', 'URIs: http://deb.debian.org/debian'," >&2
+      echo "  'Suites: bookworm', 'Components: main', then run 'apt-get update'" >&2
+      exit 2
+    fi
+  fi
+  rm -rf src && mkdir src && tar xf lammps_*.orig.tar.* -C src --strip-components=1
+  mpi=no
+  if command -v mpicxx > /dev/null; then mpi=yes; fi
+  cmake -S src/cmake -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_MPI="$mpi" -DBUILD_OMP=no -DPKG_SPH=yes \
+    -DBUILD_TOOLS=no -DBUILD_LAMMPS_SHELL=no -DWITH_JPEG=no -DWITH_PNG=no -DWITH_GZIP=no -DWITH_FFMPEG=no > build.log
+  cmake --build build -j"$(nproc)" >> build.log
+fi
+
+cd "$root"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build build -j"$(nproc)" --target celldry_bench > /dev/null
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+./build/bench/celldry_bench --write-lammps-case="$work" --lammps-steps="$steps"
+
+median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+lammps_rate() {  # cores -> particle-steps/s of the loop (LAMMPS's own "Performance" line)
+  local cores="$1" launcher=()
+  if [ "$cores" -gt 1 ]; then launcher=(mpirun --allow-run-as-root --oversubscribe -np "$cores"); fi
+  (cd "$work" && "${launcher[@]}" "$lmp" -in in.apple -log log.lammps > /dev/null)
+  awk '/^Performance:/ {for (i = 1; i <= NF; ++i) if ($(i + 1) == "katom-step/s,") print $i * 1000}' "$work/log.lammps"
+}
+celldry_rate() {  # threads -> particle-steps/s
+  OMP_NUM_THREADS="$1" ./build/bench/celldry_bench --benchmark_filter="BM_SphOnlyLammpsCase/threads:$1/" \
+    --benchmark_format=json 2> /dev/null |
+    python3 -c 'import json,sys; print(json.load(sys.stdin)["benchmarks"][0]["particle_steps_per_s"])'
+}
+
+lammps_mpi=no
+if ldd "$lmp" | grep -q libmpi; then lammps_mpi=yes; fi
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo "LAMMPS $("$lmp" -h | sed -n 's/^Large-scale[^-]*- //p' | head -1 | sed 's/^ *//') at $lmp (MPI: $lammps_mpi)"
+printf '%-6s %-26s %-26s %s\n' cores "LAMMPS particle-steps/s" "celldry particle-steps/s" "celldry/LAMMPS"
+for cores in 1 2; do
+  if [ "$cores" -gt 1 ] && [ "$lammps_mpi" = no ]; then
+    echo "$cores      (LAMMPS was built without MPI: no $cores-core LAMMPS run; see the header of this script)"
+    continue
+  fi
+  l=(); c=()
+  for _ in $(seq "$reps"); do
+    l+=("$(lammps_rate "$cores")")
+    c+=("$(celldry_rate "$cores")")
+  done
+  lm="$(printf '%s\n' "${l[@]}" | median)"
+  cm="$(printf '%s\n' "${c[@]}" | median)"
+  printf '%-6s %-26s %-26s %.2f\n' "$cores" "$(printf '%.3g (%s)' "$lm" "$(echo "${l[*]}" | tr ' ' ',')")" \
+    "$(printf '%.3g' "$cm")" "$(python3 -c "print($cm / $lm)")"
+done
