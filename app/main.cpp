@@ -38,9 +38,20 @@ struct CommonOptions {
   std::string cell;
   std::string resolution = "paper";
   std::vector<std::string> sets;
+  bool paper_faithful = false;
   int threads = 0;
   OutputOptions out;
 };
+
+constexpr const char* kPaperFaithfulHelp =
+    "the paper-faithful steady-state method: the model's equations at the fixed numerics.time_step_s until the "
+    "steady criteria hold (same as --set steady.method=dynamic; about 5 times slower than the default relaxation "
+    "method, which reaches the same steady states: docs/model-choices.md)";
+
+/// --paper-faithful is steady.method=dynamic, given before the --set values (which can override it).
+void apply_paper_faithful(bool on, std::vector<std::string>& sets) {
+  if (on) sets.insert(sets.begin(), "steady.method=dynamic");
+}
 
 void add_output_options(CLI::App* sub, OutputOptions& o) {
   sub->add_option("--checkpoint-every", o.checkpoint_every,
@@ -73,6 +84,7 @@ void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
       ->check(CLI::IsMember({"paper", "coarse"}));
   sub->add_option("--set", o.sets, "override a configuration value, key=value (see 'celldry schema'); repeatable")
       ->allow_extra_args(false);
+  sub->add_flag("--paper-faithful", o.paper_faithful, kPaperFaithfulHelp);
   sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 4096));
   if (with_dump) add_output_options(sub, o.out);
@@ -340,6 +352,8 @@ int main(int argc, char** argv) {
   paper->add_option("--out", paper_out, "output folder (default celldry-paper)");
   paper->add_option("--set", paper_sets, "override a configuration value for all four cells, key=value; repeatable")
       ->allow_extra_args(false);
+  bool paper_faithful = false;
+  paper->add_flag("--paper-faithful", paper_faithful, kPaperFaithfulHelp);
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
@@ -370,6 +384,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitInputError;
   }
+  for (auto* o : {&run_o, &series_o, &check_o}) apply_paper_faithful(o->paper_faithful, o->sets);
+  apply_paper_faithful(paper_faithful, paper_sets);
   try {
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);

@@ -44,5 +44,11 @@ out=$("$exe" check apple 2>&1) || { echo "FAIL: check apple: $out"; fail=1; }
 for want in "sound speed" "damped contracted wall" "wall particle" "estimated memory" "3082 fluid"; do
   grep -q "$want" <<<"$out" || { echo "FAIL: check apple lacks '$want': $out"; fail=1; }
 done
+grep -q "steady.method = relaxation" <<<"$out" || { echo "FAIL: check apple does not use the relaxation method by default"; fail=1; }
+out=$("$exe" check apple --paper-faithful 2>&1) || { echo "FAIL: check apple --paper-faithful: $out"; fail=1; }
+grep -q "time step 1e-09 s (numerics.time_step_s, steady.method = dynamic)" <<<"$out" ||
+  { echo "FAIL: --paper-faithful does not select the dynamic method at the paper's step: $out"; fail=1; }
+expect 2 "steady.method" -- run apple --set steady.method=fast
+expect 2 "relaxation.time_step_safety" -- run apple --set relaxation.time_step_safety=1.5
 [ $fail -eq 0 ] && echo "cli_errors: all refusals as expected"
 exit $fail

@@ -167,6 +167,6 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
     EXPECT_NE(rep.find(section), std::string::npos) << section;
   EXPECT_NE(rep.find("every state steady down to X/X0 = 0.1: met"), std::string::npos) << rep;
   for (const char* cell : cells) EXPECT_TRUE(fs::exists(dir / cell / "series.csv")) << cell;
-  EXPECT_NE(rep.find("| no mass transfer (fluid.mass_transfer=false) | apple |"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("| no mass transfer (fluid.mass_transfer=false, relaxation.time_step_safety=0.5) | apple |"), std::string::npos) << rep;
   EXPECT_NE(rep.find("figures/diameter_all_cells.png"), std::string::npos);
 }

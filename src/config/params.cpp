@@ -158,7 +158,8 @@ std::vector<ParamSpec> build_table() {
   t.push_back(integer("numerics.coarse_n_wall", 60, 1e7, false, &Params::coarse_n_wall,
                       "wall particles at coarse resolution (fluid count and h scaled to keep h/spacing)"));
   t.push_back(real("numerics.neighbour_skin_over_h", "-", 1, 0, 2, false, FIELD(neighbour_skin),
-                   "Verlet-list skin as a fraction of h0 (lists are rebuilt when particles have moved half of it)"));
+                   "Verlet-list skin as a fraction of the smoothing length h at the last rebuild (lists are rebuilt when "
+                   "particles have moved half of it)"));
   t.push_back(integer("numerics.max_steps", 1, 1e12, false, &Params::max_steps, "step budget per state"));
   t.push_back(integer("numerics.check_interval", 1, 1e9, false, &Params::check_interval,
                       "steps between health and steady-state checks"));

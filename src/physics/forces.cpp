@@ -170,7 +170,9 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
 
 double max_displacement(const std::vector<Vec3>& x, const std::vector<Vec3>& ref) {
   double d2 = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) d2 = std::max(d2, norm2(x[i] - ref[i]));
+  const int n = static_cast<int>(x.size());
+#pragma omp parallel for schedule(static) reduction(max : d2)
+  for (int i = 0; i < n; ++i) d2 = std::max(d2, norm2(x[i] - ref[i]));  // a maximum: order-independent
   return std::sqrt(d2);
 }
 
@@ -195,13 +197,15 @@ void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& 
 /// Rebuilds the Verlet lists when a particle may have entered an interaction range.
 void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   auto& L = w.lists;
-  const double skin = m.p.neighbour_skin * m.h0;
+  // the skin is a fraction of h at the last rebuild: a dried cell's h (and its lattice spacing)
+  // shrink with the diameter, and a skin fixed to h0 would make it check ever more distant pairs
   const int nf = s.n_fluid();
   if (L.valid && L.xf_ref.size() == s.xf.size() && L.xw_ref.size() == s.xw.size()) {
     const double df = max_displacement(s.xf, L.xf_ref), dw = max_displacement(s.xw, L.xw_ref);
     const double need = std::max(2.0 * std::max(0.0, s.h - L.h_ref) + 2.0 * df, df + dw);
-    if (need < skin) return;
+    if (need < m.p.neighbour_skin * L.h_ref) return;
   }
+  const double skin = m.p.neighbour_skin * s.h;
   L.valid = true;
   ++L.builds;
   L.xf_ref = s.xf;
@@ -226,7 +230,10 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair, &L.ff_second_first);
   // fluid -> site, site -> fluid
   if (coupling) {
-    const double rfs = m.rcut + skin;
+    // the force's range: r_cut with attraction, r0 without (f0_att = 0: nothing beyond r0), so the
+    // pairs left out contribute exactly zero
+    const double range = m.f0_att != 0.0 ? m.rcut : m.r0;
+    const double rfs = range + skin;
     w.site_cells.build(w.sites, rfs);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < nf; ++i) {
@@ -269,9 +276,12 @@ void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
   const int nv = s.n_wall();
   const int nb = static_cast<int>(m.top.bonds.size());
   sites.resize(static_cast<std::size_t>(nv + (m.virtual_sites ? nb : 0)));
+#pragma omp parallel for schedule(static)
   for (int i = 0; i < nv; ++i) sites[i] = s.xw[i];
-  if (m.virtual_sites)
+  if (m.virtual_sites) {
+#pragma omp parallel for schedule(static)
     for (int k = 0; k < nb; ++k) sites[nv + k] = (s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5;
+  }
 }
 
 void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw,

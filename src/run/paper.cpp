@@ -103,7 +103,12 @@ const std::vector<Alternative>& paper_alternatives() {
       {"two-sided contraction (wall.contraction_mode=two_sided)", {"wall.contraction_mode=two_sided"}},
       {"dried fluid mass scaled with the contraction (procedure.dried_fluid_mass=scaled)",
        {"procedure.dried_fluid_mass=scaled"}},
-      {"no mass transfer (fluid.mass_transfer=false)", {"fluid.mass_transfer=false"}},
+      // Without the mass transfer nothing relaxes the particles' pressures to -Pi, and the SPH fluid
+      // at the gauge pressure P - P_T becomes unstable at the relaxation method's coarse step
+      // (apple: 5.05e-9 s; the dynamic method at 5e-9 s fails the same way, density out of band
+      // after 24,500 steps). Half the limit is stable (docs/model-choices.md).
+      {"no mass transfer (fluid.mass_transfer=false, relaxation.time_step_safety=0.5)",
+       {"fluid.mass_transfer=false", "relaxation.time_step_safety=0.5"}},
   };
   return alts;
 }

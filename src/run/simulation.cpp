@@ -175,10 +175,13 @@ MonitorSample Simulation::sample() const {
 double Simulation::wall_rms_speed() const { return rms_relative_to_mean(s_.vw); }
 
 bool Simulation::all_finite() const {
-  double sum = 0;
-  for (int i = 0; i < s_.n_fluid(); ++i) sum += s_.vf[i].x + s_.vf[i].y + s_.vf[i].z + s_.rho[i];
-  for (const auto& v : s_.vw) sum += v.x + v.y + v.z;
-  return std::isfinite(sum);
+  bool ok = true;  // a logical AND: the same answer for any thread count
+  const int nf = s_.n_fluid(), nv = s_.n_wall();
+#pragma omp parallel for schedule(static) reduction(&& : ok)
+  for (int i = 0; i < nf; ++i) ok = ok && finite(s_.vf[i]) && std::isfinite(s_.rho[i]);
+#pragma omp parallel for schedule(static) reduction(&& : ok)
+  for (int i = 0; i < nv; ++i) ok = ok && finite(s_.vw[i]);
+  return ok;
 }
 
 HealthReport Simulation::check_health() const {
