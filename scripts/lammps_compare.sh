@@ -6,6 +6,11 @@
 #
 #   bash scripts/lammps_compare.sh            # STEPS=2000 REPETITIONS=3 by default
 #
+# The workload starts at rest at rho0 with no fluid particle within the repulsion's range of the
+# wall (the fluid lattice is clipped there), as celldry's initial state is: both codes still
+# evaluate every pair in range each step, which is what is timed. The repetitions alternate
+# between the two codes, so a busy host slows both.
+#
 # LAMMPS is built once into $CELLDRY_LAMMPS_DIR (default ~/.cache/celldry-lammps), outside the
 # source tree; building needs a deb-src entry for bookworm in /etc/apt/sources.list.d and
 # about 15 minutes on 2 cores. Two-core LAMMPS runs need MPI (Debian's openmpi-bin and
@@ -44,11 +49,11 @@ trap 'rm -rf "$work"' EXIT
 ./build/bench/celldry_bench --write-lammps-case="$work" --lammps-steps="$steps"
 
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
-lammps_rate() {  # cores -> particle-steps/s of the loop (LAMMPS's own "Performance" line)
+lammps_rate() {  # cores -> particle-steps/s of the loop, from LAMMPS's "Loop time of T on P procs for N steps with M atoms"
   local cores="$1" launcher=()
   if [ "$cores" -gt 1 ]; then launcher=(mpirun --allow-run-as-root --oversubscribe -np "$cores"); fi
   (cd "$work" && "${launcher[@]}" "$lmp" -in in.apple -log log.lammps > /dev/null)
-  awk '/^Performance:/ {for (i = 1; i <= NF; ++i) if ($(i + 1) == "katom-step/s,") print $i * 1000}' "$work/log.lammps"
+  awk '/^Loop time of/ {printf "%.6g\n", $9 * $12 / $4}' "$work/log.lammps"
 }
 celldry_rate() {  # threads -> particle-steps/s
   OMP_NUM_THREADS="$1" ./build/bench/celldry_bench --benchmark_filter="BM_SphOnlyLammpsCase/threads:$1/" \
@@ -73,6 +78,9 @@ for cores in 1 2; do
   done
   lm="$(printf '%s\n' "${l[@]}" | median)"
   cm="$(printf '%s\n' "${c[@]}" | median)"
-  printf '%-6s %-26s %-26s %.2f\n' "$cores" "$(printf '%.3g (%s)' "$lm" "$(echo "${l[*]}" | tr ' ' ',')")" \
-    "$(printf '%.3g' "$cm")" "$(python3 -c "print($cm / $lm)")"
+  ratios="$(for k in "${!l[@]}"; do python3 -c "print(round(${c[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
+  printf '%-6s %-26s %-26s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
+    "$(python3 -c "print($cm / $lm)")"
+  echo "       each repetition: LAMMPS ${l[*]}; celldry ${c[*]}; ratio $ratios"
 done
+echo "(medians of $reps repetitions of $steps steps; each repetition runs LAMMPS, then celldry)"

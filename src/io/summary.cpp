@@ -57,6 +57,9 @@ nlohmann::json state_json(const StateResult& r) {
   j["message"] = r.outcome.message;
   j["steps"] = r.outcome.steps;
   j["simulated_time_s"] = r.outcome.simulated_time;
+  j["time_step_s"] = r.outcome.time_step;
+  // relaxation method: when the damped stage ended (the rest was the undamped verification)
+  j["damping_switched_off_at_s"] = r.outcome.damping_off_at >= 0 ? nlohmann::json(r.outcome.damping_off_at) : nlohmann::json();
   j["wall_time_s"] = r.outcome.wall_time;
   j["mce"] = mm.consistency.mce;
   j["mce_with_wall_radius"] = mm.consistency.mce_wall_radius;

@@ -451,6 +451,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   out.steps = s_.step;
   out.simulated_time = s_.time;
   out.damping_off_at = s_.verify_from;
+  out.time_step = m_.dt;
   out.particles = s_.n_fluid() + s_.n_wall();
   out.phases = w_.times - times0;
   out.steps_this_run = s_.step - step0;
