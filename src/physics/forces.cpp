@@ -35,7 +35,7 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   auto& S = w.ff_pair_drho;
   C.resize(L.ff.size());
   S.resize(L.ff.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 64)
   for (int i = 0; i < n; ++i) {
     const double pi_rho2 = pr2[i];
     const double visc_i = two_mu * inv_rho[i];
