@@ -45,7 +45,7 @@ struct CommonOptions {
 
 constexpr const char* kPaperFaithfulHelp =
     "the paper-faithful steady-state method: the model's equations at the fixed numerics.time_step_s until the "
-    "steady criteria hold (same as --set steady.method=dynamic; about 5 times slower than the default relaxation "
+    "steady criteria hold (same as --set steady.method=dynamic; about 4 times slower than the default relaxation "
     "method, which reaches the same steady states: docs/model-choices.md)";
 
 /// --paper-faithful is steady.method=dynamic, given before the --set values (which can override it).

@@ -107,13 +107,17 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
   compute_forces(m, s, w, sw);
   const PhaseTimes t0 = w.times;
   for (auto _ : st) {
-    // velocity Verlet of the fluid; the shell stays where it is
-    for (int i = 0; i < s.n_fluid(); ++i) {
+    // velocity Verlet of the fluid (in parallel, as LAMMPS's fix sph is on its MPI ranks); the
+    // shell stays where it is
+    const int nf = s.n_fluid();
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nf; ++i) {
       s.vf[i] += w.af[i] * (0.5 * dt);
       s.xf[i] += s.vf[i] * dt;
     }
     compute_forces(m, s, w, sw);
-    for (int i = 0; i < s.n_fluid(); ++i) {
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nf; ++i) {
       s.vf[i] += w.af[i] * (0.5 * dt);
       s.rho[i] += w.drho[i] * dt;
     }
