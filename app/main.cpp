@@ -106,22 +106,25 @@ void print_progress(const std::string& label, const Progress& p) {
                p.steps_per_s, hms(p.eta_s).c_str(), p.volume_drift, p.radius_drift, p.rms_speed);
 }
 
-/// Where the time step comes from, for the log and `check`.
-std::string time_step_origin(const Model& m) {
-  return m.relaxation() ? fmt::format("steady.method = relaxation: {:g} x the smallest limit", m.p.relaxation_dt_safety)
-                        : "numerics.time_step_s, steady.method = dynamic";
+/// The time step, where it comes from, and every stability limit (the run log and `check`).
+std::string time_step_line(const Model& m) {
+  const auto& L = m.limits;
+  const std::string origin = m.relaxation() ? fmt::format("steady.method = relaxation: {:g} x the smallest limit",
+                                                          m.p.relaxation_dt_safety)
+                                            : "numerics.time_step_s, steady.method = dynamic";
+  return fmt::format("time step {:.3g} s ({}); limits: CFL 0.25 h/c0 {:.3g} s (c0 = {:.4g} m/s), viscous {:.3g} s, "
+                     "wall spring {:.3g} s, damped contracted wall {:.3g} s (omega_max {:.3g} rad/s, damping rate "
+                     "{:.3g} 1/s), wall-fluid {:.3g} s",
+                     m.dt, origin, L.cfl, L.sound_speed, L.viscous, L.wall_spring, L.wall_damped, L.omega_max,
+                     L.damping_rate_max, L.coupling);
 }
 
 void print_derived(const Model& m) {
-  const auto& L = m.limits;
   fmt::print(stderr,
              "celldry {}: {} at {} resolution: {} fluid + {} wall particles ({} bonds), h0 = {:.4g} um, "
-             "r0 = {:.4g} um, fluid spacing {:.4g} um\n"
-             "  time step {:.3g} s ({}); limits: CFL 0.25 h/c0 = {:.3g} s (c0 = {:.4g} m/s), viscous {:.3g} s, "
-             "wall spring {:.3g} s, damped contracted wall {:.3g} s, wall-fluid {:.3g} s\n",
+             "r0 = {:.4g} um, fluid spacing {:.4g} um\n  {}\n",
              version_string(), m.p.cell_name, to_string(m.resolution), m.n_fluid, m.n_wall, m.top.bonds.size(),
-             m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, m.dt, time_step_origin(m), L.cfl, L.sound_speed, L.viscous,
-             L.wall_spring, L.wall_damped, L.coupling);
+             m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, time_step_line(m));
 }
 
 /// `check`: the derived quantities in full, to stdout.
@@ -143,10 +146,7 @@ void print_check(const Model& m) {
              m.fluid_mass0, m.p.wall_density * m.p.wall_thickness * m.site_area, m.f0_rep, m.f0_att);
   fmt::print("  sound speed c0 = {:.4g} m/s; limit pressure 1.24 G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n",
              L.sound_speed, 1.24 * m.p.shear_modulus * m.p.wall_thickness / m.R0 / 1e3, m.p.turgor / 1e3);
-  fmt::print("  time step {:.3g} s ({}); limits: CFL 0.25 h/c0 {:.3g} s, viscous {:.3g} s, wall spring {:.3g} s, damped "
-             "contracted wall {:.3g} s (omega_max {:.3g} rad/s, damping rate {:.3g} 1/s), wall-fluid {:.3g} s\n",
-             m.dt, time_step_origin(m), L.cfl, L.viscous, L.wall_spring, L.wall_damped, L.omega_max, L.damping_rate_max,
-             L.coupling);
+  fmt::print("  {}\n", time_step_line(m));
   fmt::print("  step budget {} steps ({:.3g} s simulated) per state; estimated memory {:.1f} MB\n", m.p.max_steps,
              static_cast<double>(m.p.max_steps) * m.dt, bytes / 1e6);
 }

@@ -111,6 +111,20 @@ std::vector<std::array<int, 3>> convex_hull_triangles(const std::vector<Vec3>& p
   return tris;
 }
 
+namespace {
+/// Vertex -> item incidence as CSR: `each(k, emit)` calls emit(vertex, value) for item k; the
+/// values under each vertex come in increasing item order.
+template <class Each>
+void incidence(int nv, int n_items, Each each, std::vector<int>& offset, std::vector<int>& entries) {
+  offset.assign(static_cast<std::size_t>(nv) + 1, 0);
+  for (int k = 0; k < n_items; ++k) each(k, [&](int v, int) { ++offset[v + 1]; });
+  for (int i = 0; i < nv; ++i) offset[i + 1] += offset[i];
+  entries.resize(static_cast<std::size_t>(offset[nv]));
+  std::vector<int> fill(offset.begin(), offset.end() - 1);
+  for (int k = 0; k < n_items; ++k) each(k, [&](int v, int value) { entries[fill[v]++] = value; });
+}
+}  // namespace
+
 WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles) {
   WallTopology top;
   top.n_vertices = static_cast<int>(x.size());
@@ -151,39 +165,14 @@ WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::a
       top.bond_area[edge_id.at({key.first, key.second})] += area / 3.0;
     }
   }
-  // CSR adjacency
+  // CSR adjacency: vertex -> bonds, hinge slots, triangles
   const int nv = top.n_vertices;
-  top.vertex_bond_offset.assign(nv + 1, 0);
-  for (const auto& b : top.bonds) { ++top.vertex_bond_offset[b[0] + 1]; ++top.vertex_bond_offset[b[1] + 1]; }
-  for (int i = 0; i < nv; ++i) top.vertex_bond_offset[i + 1] += top.vertex_bond_offset[i];
-  top.vertex_bond.resize(top.vertex_bond_offset[nv]);
-  {
-    std::vector<int> fill(top.vertex_bond_offset.begin(), top.vertex_bond_offset.end() - 1);
-    for (int k = 0; k < nb; ++k) {
-      top.vertex_bond[fill[top.bonds[k][0]]++] = k;
-      top.vertex_bond[fill[top.bonds[k][1]]++] = k;
-    }
-  }
-  top.vertex_hinge_offset.assign(nv + 1, 0);
-  for (const auto& h : top.hinges)
-    for (int s = 0; s < 4; ++s) ++top.vertex_hinge_offset[h[s] + 1];
-  for (int i = 0; i < nv; ++i) top.vertex_hinge_offset[i + 1] += top.vertex_hinge_offset[i];
-  top.vertex_hinge_slot.resize(top.vertex_hinge_offset[nv]);
-  {
-    std::vector<int> fill(top.vertex_hinge_offset.begin(), top.vertex_hinge_offset.end() - 1);
-    for (int k = 0; k < nb; ++k)
-      for (int s = 0; s < 4; ++s) top.vertex_hinge_slot[fill[top.hinges[k][s]]++] = 4 * k + s;
-  }
-  top.vertex_tri_offset.assign(nv + 1, 0);
-  for (const auto& t : top.triangles)
-    for (int v : t) ++top.vertex_tri_offset[v + 1];
-  for (int i = 0; i < nv; ++i) top.vertex_tri_offset[i + 1] += top.vertex_tri_offset[i];
-  top.vertex_tri.resize(top.vertex_tri_offset[nv]);
-  {
-    std::vector<int> fill(top.vertex_tri_offset.begin(), top.vertex_tri_offset.end() - 1);
-    for (std::size_t k = 0; k < top.triangles.size(); ++k)
-      for (int v : top.triangles[k]) top.vertex_tri[fill[v]++] = static_cast<int>(k);
-  }
+  incidence(nv, nb, [&](int k, auto&& emit) { emit(top.bonds[k][0], k); emit(top.bonds[k][1], k); },
+            top.vertex_bond_offset, top.vertex_bond);
+  incidence(nv, nb, [&](int k, auto&& emit) { for (int s = 0; s < 4; ++s) emit(top.hinges[k][s], 4 * k + s); },
+            top.vertex_hinge_offset, top.vertex_hinge_slot);
+  incidence(nv, static_cast<int>(top.triangles.size()), [&](int k, auto&& emit) { for (int v : top.triangles[k]) emit(v, k); },
+            top.vertex_tri_offset, top.vertex_tri);
   return top;
 }
 

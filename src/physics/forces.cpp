@@ -230,10 +230,8 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair, &L.ff_second_first);
   // fluid -> site, site -> fluid
   if (coupling) {
-    // the force's range: r_cut with attraction, r0 without (f0_att = 0: nothing beyond r0), so the
-    // pairs left out contribute exactly zero
-    const double range = m.f0_att != 0.0 ? m.rcut : m.r0;
-    const double rfs = range + skin;
+    // over the force's range only: the pairs left out contribute exactly zero
+    const double rfs = law::WallFluidLJ{m.r0, m.rcut, m.f0_rep, m.f0_att}.range() + skin;
     w.site_cells.build(w.sites, rfs);
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < nf; ++i) {

@@ -28,9 +28,10 @@ inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
 struct NeighbourLists {
   // fluid-fluid half list: row i holds the j > i within 2h + skin; pair p is the entry ff[p]
   std::vector<int> ff_offset, ff;
-  // its transpose: row j holds the pairs p (with first particle ff_first[e]) in which j is second
+  // its transpose: row j holds the pairs p (ff_second_pair[e], first particle ff_second_first[e]) in
+  // which j is second
   std::vector<int> ff_second_offset, ff_second_pair, ff_second_first;
-  std::vector<int> fs_offset, fs;  // fluid -> wall site within r_cut + skin; pair p is the entry fs[p]
+  std::vector<int> fs_offset, fs;  // fluid -> wall site within the force's range + skin; pair p is fs[p]
   std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
   std::vector<Vec3> xf_ref, xw_ref;
   double h_ref = 0;
@@ -84,6 +85,5 @@ void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites);
 
 /// Current target length of every bond's contraction, or empty if contraction is off.
 double contraction_target(const State& s, std::size_t bond);
-
 
 }  // namespace celldry

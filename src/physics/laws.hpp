@@ -77,7 +77,8 @@ struct Contraction {
 // with f0 = f0_rep for r < r0 and f0_att for r0 <= r < r_cut, zero beyond.
 struct WallFluidLJ {
   double r0, rcut, f0_rep, f0_att;
-  double f0(double r) const { return r < r0 ? f0_rep : f0_att; }
+  /// Distance beyond which the force is zero: r_cut with attraction, r0 without.
+  double range() const { return f0_att != 0.0 ? rcut : r0; }
   /// f(r): multiply by r_vec to get the force on the fluid particle.
   double f_over_r(double r2) const {
     if (r2 >= rcut * rcut) return 0.0;

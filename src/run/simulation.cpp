@@ -44,9 +44,8 @@ double rms_relative_to_mean(const std::vector<Vec3>& v) {
 }  // namespace
 
 Simulation::Simulation(Model model, State state) : m_(std::move(model)), s_(std::move(state)) {
-  for (const auto& t : m_.top.triangles)
-    tri_area0_.push_back(0.5 * norm(cross(s_.xw[t[1]] - s_.xw[t[0]], s_.xw[t[2]] - s_.xw[t[0]])));
   refresh_forces();
+  tri_area0_ = w_.tri_area;  // the force evaluation measured every triangle
 }
 
 void Simulation::update_smoothing_length() {
@@ -342,18 +341,23 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   const bool start_ok = check_health().ok;  // a broken initial state fails at the first check below
   int oscillating_checks = resume ? resume->oscillating_checks : 0;
   const bool observe = observe_every_ > 0 && observer_;
+  auto record_failure = [&](const HealthReport& h) {
+    out.steady = false;
+    out.stop_reason = h.criterion;
+    out.message = fmt::format("numerical failure at step {} (t = {:.6g} s): {}", s_.step, s_.time, h.message);
+    out.health = h;
+  };
   if (observe && !resume) observer_(*this);
   while (s_.step < budget) {
     if (start_ok) {
       try {
         step();
       } catch (const NumericalFailure& e) {  // the particles spread so far that no neighbour search is possible
-        out.steady = false;
-        out.stop_reason = e.criterion;
-        out.message = fmt::format("numerical failure at step {} (t = {:.6g} s): {}", s_.step, s_.time, e.what());
-        out.health.ok = false;
-        out.health.criterion = e.criterion;
-        out.health.message = e.what();
+        HealthReport h;
+        h.ok = false;
+        h.criterion = e.criterion;
+        h.message = e.what();
+        record_failure(h);
         break;
       }
     }
@@ -384,10 +388,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       oscillating_checks = 0;
     }
     if (!h.ok) {
-      out.steady = false;
-      out.stop_reason = h.criterion;
-      out.message = fmt::format("numerical failure at step {} (t = {:.6g} s): {}", s_.step, s_.time, h.message);
-      out.health = h;
+      record_failure(h);
       break;
     }
     // steady state: drifts over the window since the last sample at least `window` old (in the
