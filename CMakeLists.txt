@@ -17,6 +17,13 @@ if(CELLDRY_SANITIZE)
   add_link_options(-fsanitize=${CELLDRY_SANITIZE})
 endif()
 
+# Floating-point flags that leave every result bit unchanged (no reassociation, no contraction):
+# std::sqrt need not set errno, and operations are not assumed to trap (celldry reads neither errno
+# nor the floating-point exception flags; it tests values for NaN and infinity itself). Without
+# them GCC keeps a branch around every square root and will not vectorise loops with square roots,
+# maxima or selections, such as the SPH kernel loop.
+add_compile_options(-fno-math-errno -fno-trapping-math)
+
 find_package(OpenMP REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)

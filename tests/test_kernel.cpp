@@ -74,3 +74,17 @@ TEST(Kernel, PrecomputedDerivativeEqualsDW) {
     }
   }
 }
+
+TEST(Kernel, BranchFreeDerivativeOverREqualsDWOverR) {
+  for (const double h : {6.8e-6, 1.3e-5}) {
+    const CubicSpline::Derivative d{h};
+    for (int k = 1; k <= 260; ++k) {
+      const double r = 0.01 * k * h;
+      const double expected = CubicSpline::dW(r, h) / r;
+      EXPECT_NEAR(d.over_r(r * r), expected, 1e-12 * std::abs(CubicSpline::dW(h, h) / h)) << r / h;
+      if (r >= 2 * h) {
+        EXPECT_EQ(d.over_r(r * r), 0.0) << r / h;  // exactly zero outside the support
+      }
+    }
+  }
+}

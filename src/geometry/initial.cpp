@@ -226,6 +226,13 @@ FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, const 
     return p.z < q.z;
   });
   pts.resize(static_cast<std::size_t>(n));
+  // stored in slab order (z, then y, then x): neighbours get nearby indices, so a thread's block
+  // of particles is a block of space (cache locality, and few pairs shared between threads)
+  std::sort(pts.begin(), pts.end(), [](const Vec3& p, const Vec3& q) {
+    if (p.z != q.z) return p.z < q.z;
+    if (p.y != q.y) return p.y < q.y;
+    return p.x < q.x;
+  });
   FluidLattice fl;
   fl.points = std::move(pts);
   fl.spacing = s;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <omp.h>
+
 #include "physics/laws.hpp"
 
 namespace celldry {
@@ -12,53 +14,83 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// The phases below are orphaned worksharing loops (`omp for` without `parallel`): compute_forces
+// opens one parallel region and every thread calls each phase in turn, so a step pays for one
+// fork/join instead of one per loop. The implicit barrier at the end of each `omp for` orders the
+// phases. Buffers are sized before the region (resizing is not thread-safe), and scalars the
+// threads share are passed by reference to variables declared outside it.
+
+/// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and the
+/// per-particle factors of the SPH sums, P/rho^2 and 1/rho.
+void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_offset, bool sph) {
+  const int n = s.n_fluid();
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    const double P =
+        law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor) - gauge_offset;
+    w.pressure[i] = P;
+    if (sph) {
+      const double ir = 1.0 / s.rho[i];
+      w.inv_rho[i] = ir;
+      w.p_over_rho2[i] = P * ir * ir;
+    }
+  }
+}
+
 void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   const int n = s.n_fluid();
-  const double h = s.h, support2 = 4.0 * h * h;
   const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
-  // per-particle factors, once per step instead of once per pair: P/rho^2 and 1/rho
-  auto& pr2 = w.p_over_rho2;
-  auto& inv_rho = w.inv_rho;
-  pr2.resize(n);
-  inv_rho.resize(n);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    inv_rho[i] = 1.0 / s.rho[i];
-    pr2[i] = w.pressure[i] * inv_rho[i] * inv_rho[i];
-  }
+  const auto& pr2 = w.p_over_rho2;
+  const auto& inv_rho = w.inv_rho;
   // every pair once (half list): with gradW = rij F and vij = vi - vj,
   //   C = -gradW (Pi/rhoi^2 + Pj/rhoj^2) + vij 2 mu F / (rhoi rhoj),  S = vij . gradW;
   //   dvi/dt += mj C, dvj/dt -= mi C, drhoi/dt += mj S, drhoj/dt += mi S
-  const law::CubicSpline::Derivative dW{h};
+  const law::CubicSpline::Derivative dW{s.h};
   auto& C = w.ff_pair_acc;
   auto& S = w.ff_pair_drho;
-  C.resize(L.ff.size());
-  S.resize(L.ff.size());
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int i = 0; i < n; ++i) {
+  // each thread takes one block of rows holding an equal share of the pairs (the rows' lengths
+  // vary); the pair values do not depend on who computes them
+  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  const auto row_at = [&](int k) {
+    const long target = static_cast<long>(L.ff.size()) * k / nt;
+    return static_cast<int>(std::lower_bound(L.ff_offset.begin(), L.ff_offset.begin() + n, target) - L.ff_offset.begin());
+  };
+  const int row_lo = row_at(t), row_hi = t + 1 == nt ? n : row_at(t + 1);
+  // three passes over the block's pairs, so that the square root and the division run in a loop
+  // without gathers, which the compiler vectorises:
+  // 1. separations rij (kept in C) and r^2 (kept in S)
+  for (int i = row_lo; i < row_hi; ++i) {
+    const Vec3 xi = s.xf[i];
+    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
+      const Vec3 rij = xi - s.xf[L.ff[e]];
+      C[e] = rij;
+      S[e] = norm2(rij);
+    }
+  }
+  // 2. F = (dW/dr)/r (in S); 0 beyond the support 2h
+  {
+    double* __restrict f = S.data();
+    const int e_hi = L.ff_offset[row_hi];
+    for (int e = L.ff_offset[row_lo]; e < e_hi; ++e) f[e] = dW.over_r(f[e]);
+  }
+  // 3. the pair values
+  for (int i = row_lo; i < row_hi; ++i) {
     const double pi_rho2 = pr2[i];
     const double visc_i = two_mu * inv_rho[i];
-    const Vec3 xi = s.xf[i], vi = s.vf[i];
+    const Vec3 vi = s.vf[i];
     for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
       const int j = L.ff[e];
-      const Vec3 rij = xi - s.xf[j];
-      const double r2 = norm2(rij);
-      if (r2 >= support2) {
-        C[e] = Vec3{};
-        S[e] = 0.0;
-        continue;
-      }
-      const double r = std::sqrt(r2);
-      const double F = dW(r) / r;
-      const Vec3 gradW = rij * F;
+      const double F = S[e];
+      const Vec3 gradW = C[e] * F;
       const Vec3 vij = vi - s.vf[j];
       C[e] = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
       S[e] = dot(vij, gradW);
     }
   }
+#pragma omp barrier
   // gather: the pairs in which i is first, then those in which it is second, in list order
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
     Vec3 acc{};
     double drho = 0;
@@ -80,28 +112,47 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
 
 void wall_fluid(const Model& m, const State& s, Workspace& w) {
   const law::WallFluidLJ lj{m.r0, m.rcut, m.f0_rep, m.f0_att};
-  const int nf = s.n_fluid();
-  const int ns = static_cast<int>(w.sites.size());
   const auto& L = w.lists;
   auto& fp = w.fs_pair_force;
-  fp.resize(L.fs.size());
-  // on fluid particles: each pair once, kept for the sites
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nf; ++i) {
+  // on fluid particles: each pair once, kept for the sites; only the particles with pairs
+  const int nrows = static_cast<int>(L.fs_rows.size());
+#pragma omp for schedule(static)
+  for (int r = 0; r < nrows; ++r) {
+    const int i = L.fs_rows[r];
     Vec3 f{};
     for (int e = L.fs_offset[i]; e < L.fs_offset[i + 1]; ++e) {
-      const Vec3 r = s.xf[i] - w.sites[L.fs[e]];
-      fp[e] = r * lj.f_over_r(norm2(r));
+      const Vec3 d = s.xf[i] - w.sites[L.fs[e]];
+      fp[e] = d * lj.f_over_r(norm2(d));
       f += fp[e];
     }
     w.af[i] += f / s.mass[i];
   }
-  // on sites: the opposite of their pairs' forces, gathered in increasing fluid order
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < ns; ++k) {
+  // on sites: the opposite of their pairs' forces, gathered in increasing fluid order; the sites
+  // without pairs keep the zero they were given at the list build
+  const int nsites = static_cast<int>(L.sf_rows.size());
+#pragma omp for schedule(static)
+  for (int r = 0; r < nsites; ++r) {
+    const int k = L.sf_rows[r];
     Vec3 f{};
     for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) f -= fp[L.sf[e]];
     w.fsite[k] = f;
+  }
+}
+
+/// Area vector (outward normal times area) of every wall triangle, and their total area.
+void triangle_area_vectors(const Model& m, const State& s, Workspace& w) {
+  const int nt = static_cast<int>(m.top.triangles.size());
+#pragma omp for schedule(static)
+  for (int k = 0; k < nt; ++k) {
+    const auto& t = m.top.triangles[k];
+    w.tri_area_vector[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
+    w.tri_area[k] = norm(w.tri_area_vector[k]);
+  }
+#pragma omp single
+  {
+    double a = 0;
+    for (double x : w.tri_area) a += x;  // serial, in triangle order: the same sum for any thread count
+    w.wall_area = a;
   }
 }
 
@@ -112,68 +163,133 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   const bool axial = m.p.damping_mode == "axial";
   const bool one_sided = m.p.contraction_mode == "one_sided";
   const bool contraction = !s.bond_ref.empty() && s.contraction_factor != 1.0;
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < nb; ++k) {
-    const int a = top.bonds[k][0], b = top.bonds[k][1];
-    const Vec3 d = s.xw[b] - s.xw[a];
-    const double l = norm(d);
-    const Vec3 n = d / l;  // from a to b
-    double T = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l);
-    if (contraction)
-      T += law::Contraction{m.p.contraction_stiffness, s.bond_ref[k] * s.contraction_factor, one_sided}.tension(l);
-    w.bond_tension[k] = T;
-    const Vec3 vab = s.vw[a] - s.vw[b];
-    const Vec3 damp = axial ? n * (-gamma * dot(vab, n)) : vab * (-gamma);
-    w.bond_force[k] = n * T + damp;  // on a; the opposite on b
-  }
   const double kb = m.p.bending_stiffness;
   const bool metric = m.p.bending_length == "metric";
-  if (kb > 0) {
-#pragma omp parallel for schedule(static)
-    for (int k = 0; k < nb; ++k) {
-      const auto& hg = top.hinges[k];
-      law::Hinge{kb, metric ? 1.0 : top.bond_l0[k]}.forces(s.xw[hg[0]], s.xw[hg[1]], s.xw[hg[2]], s.xw[hg[3]],
-                                                            w.hinge_force[k].data());
+  // per bond k: its tension and damping, and the bending hinge on the same edge (hinges[k] starts
+  // with bonds[k]), in one pass over the bonds. It runs in chunks: the chunk's edge vectors and
+  // velocities are gathered into small arrays first, so that the arithmetic (square roots and
+  // divisions) runs in a loop without indirection, which the compiler vectorises.
+  constexpr int B = 32;
+  const int n_chunks = (nb + B - 1) / B;
+#pragma omp for schedule(static)
+  for (int chunk = 0; chunk < n_chunks; ++chunk) {
+    const int k0 = chunk * B, nk = std::min(B, nb - k0);
+    Vec3 e1[B], e2[B], g2[B], vab[B];  // b - a, c - a, d - b (hinge (a,b,c),(b,a,d)), va - vb
+    for (int q = 0; q < nk; ++q) {
+      const auto& hg = top.hinges[k0 + q];
+      const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
+      e1[q] = xb - xa;
+      e2[q] = s.xw[hg[2]] - xa;
+      g2[q] = s.xw[hg[3]] - xb;
+      vab[q] = s.vw[hg[0]] - s.vw[hg[1]];
+    }
+    double T[B];
+    Vec3 fb[B], fh[B][4];
+    for (int q = 0; q < nk; ++q) {
+      const int k = k0 + q;
+      const double l = norm(e1[q]);
+      const Vec3 n = e1[q] * (1.0 / l);  // from a to b
+      double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l);
+      if (contraction)
+        tension += law::Contraction{m.p.contraction_stiffness, s.bond_ref[k] * s.contraction_factor, one_sided}.tension(l);
+      T[q] = tension;
+      const Vec3 damp = axial ? n * (-gamma * dot(vab[q], n)) : vab[q] * (-gamma);
+      fb[q] = n * tension + damp;  // on a; the opposite on b
+      if (kb > 0) law::Hinge{kb, metric ? 1.0 : top.bond_l0[k]}.forces_from_edges(e1[q], e2[q], g2[q], fh[q]);
+    }
+    for (int q = 0; q < nk; ++q) {
+      w.bond_tension[k0 + q] = T[q];
+      w.bond_force[k0 + q] = fb[q];
+      if (kb > 0)
+        for (int v = 0; v < 4; ++v) w.hinge_force[k0 + q][v] = fh[q][v];
     }
   }
+  // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
+  // each triangle pushes its vertices with P * (area vector) / 3
+  double traction = imposed.active ? imposed.pressure : 0.0;
+  if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
+  const double third = traction / 3.0;
+  // per vertex, in the fixed order of its incidence lists (so the sums do not depend on the thread
+  // count): its site's wall-fluid force, its bonds (and half of their midpoint sites' forces), its
+  // hinge slots, then its triangles' pressure load
   const int nv = s.n_wall();
-#pragma omp parallel for schedule(static)
+  const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
+#pragma omp for schedule(static)
   for (int i = 0; i < nv; ++i) {
-    Vec3 f = w.fsite.empty() ? Vec3{} : w.fsite[i];
+    Vec3 f = sites ? w.fsite[i] : Vec3{};
     for (int e = top.vertex_bond_offset[i]; e < top.vertex_bond_offset[i + 1]; ++e) {
       const int k = top.vertex_bond[e];
       f += (top.bonds[k][0] == i) ? w.bond_force[k] : -w.bond_force[k];
-      if (m.virtual_sites && !w.fsite.empty()) f += w.fsite[nv + k] * 0.5;
+      if (mid_sites) f += w.fsite[nv + k] * 0.5;
     }
     if (kb > 0)
       for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
         const int slot = top.vertex_hinge_slot[e];
         f += w.hinge_force[slot / 4][slot % 4];
       }
-    w.fw[i] = f;
-  }
-  // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
-  // each triangle pushes its vertices with P * (area vector) / 3 (gathered per vertex, in the
-  // fixed triangle order, so the sum does not depend on the thread count)
-  double traction = imposed.active ? imposed.pressure : 0.0;
-  if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
-  if (traction != 0.0) {
-    const double third = traction / 3.0;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < nv; ++i) {
-      Vec3 f{};
-      for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) f += w.tri_area_vector[top.vertex_tri[e]];
-      w.fw[i] += f * third;
+    if (traction != 0.0) {
+      Vec3 p{};
+      for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) p += w.tri_area_vector[top.vertex_tri[e]];
+      f += p * third;
     }
+    w.fw[i] = f;
   }
 }
 
-double max_displacement(const std::vector<Vec3>& x, const std::vector<Vec3>& ref) {
-  double d2 = 0;
+/// Mass transfer through the wall, dm/dt = -(A_c L_p rho / n_f)(P + Pi); the continuity equation
+/// gains (rho/m) dm/dt. `rate_max` is shared by the threads (0 on entry).
+void mass_transfer(const Model& m, const State& s, Workspace& w, double gauge_offset, double& rate_max) {
+  const int nf = s.n_fluid();
+  double lp = m.p.permeability;
+  if (s.damped && m.p.relaxation_permeability_factor > 1.0) {
+    // The relaxation stage's faster mass transfer, capped where the explicit update of a
+    // particle's pressure would lose its margin: P_i relaxes at the rate
+    // k_i = (dP/drho) (rho_i / m_i) A_c L_p rho_i / n_f, with dP/drho = n (P - P_T + K) / rho
+    // for the Tait law, and k_i dt is kept <= 0.5 (forward Euler is stable below 2).
+    const double base = gauge_offset - s.turgor + m.p.compression_modulus;
+    double mine = 0;
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nf; ++i) mine = std::max(mine, m.p.eos_exponent * (w.pressure[i] + base) * s.rho[i] / s.mass[i]);
+#pragma omp critical(celldry_transfer_rate_max)
+    rate_max = std::max(rate_max, mine);  // a maximum: the same for any thread count and order
+#pragma omp barrier
+    const double k_over_lp = rate_max * (w.wall_area / nf);
+    const double cap = k_over_lp > 0 ? 0.5 / (k_over_lp * m.p.permeability * m.dt) : m.p.relaxation_permeability_factor;
+    lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
+  }
+  const double coef = w.wall_area * lp / nf;
+#pragma omp for schedule(static)
+  for (int i = 0; i < nf; ++i) {
+    const double dm = -coef * s.rho[i] * (w.pressure[i] + gauge_offset + s.osmotic);
+    w.dmass[i] = dm;
+    w.drho[i] += s.rho[i] / s.mass[i] * dm;
+  }
+}
+
+/// Largest squared distance between x and ref, merged into the threads' shared `result` (orphaned).
+void max_norm2_difference(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, double& result) {
   const int n = static_cast<int>(x.size());
-#pragma omp parallel for schedule(static) reduction(max : d2)
-  for (int i = 0; i < n; ++i) d2 = std::max(d2, norm2(x[i] - ref[i]));  // a maximum: order-independent
-  return std::sqrt(d2);
+  double mine = 0;
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) mine = std::max(mine, norm2(x[i] - ref[i]));
+#pragma omp critical(celldry_max_displacement)
+  result = std::max(result, mine);  // a maximum: the same for any thread count and order
+}
+
+/// Positions of the wall sites (orphaned loops; `sites` already sized).
+void sites_from_wall(const Model& m, const State& s, std::vector<Vec3>& sites) {
+  const int nv = s.n_wall();
+  const int nb = static_cast<int>(m.top.bonds.size());
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < nv; ++i) sites[i] = s.xw[i];
+  if (m.virtual_sites) {
+#pragma omp for schedule(static) nowait
+    for (int k = 0; k < nb; ++k) sites[nv + k] = (s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5;
+  }
+}
+
+void size_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
+  sites.resize(static_cast<std::size_t>(s.n_wall()) + (m.virtual_sites ? m.top.bonds.size() : 0));
 }
 
 /// Transpose of a CSR list: for each column c, the entries e (positions in idx) with idx[e] == c,
@@ -194,17 +310,12 @@ void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& 
     }
 }
 
-/// Rebuilds the Verlet lists when a particle may have entered an interaction range.
-void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
+/// Builds the Verlet lists from the current positions (opens its own parallel loops).
+void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   auto& L = w.lists;
+  const int nf = s.n_fluid();
   // the skin is a fraction of h at the last rebuild: a dried cell's h (and its lattice spacing)
   // shrink with the diameter, and a skin fixed to h0 would make it check ever more distant pairs
-  const int nf = s.n_fluid();
-  if (L.valid && L.xf_ref.size() == s.xf.size() && L.xw_ref.size() == s.xw.size()) {
-    const double df = max_displacement(s.xf, L.xf_ref), dw = max_displacement(s.xw, L.xw_ref);
-    const double need = std::max(2.0 * std::max(0.0, s.h - L.h_ref) + 2.0 * df, df + dw);
-    if (need < m.p.neighbour_skin * L.h_ref) return;
-  }
   const double skin = m.p.neighbour_skin * s.h;
   L.valid = true;
   ++L.builds;
@@ -240,7 +351,26 @@ void update_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
     }
     flatten_rows(rows, L.fs_offset, L.fs);
     transpose(nf, L.fs_offset, L.fs, static_cast<int>(w.sites.size()), L.sf_offset, L.sf, nullptr);
+    auto nonempty_rows = [](const std::vector<int>& off, std::vector<int>& out) {
+      out.clear();
+      for (std::size_t r = 0; r + 1 < off.size(); ++r)
+        if (off[r + 1] > off[r]) out.push_back(static_cast<int>(r));
+    };
+    nonempty_rows(L.fs_offset, L.fs_rows);
+    nonempty_rows(L.sf_offset, L.sf_rows);
   }
+}
+
+
+/// Whether a particle may have entered an interaction range since the last rebuild, given the
+/// largest fluid and wall displacements since then.
+bool lists_expired(const Model& m, const State& s, const NeighbourLists& L, double df, double dw) {
+  const double need = std::max(2.0 * std::max(0.0, s.h - L.h_ref) + 2.0 * df, df + dw);
+  return need >= m.p.neighbour_skin * L.h_ref;
+}
+
+bool lists_comparable(const State& s, const NeighbourLists& L) {
+  return L.valid && L.xf_ref.size() == s.xf.size() && L.xw_ref.size() == s.xw.size();
 }
 
 }  // namespace
@@ -249,110 +379,107 @@ void rebuild_neighbour_lists(const Model& m, const State& at_reference, Workspac
   w.lists.valid = false;
   if (at_reference.n_fluid() == 0) return;
   update_sites(m, at_reference, w.sites);
-  update_lists(m, at_reference, w, true);
+  rebuild_lists(m, at_reference, w, true);
 }
-
-namespace {
-/// Area vector (outward normal times area) of every wall triangle, and their total area.
-double triangle_area_vectors(const Model& m, const State& s, std::vector<Vec3>& av, std::vector<double>& area) {
-  const int nt = static_cast<int>(m.top.triangles.size());
-  av.resize(nt);
-  area.resize(nt);
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < nt; ++k) {
-    const auto& t = m.top.triangles[k];
-    av[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
-    area[k] = norm(av[k]);
-  }
-  double a = 0;
-  for (double x : area) a += x;  // serial, in triangle order: the same sum for any thread count
-  return a;
-}
-}  // namespace
 
 void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
-  const int nv = s.n_wall();
-  const int nb = static_cast<int>(m.top.bonds.size());
-  sites.resize(static_cast<std::size_t>(nv + (m.virtual_sites ? nb : 0)));
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nv; ++i) sites[i] = s.xw[i];
-  if (m.virtual_sites) {
-#pragma omp parallel for schedule(static)
-    for (int k = 0; k < nb; ++k) sites[nv + k] = (s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5;
-  }
+  size_sites(m, s, sites);
+#pragma omp parallel
+  sites_from_wall(m, s, sites);
 }
 
 void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw,
                     const ImposedPressure& imposed) {
   const int nf = s.n_fluid(), nv = s.n_wall();
   const std::size_t nb = m.top.bonds.size();
-  w.af.assign(nf, Vec3{});
-  w.drho.assign(nf, 0.0);
-  w.dmass.assign(nf, 0.0);
-  w.pressure.resize(nf);
-  w.fw.assign(nv, Vec3{});
-  w.bond_tension.resize(nb);
-  w.bond_force.resize(nb);
-  w.hinge_force.resize(nb);
+  const bool sph = sw.sph && nf > 0, coupling = sw.coupling && nf > 0;
+  const bool transfer = sw.transfer && m.p.mass_transfer && nf > 0;
+  auto& L = w.lists;
 
+  // 1. wall sites and the Verlet-list test, in one parallel region; a rebuild (rare) opens its own
   auto t0 = Clock::now();
-  if (nf > 0 && (sw.sph || sw.coupling)) {
-    update_sites(m, s, w.sites);
-    update_lists(m, s, w, sw.coupling);
+  if (sph || coupling) {
+    size_sites(m, s, w.sites);
+    const bool comparable = lists_comparable(s, L);
+    double df2 = 0, dw2 = 0;
+#pragma omp parallel
+    {
+      sites_from_wall(m, s, w.sites);
+      if (comparable) {
+        max_norm2_difference(s.xf, L.xf_ref, df2);
+        max_norm2_difference(s.xw, L.xw_ref, dw2);
+      }
+    }
+    if (!comparable || lists_expired(m, s, L, std::sqrt(df2), std::sqrt(dw2))) rebuild_lists(m, s, w, coupling);
   }
   w.times.neighbours += seconds_since(t0);
 
-  t0 = Clock::now();
-  // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
-  const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nf; ++i)
-    w.pressure[i] = law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor) -
-                    gauge_offset;
-  if (sw.sph && nf > 0) fluid_fluid(m, s, w);
-  w.times.sph += seconds_since(t0);
-
-  t0 = Clock::now();
-  if (sw.coupling && nf > 0) {
-    w.fsite.assign(w.sites.size(), Vec3{});
-    wall_fluid(m, s, w);
+  // 2. every force and rate, in one parallel region (the buffers sized first)
+  w.af.resize(nf);
+  w.drho.resize(nf);
+  w.dmass.resize(nf);
+  w.pressure.resize(nf);
+  if (sph) {
+    w.p_over_rho2.resize(nf);
+    w.inv_rho.resize(nf);
+    w.ff_pair_acc.resize(L.ff.size());
+    w.ff_pair_drho.resize(L.ff.size());
+  }
+  if (coupling) {
+    w.fs_pair_force.resize(L.fs.size());
+    if (w.fsite.size() != w.sites.size() || w.fsite_zeroed_at_build != L.builds) {
+      w.fsite.assign(w.sites.size(), Vec3{});  // wall_fluid writes only the sites with pairs
+      w.fsite_zeroed_at_build = L.builds;
+    }
   } else {
     w.fsite.clear();
   }
-  w.times.coupling += seconds_since(t0);
-
+  w.tri_area_vector.resize(m.top.triangles.size());
+  w.tri_area.resize(m.top.triangles.size());
+  w.fw.resize(nv);
+  w.bond_tension.resize(nb);
+  w.bond_force.resize(nb);
+  w.hinge_force.resize(nb);
+  // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
+  const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
+  double rate_max = 0;  // shared by the threads (mass_transfer)
   t0 = Clock::now();
-  w.wall_area = triangle_area_vectors(m, s, w.tri_area_vector, w.tri_area);
-  if (sw.wall) wall_internal(m, s, w, imposed);
-  w.times.wall += seconds_since(t0);
-
-  t0 = Clock::now();
-  if (sw.transfer && m.p.mass_transfer && nf > 0) {
-    // dm/dt = -(A_c L_p rho / n_f)(P + Pi); continuity gains (rho/m) dm/dt
-    double lp = m.p.permeability;
-    if (s.damped && m.p.relaxation_permeability_factor > 1.0) {
-      // The relaxation stage's faster mass transfer, capped where the explicit update of a
-      // particle's pressure would lose its margin: P_i relaxes at the rate
-      // k_i = (dP/drho) (rho_i / m_i) A_c L_p rho_i / n_f, with dP/drho = n (P - P_T + K) / rho
-      // for the Tait law, and k_i dt is kept <= 0.5 (forward Euler is stable below 2).
-      double k_over_lp = 0;
-      const double base = gauge_offset - s.turgor + m.p.compression_modulus;
-#pragma omp parallel for schedule(static) reduction(max : k_over_lp)
-      for (int i = 0; i < nf; ++i)
-        k_over_lp = std::max(k_over_lp, m.p.eos_exponent * (w.pressure[i] + base) * s.rho[i] / s.mass[i]);
-      k_over_lp *= w.wall_area / nf;
-      const double cap = k_over_lp > 0 ? 0.5 / (k_over_lp * m.p.permeability * m.dt) : m.p.relaxation_permeability_factor;
-      lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
+#pragma omp parallel
+  {
+    // thread 0 times the phases, after the barrier that ends each
+    const bool timer = omp_get_thread_num() == 0;
+    auto lap = [&](double& phase) {
+      if (timer) {
+        phase += seconds_since(t0);
+        t0 = Clock::now();
+      }
+    };
+    fluid_pressure(m, s, w, gauge_offset, sph);
+    if (!sph || !transfer) {  // the rates no phase below writes
+#pragma omp for schedule(static)
+      for (int i = 0; i < nf; ++i) {
+        if (!sph) {
+          w.af[i] = Vec3{};
+          w.drho[i] = 0.0;
+        }
+        if (!transfer) w.dmass[i] = 0.0;
+      }
     }
-    const double coef = w.wall_area * lp / nf;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < nf; ++i) {
-      const double dm = -coef * s.rho[i] * (w.pressure[i] + gauge_offset + s.osmotic);
-      w.dmass[i] = dm;
-      w.drho[i] += s.rho[i] / s.mass[i] * dm;
+    if (sph) fluid_fluid(m, s, w);
+    lap(w.times.sph);
+    if (coupling) wall_fluid(m, s, w);
+    lap(w.times.coupling);
+    triangle_area_vectors(m, s, w);
+    if (sw.wall) {
+      wall_internal(m, s, w, imposed);
+    } else {
+#pragma omp for schedule(static)
+      for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
     }
+    lap(w.times.wall);
+    if (transfer) mass_transfer(m, s, w, gauge_offset, rate_max);
+    lap(w.times.transfer);
   }
-  w.times.transfer += seconds_since(t0);
 }
 
 }  // namespace celldry

@@ -33,6 +33,9 @@ struct NeighbourLists {
   std::vector<int> ff_second_offset, ff_second_pair, ff_second_first;
   std::vector<int> fs_offset, fs;  // fluid -> wall site within the force's range + skin; pair p is fs[p]
   std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
+  // the fluid particles and the sites that have at least one fluid-site pair, in increasing order
+  // (most have none: only a layer of fluid lies within the force's range of the wall)
+  std::vector<int> fs_rows, sf_rows;
   std::vector<Vec3> xf_ref, xw_ref;
   double h_ref = 0;
   bool valid = false;
@@ -50,6 +53,7 @@ struct Workspace {
   std::vector<Vec3> fw;        // total force on wall particles [N]
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
+  long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
   std::vector<double> bond_tension;  // stiff + contraction tension per bond [N]
   std::vector<Vec3> bond_force;      // total bond force on bonds[k][0] (tension + damping) [N]
   std::vector<std::array<Vec3, 4>> hinge_force;
@@ -82,8 +86,5 @@ void rebuild_neighbour_lists(const Model& m, const State& at_reference, Workspac
 
 /// Positions of the wall sites (vertices followed by bond midpoints when virtual particles are on).
 void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites);
-
-/// Current target length of every bond's contraction, or empty if contraction is off.
-double contraction_target(const State& s, std::size_t bond);
 
 }  // namespace celldry

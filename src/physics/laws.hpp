@@ -1,6 +1,7 @@
 // Force laws of the model as small evaluators (no loops): one pair, bond or hinge at a time.
 // Each returns energy and force consistently, so tests can check force = -grad(energy).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -21,8 +22,18 @@ struct CubicSpline {
   /// dW/dr for one h, with the constants computed once (the inner loop of the SPH sums); the
   /// same function as dW(r, h).
   struct Derivative {
-    double inv_h, c;  // 1/h, alpha(h)/h
-    explicit Derivative(double h) : inv_h(1.0 / h), c(alpha(h) / h) {}
+    double inv_h, c, support2;  // 1/h, alpha(h)/h, (2h)^2
+    explicit Derivative(double h) : inv_h(1.0 / h), c(alpha(h) / h), support2(4.0 * h * h) {}
+    /// (dW/dr) / r from r^2, without branches so that a loop over pairs vectorises: with
+    /// t = max(0, 2 - q) and u = max(0, 1 - q), dW/dr = (alpha/h)(2 u^2 - t^2/2) on [0, 2h)
+    /// (W = alpha (t^3 - 4 u^3) / 6); exactly 0 from r = 2h on.
+    double over_r(double r2) const {
+      const double r = std::sqrt(r2);
+      const double q = r * inv_h;
+      const double t = std::max(0.0, 2.0 - q), u = std::max(0.0, 1.0 - q);
+      const double f = c * (2.0 * u * u - 0.5 * t * t) / r;
+      return r2 < support2 ? f : 0.0;
+    }
     double operator()(double r) const {
       const double q = r * inv_h;
       if (q < 1.0) return c * (-2.0 * q + 1.5 * q * q);
@@ -110,33 +121,38 @@ struct Hinge {
   }
   /// Forces (-grad E) on a, b, c, d.
   void forces(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3 f[4]) const {
-    const Vec3 e1 = b - a, e2 = c - a;  // triangle 1: N1 = e1 x e2
-    const Vec3 g1 = a - b, g2 = d - b;  // triangle 2: N2 = g1 x g2
+    forces_from_edges(b - a, c - a, d - b, f);
+  }
+  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b (the step's most frequent wall
+  /// evaluation, one per bond, written with two square roots and two divisions). With
+  /// N1 = e1 x e2, N2 = (-e1) x g2, s = |N1| |N2| and c = N1.N2 / s:
+  ///   dc/dN1 = N2/s - c N1/|N1|^2,  dc/dN2 = N1/s - c N2/|N2|^2.
+  void forces_from_edges(const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) const {
+    const Vec3 g1 = -e1;                // triangle 2 (b, a, d): N2 = g1 x g2
     const Vec3 N1 = cross(e1, e2), N2 = cross(g1, g2);
-    const double l1 = norm(N1), l2 = norm(N2);
-    const Vec3 n1 = N1 / l1, n2 = N2 / l2;
-    const double cth = dot(n1, n2);
-    const double L = norm(e1);
-    const double Ln = L / l0;
-    const double t = (1.0 - cth) / (1.0 + cth);
-    const double dt_dc = -2.0 / ((1.0 + cth) * (1.0 + cth));
-    // dE = (kb/2) [ t dLn + Ln dt/dc dc ]
-    const double A = 0.5 * kb * Ln * dt_dc;
-    // dc/dN1 = (n2 - c n1)/|N1|, dc/dN2 = (n1 - c n2)/|N2|
-    const Vec3 u1 = (n2 - n1 * cth) / l1, u2 = (n1 - n2 * cth) / l2;
-    // grad of u.N for N = p x q with p = x_b - x_a etc.: d/dp = q x u, d/dq = u x p
-    Vec3 ga{}, gb{}, gc{}, gd{};
-    // triangle 1: p = e1 = b - a, q = e2 = c - a
+    const double q1 = norm2(N1), q2 = norm2(N2);
+    const double inv_s = 1.0 / std::sqrt(q1 * q2);
+    const double cth = dot(N1, N2) * inv_s;
+    const double L = std::sqrt(norm2(e1));
+    const double inv_1pc = 1.0 / (1.0 + cth);
+    const double t = (1.0 - cth) * inv_1pc;  // (1 - c)/(1 + c)
+    // dE = (kb/2) [ t dLn + Ln dt/dc dc ], dt/dc = -2/(1 + c)^2, Ln = L/l0
+    const double A = -kb * (L / l0) * inv_1pc * inv_1pc;
+    // 1/|N1|^2 = |N2|^2/s^2 and 1/|N2|^2 = |N1|^2/s^2
+    const double inv_s2 = inv_s * inv_s;
+    const Vec3 u1 = N2 * inv_s - N1 * (cth * q2 * inv_s2), u2 = N1 * inv_s - N2 * (cth * q1 * inv_s2);
+    // grad of u.N for N = p x q: d/dp = q x u, d/dq = u x p
+    // triangle 1: p = e1 = b - a, q = e2 = c - a; triangle 2: p = g1 = a - b, q = g2 = d - b
     const Vec3 dp1 = cross(e2, u1), dq1 = cross(u1, e1);
-    gb += dp1; gc += dq1; ga -= dp1 + dq1;
-    // triangle 2: p = g1 = a - b, q = g2 = d - b
     const Vec3 dp2 = cross(g2, u2), dq2 = cross(u2, g1);
-    ga += dp2; gd += dq2; gb -= dp2 + dq2;
-    ga *= A; gb *= A; gc *= A; gd *= A;
-    // length term: dLn/db = e1/(L l0)
+    // length term: dLn/db = e1/(L l0) = -dLn/da
     const Vec3 gl = e1 * (0.5 * kb * t / (L * l0));
-    gb += gl; ga -= gl;
-    f[0] = -ga; f[1] = -gb; f[2] = -gc; f[3] = -gd;
+    const Vec3 gb = (dp1 - dp2 - dq2) * A + gl;
+    const Vec3 gc = dq1 * A, gd = dq2 * A;
+    f[1] = -gb;
+    f[2] = -gc;
+    f[3] = -gd;
+    f[0] = gb + gc + gd;  // -ga: the forces of an internal energy sum to zero
   }
 };
 

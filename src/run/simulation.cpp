@@ -82,15 +82,19 @@ void Simulation::step() {
   auto t0 = Clock::now();
   const int nf = s_.n_fluid(), nv = s_.n_wall();
   const double inv_mw = 1.0 / s_.wall_mass;
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nf; ++i) {
-    s_.vf[i] += w_.af[i] * (0.5 * dt);
-    s_.xf[i] += s_.vf[i] * dt;
-  }
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nv; ++i) {
-    s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
-    s_.xw[i] += s_.vw[i] * dt;
+  // one parallel region per half step; the fluid and wall loops are independent (nowait)
+#pragma omp parallel
+  {
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nf; ++i) {
+      s_.vf[i] += w_.af[i] * (0.5 * dt);
+      s_.xf[i] += s_.vf[i] * dt;
+    }
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nv; ++i) {
+      s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+      s_.xw[i] += s_.vw[i] * dt;
+    }
   }
   // needed only by the health check that follows this step (run_to_steady checks at multiples of
   // check_interval and at the budget)
@@ -102,21 +106,24 @@ void Simulation::step() {
   w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
   refresh_forces();
   t0 = Clock::now();
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nf; ++i) {
-    s_.vf[i] += w_.af[i] * (0.5 * dt);
-    s_.rho[i] += w_.drho[i] * dt;
-    s_.mass[i] += w_.dmass[i] * dt;
-  }
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nv; ++i) s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
-  if (s_.damped) {
-    // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting)
-    const double f = std::exp(-m_.p.relaxation_rate * dt);
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < nf; ++i) s_.vf[i] *= f;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < nv; ++i) s_.vw[i] *= f;
+  // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting) after
+  // the half kick
+  const bool damped = s_.damped;
+  const double f = damped ? std::exp(-m_.p.relaxation_rate * dt) : 1.0;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nf; ++i) {
+      s_.vf[i] += w_.af[i] * (0.5 * dt);
+      if (damped) s_.vf[i] *= f;
+      s_.rho[i] += w_.drho[i] * dt;
+      s_.mass[i] += w_.dmass[i] * dt;
+    }
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nv; ++i) {
+      s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+      if (damped) s_.vw[i] *= f;
+    }
   }
   w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
 }
