@@ -31,6 +31,34 @@ TEST(Wall, ClosedOrientedMeshWithEulerCharacteristicTwo) {
   }
 }
 
+TEST(Wall, EveryHingeStartsWithItsBondAndEveryVertexSlotPointsBack) {
+  // the force evaluation relies on both: hinge k's slots 0 and 1 are bond k's ends, and the
+  // vertex -> hinge-slot lists name each vertex's slots exactly once
+  auto pts = sphere_points(600, 3);
+  WallTopology top = build_topology(pts, convex_hull_triangles(pts));
+  ASSERT_EQ(top.hinges.size(), top.bonds.size());
+  std::vector<int> seen(4 * top.hinges.size(), 0);
+  for (std::size_t k = 0; k < top.bonds.size(); ++k) {
+    EXPECT_EQ(top.hinges[k][0], top.bonds[k][0]) << k;
+    EXPECT_EQ(top.hinges[k][1], top.bonds[k][1]) << k;
+  }
+  for (int v = 0; v < top.n_vertices; ++v)
+    for (int e = top.vertex_hinge_offset[v]; e < top.vertex_hinge_offset[v + 1]; ++e) {
+      const int slot = top.vertex_hinge_slot[e];
+      EXPECT_EQ(top.hinges[slot / 4][slot % 4], v);
+      ++seen[slot];
+    }
+  for (int c : seen) EXPECT_EQ(c, 1);
+}
+
+TEST(Fluid, LatticeIsStoredInSlabOrder) {
+  auto lat = fluid_lattice(3082, 75e-6, 0.5, "cubic");
+  for (std::size_t i = 1; i < lat.points.size(); ++i) {
+    const Vec3 &p = lat.points[i - 1], &q = lat.points[i];
+    EXPECT_TRUE(p.z < q.z || (p.z == q.z && (p.y < q.y || (p.y == q.y && p.x < q.x)))) << i;
+  }
+}
+
 TEST(Wall, BondAreasAddUpToTheSurface) {
   auto pts = sphere_points(600, 2);
   WallTopology top = build_topology(pts, convex_hull_triangles(pts));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -166,15 +167,20 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   const double kb = m.p.bending_stiffness;
   const bool metric = m.p.bending_length == "metric";
   // per bond k: its tension and damping, and the bending hinge on the same edge (hinges[k] starts
-  // with bonds[k]), in one pass over the bonds. It runs in chunks: the chunk's edge vectors and
+  // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds. It runs in chunks: the chunk's edge vectors and
   // velocities are gathered into small arrays first, so that the arithmetic (square roots and
   // divisions) runs in a loop without indirection, which the compiler vectorises.
+  const int nv = s.n_wall();
+  const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
   constexpr int B = 32;
   const int n_chunks = (nb + B - 1) / B;
+  const double kc = contraction ? m.p.contraction_stiffness : 0.0;
 #pragma omp for schedule(static)
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
     const int k0 = chunk * B, nk = std::min(B, nb - k0);
     Vec3 e1[B], e2[B], g2[B], vab[B];  // b - a, c - a, d - b (hinge (a,b,c),(b,a,d)), va - vb
+    double target[B];                  // contraction target length (unused when kc = 0)
+    double hinge_l0[B];                // the hinge's length scale: l0, or 1 for the metric Ln
     for (int q = 0; q < nk; ++q) {
       const auto& hg = top.hinges[k0 + q];
       const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
@@ -182,26 +188,51 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       e2[q] = s.xw[hg[2]] - xa;
       g2[q] = s.xw[hg[3]] - xb;
       vab[q] = s.vw[hg[0]] - s.vw[hg[1]];
+      target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
+      hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
     }
     double T[B];
     Vec3 fb[B], fh[B][4];
+    // the damping's form is chosen outside the loop, so that the loop has no branch
+    auto bond_pass = [&](auto axial_damping) {
+#pragma omp simd
+      for (int q = 0; q < nk; ++q) {
+        const int k = k0 + q;
+        const double l = norm(e1[q]);
+        const Vec3 n = e1[q] * (1.0 / l);  // from a to b
+        const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
+                               law::Contraction{kc, target[q], one_sided}.tension(l);
+        T[q] = tension;
+        Vec3 damp;
+        if constexpr (decltype(axial_damping)::value) damp = n * (-gamma * dot(vab[q], n));
+        else damp = vab[q] * (-gamma);
+        fb[q] = n * tension + damp;  // on a; the opposite on b
+      }
+    };
+    if (axial) bond_pass(std::true_type{});
+    else bond_pass(std::false_type{});
+    if (kb > 0) {
+#pragma omp simd
+      for (int q = 0; q < nk; ++q)
+        law::Hinge::hinge_forces_from_edges(kb, hinge_l0[q], e1[q], e2[q], g2[q], fh[q]);
+    }
+    // per bond, the forces on its hinge's four vertices: the bond's force on a and b, half of
+    // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d
     for (int q = 0; q < nk; ++q) {
       const int k = k0 + q;
-      const double l = norm(e1[q]);
-      const Vec3 n = e1[q] * (1.0 / l);  // from a to b
-      double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l);
-      if (contraction)
-        tension += law::Contraction{m.p.contraction_stiffness, s.bond_ref[k] * s.contraction_factor, one_sided}.tension(l);
-      T[q] = tension;
-      const Vec3 damp = axial ? n * (-gamma * dot(vab[q], n)) : vab[q] * (-gamma);
-      fb[q] = n * tension + damp;  // on a; the opposite on b
-      if (kb > 0) law::Hinge{kb, metric ? 1.0 : top.bond_l0[k]}.forces_from_edges(e1[q], e2[q], g2[q], fh[q]);
-    }
-    for (int q = 0; q < nk; ++q) {
-      w.bond_tension[k0 + q] = T[q];
-      w.bond_force[k0 + q] = fb[q];
-      if (kb > 0)
-        for (int v = 0; v < 4; ++v) w.hinge_force[k0 + q][v] = fh[q][v];
+      w.bond_tension[k] = T[q];
+      const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
+      auto& ef = w.edge_force[k];
+      if (kb > 0) {
+        ef[0] = fb[q] + half_mid + fh[q][0];
+        ef[1] = -fb[q] + half_mid + fh[q][1];
+        ef[2] = fh[q][2];
+        ef[3] = fh[q][3];
+      } else {
+        ef[0] = fb[q] + half_mid;
+        ef[1] = -fb[q] + half_mid;
+        ef[2] = ef[3] = Vec3{};
+      }
     }
   }
   // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
@@ -210,23 +241,15 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
   const double third = traction / 3.0;
   // per vertex, in the fixed order of its incidence lists (so the sums do not depend on the thread
-  // count): its site's wall-fluid force, its bonds (and half of their midpoint sites' forces), its
-  // hinge slots, then its triangles' pressure load
-  const int nv = s.n_wall();
-  const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
+  // count): its site's wall-fluid force, its slots in the bonds' edge forces, then its triangles'
+  // pressure load
 #pragma omp for schedule(static)
   for (int i = 0; i < nv; ++i) {
     Vec3 f = sites ? w.fsite[i] : Vec3{};
-    for (int e = top.vertex_bond_offset[i]; e < top.vertex_bond_offset[i + 1]; ++e) {
-      const int k = top.vertex_bond[e];
-      f += (top.bonds[k][0] == i) ? w.bond_force[k] : -w.bond_force[k];
-      if (mid_sites) f += w.fsite[nv + k] * 0.5;
+    for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
+      const int slot = top.vertex_hinge_slot[e];
+      f += w.edge_force[slot / 4][slot % 4];
     }
-    if (kb > 0)
-      for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
-        const int slot = top.vertex_hinge_slot[e];
-        f += w.hinge_force[slot / 4][slot % 4];
-      }
     if (traction != 0.0) {
       Vec3 p{};
       for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) p += w.tri_area_vector[top.vertex_tri[e]];
@@ -438,8 +461,7 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   w.tri_area.resize(m.top.triangles.size());
   w.fw.resize(nv);
   w.bond_tension.resize(nb);
-  w.bond_force.resize(nb);
-  w.hinge_force.resize(nb);
+  w.edge_force.resize(nb);
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
   double rate_max = 0;  // shared by the threads (mass_transfer)

@@ -55,8 +55,9 @@ struct Workspace {
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
   std::vector<double> bond_tension;  // stiff + contraction tension per bond [N]
-  std::vector<Vec3> bond_force;      // total bond force on bonds[k][0] (tension + damping) [N]
-  std::vector<std::array<Vec3, 4>> hinge_force;
+  // per bond k, the forces on the vertices of hinges[k] = (a, b, c, d), a-b being the bond: its
+  // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]
+  std::vector<std::array<Vec3, 4>> edge_force;
   std::vector<Vec3> tri_area_vector;  // per wall triangle: outward normal times area [m^2]
   std::vector<double> tri_area;       // per wall triangle: area [m^2]
   CellList fluid_cells, site_cells;

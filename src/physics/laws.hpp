@@ -78,7 +78,7 @@ struct Contraction {
   double k;       // k_wc [N/m]
   double target;  // target length [m]
   bool one_sided;
-  double tension(double l) const { const double d = l - target; return (one_sided && d < 0) ? 0.0 : k * d; }
+  double tension(double l) const { const double d = l - target; return (one_sided & (d < 0)) ? 0.0 : k * d; }  // & (not &&): no branch
   double energy(double l) const { const double d = l - target; return (one_sided && d < 0) ? 0.0 : 0.5 * k * d * d; }
 };
 
@@ -128,6 +128,10 @@ struct Hinge {
   /// N1 = e1 x e2, N2 = (-e1) x g2, s = |N1| |N2| and c = N1.N2 / s:
   ///   dc/dN1 = N2/s - c N1/|N1|^2,  dc/dN2 = N1/s - c N2/|N2|^2.
   void forces_from_edges(const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) const {
+    hinge_forces_from_edges(kb, l0, e1, e2, g2, f);
+  }
+  /// The same as a function of kb and l0 (what a vectorised loop over hinges calls).
+  static void hinge_forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
     const Vec3 g1 = -e1;                // triangle 2 (b, a, d): N2 = g1 x g2
     const Vec3 N1 = cross(e1, e2), N2 = cross(g1, g2);
     const double q1 = norm2(N1), q2 = norm2(N2);
