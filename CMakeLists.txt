@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.2.0 LANGUAGES CXX)
+project(celldry VERSION 0.2.1 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -11,18 +11,24 @@ endif()
 option(CELLDRY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CELLDRY_BUILD_BENCH "Build the Google Benchmark program bench/celldry_bench" ON)
 option(CELLDRY_WERROR "Treat compiler warnings as errors" ON)
+option(CELLDRY_NATIVE "Optimise for this machine's CPU (-march=native: AVX2/AVX-512 where present; about 1.3x faster steps, see docs/performance.md). The binary may not run on other CPUs" OFF)
 set(CELLDRY_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (CI runs the unit tests so)")
 if(CELLDRY_SANITIZE)
   add_compile_options(-fsanitize=${CELLDRY_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${CELLDRY_SANITIZE})
 endif()
 
-# Floating-point flags that leave every result bit unchanged (no reassociation, no contraction):
+# Floating-point flags that leave every result bit unchanged (no reassociation):
 # std::sqrt need not set errno, and operations are not assumed to trap (celldry reads neither errno
 # nor the floating-point exception flags; it tests values for NaN and infinity itself). Without
 # them GCC keeps a branch around every square root and will not vectorise loops with square roots,
 # maxima or selections, such as the SPH kernel loop.
-add_compile_options(-fno-math-errno -fno-trapping-math)
+# -ffp-contract=off: no fused multiply-adds, so a vectorised loop and its scalar remainder round
+# alike; which pairs fall in the remainder depends on the thread count, and results must not.
+add_compile_options(-fno-math-errno -fno-trapping-math -ffp-contract=off)
+if(CELLDRY_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(CLI11 REQUIRED)
