@@ -2,7 +2,8 @@
 # Issue 5's comparison, side by side on this machine in one run: LAMMPS (Debian's own source
 # package, built with its SPH package) and celldry on the same SPH-only workload, apple's fluid
 # inside apple's fixed wall particles (bench/bench_step.cpp: write_lammps_case and
-# BM_SphOnlyLammpsCase). Prints particle-steps/s of both and their ratio, for 1 and 2 cores.
+# BM_SphOnlyLammpsCase). Prints particle-steps/s of both and their ratio, for 1 and 2 cores, and
+# the same for one full celldry step of the apple preset (BM_StepPreset), issue 5's target.
 #
 #   bash scripts/lammps_compare.sh            # STEPS=2000 REPETITIONS=3 by default
 #
@@ -55,8 +56,8 @@ lammps_rate() {  # cores -> particle-steps/s of the loop, from LAMMPS's "Loop ti
   (cd "$work" && "${launcher[@]}" "$lmp" -in in.apple -log log.lammps > /dev/null)
   awk '/^Loop time of/ {printf "%.6g\n", $9 * $12 / $4}' "$work/log.lammps"
 }
-celldry_rate() {  # threads -> particle-steps/s
-  OMP_NUM_THREADS="$1" ./build/bench/celldry_bench --benchmark_filter="BM_SphOnlyLammpsCase/threads:$1/" \
+celldry_rate() {  # benchmark name, threads -> particle-steps/s
+  OMP_NUM_THREADS="$2" ./build/bench/celldry_bench --benchmark_filter="$1/threads:$2/" \
     --benchmark_format=json 2> /dev/null |
     python3 -c 'import json,sys; print(json.load(sys.stdin)["benchmarks"][0]["particle_steps_per_s"])'
 }
@@ -65,22 +66,29 @@ lammps_mpi=no
 if ldd "$lmp" | grep -q libmpi; then lammps_mpi=yes; fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "LAMMPS $("$lmp" -h | sed -n 's/^Large-scale[^-]*- //p' | head -1 | sed 's/^ *//') at $lmp (MPI: $lammps_mpi)"
-printf '%-6s %-26s %-26s %s\n' cores "LAMMPS particle-steps/s" "celldry particle-steps/s" "celldry/LAMMPS"
+# Two celldry figures: the same SPH-only workload, and one full celldry step of the apple preset
+# (every force field, mass transfer, integration), which is what issue 5's target compares.
+printf '%-6s %-12s %-14s %-8s %-16s %s\n' cores LAMMPS "celldry SPH" ratio "celldry full" ratio
 for cores in 1 2; do
   if [ "$cores" -gt 1 ] && [ "$lammps_mpi" = no ]; then
     echo "$cores      (LAMMPS was built without MPI: no $cores-core LAMMPS run; see the header of this script)"
     continue
   fi
-  l=(); c=()
+  l=(); c=(); f=()
   for _ in $(seq "$reps"); do
     l+=("$(lammps_rate "$cores")")
-    c+=("$(celldry_rate "$cores")")
+    c+=("$(celldry_rate BM_SphOnlyLammpsCase "$cores")")
+    f+=("$(celldry_rate "BM_StepPreset/cell:0" "$cores")")
   done
   lm="$(printf '%s\n' "${l[@]}" | median)"
   cm="$(printf '%s\n' "${c[@]}" | median)"
-  ratios="$(for k in "${!l[@]}"; do python3 -c "print(round(${c[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
-  printf '%-6s %-26s %-26s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
-    "$(python3 -c "print($cm / $lm)")"
-  echo "       each repetition: LAMMPS ${l[*]}; celldry ${c[*]}; ratio $ratios"
+  fm="$(printf '%s\n' "${f[@]}" | median)"
+  printf '%-6s %-12s %-14s %-8.2f %-16s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
+    "$(python3 -c "print($cm / $lm)")" "$(printf '%.3g' "$fm")" "$(python3 -c "print($fm / $lm)")"
+  echo "       each repetition: LAMMPS ${l[*]}"
+  echo "         celldry SPH-only ${c[*]}; ratio $(for k in "${!l[@]}"; do python3 -c "print(round(${c[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
+  echo "         celldry full step ${f[*]}; ratio $(for k in "${!l[@]}"; do python3 -c "print(round(${f[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
 done
-echo "(medians of $reps repetitions of $steps steps; each repetition runs LAMMPS, then celldry)"
+echo "(particle-steps/s, medians of $reps repetitions; LAMMPS and celldry SPH-only: $steps steps each;"
+echo " celldry full step: the apple preset at the paper's resolution, BM_StepPreset; each repetition"
+echo " runs LAMMPS, then celldry's two cases)"

@@ -165,10 +165,8 @@ WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::a
       top.bond_area[edge_id.at({key.first, key.second})] += area / 3.0;
     }
   }
-  // CSR adjacency: vertex -> bonds, hinge slots, triangles
+  // CSR adjacency: vertex -> hinge slots, triangles
   const int nv = top.n_vertices;
-  incidence(nv, nb, [&](int k, auto&& emit) { emit(top.bonds[k][0], k); emit(top.bonds[k][1], k); },
-            top.vertex_bond_offset, top.vertex_bond);
   incidence(nv, nb, [&](int k, auto&& emit) { for (int s = 0; s < 4; ++s) emit(top.hinges[k][s], 4 * k + s); },
             top.vertex_hinge_offset, top.vertex_hinge_slot);
   incidence(nv, static_cast<int>(top.triangles.size()), [&](int k, auto&& emit) { for (int v : top.triangles[k]) emit(v, k); },

@@ -167,9 +167,10 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   const double kb = m.p.bending_stiffness;
   const bool metric = m.p.bending_length == "metric";
   // per bond k: its tension and damping, and the bending hinge on the same edge (hinges[k] starts
-  // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds. It runs in chunks: the chunk's edge vectors and
-  // velocities are gathered into small arrays first, so that the arithmetic (square roots and
-  // divisions) runs in a loop without indirection, which the compiler vectorises.
+  // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds.
+  // It runs in chunks of B bonds: the chunk's edge vectors and velocities are gathered into small
+  // arrays first, so that the arithmetic (square roots and divisions) runs in `omp simd` loops
+  // without indirection. With GCC 12 the hinge loop vectorises and the bond loop does not.
   const int nv = s.n_wall();
   const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
   constexpr int B = 32;
