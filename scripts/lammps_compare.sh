@@ -62,6 +62,11 @@ celldry_rate() {  # benchmark name, threads -> particle-steps/s
     python3 -c 'import json,sys; print(json.load(sys.stdin)["benchmarks"][0]["particle_steps_per_s"])'
 }
 
+ratios() {  # name of an array of celldry rates -> each repetition's ratio to LAMMPS's (array l)
+  local -n rates="$1"
+  for k in "${!l[@]}"; do python3 -c "print(round(${rates[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' '
+}
+
 lammps_mpi=no
 if ldd "$lmp" | grep -q libmpi; then lammps_mpi=yes; fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
@@ -86,8 +91,8 @@ for cores in 1 2; do
   printf '%-6s %-12s %-14s %-8.2f %-16s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
     "$(python3 -c "print($cm / $lm)")" "$(printf '%.3g' "$fm")" "$(python3 -c "print($fm / $lm)")"
   echo "       each repetition: LAMMPS ${l[*]}"
-  echo "         celldry SPH-only ${c[*]}; ratio $(for k in "${!l[@]}"; do python3 -c "print(round(${c[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
-  echo "         celldry full step ${f[*]}; ratio $(for k in "${!l[@]}"; do python3 -c "print(round(${f[$k]} / ${l[$k]}, 2))"; done | tr '\n' ' ')"
+  echo "         celldry SPH-only ${c[*]}; ratio $(ratios c)"
+  echo "         celldry full step ${f[*]}; ratio $(ratios f)"
 done
 echo "(particle-steps/s, medians of $reps repetitions; LAMMPS and celldry SPH-only: $steps steps each;"
 echo " celldry full step: the apple preset at the paper's resolution, BM_StepPreset; each repetition"

@@ -65,16 +65,6 @@ TEST(Kernel, GradientIsAntisymmetric) {
   EXPECT_DOUBLE_EQ(gij.z, -gji.z);
 }
 
-TEST(Kernel, PrecomputedDerivativeEqualsDW) {
-  for (const double h : {6.8e-6, 1.3e-5}) {
-    const CubicSpline::Derivative d{h};
-    for (int k = 0; k <= 220; ++k) {
-      const double r = 0.01 * k * h;
-      EXPECT_NEAR(d(r), CubicSpline::dW(r, h), 1e-12 * std::abs(CubicSpline::dW(h, h))) << r / h;
-    }
-  }
-}
-
 TEST(Kernel, BranchFreeDerivativeOverREqualsDWOverR) {
   for (const double h : {6.8e-6, 1.3e-5}) {
     const CubicSpline::Derivative d{h};

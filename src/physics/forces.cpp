@@ -192,7 +192,6 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
       hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
     }
-    double T[B];
     Vec3 fb[B], fh[B][4];
     // the damping's form is chosen outside the loop, so that the loop has no branch
     auto bond_pass = [&](auto axial_damping) {
@@ -203,7 +202,6 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
         const Vec3 n = e1[q] * (1.0 / l);  // from a to b
         const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
                                law::Contraction{kc, target[q], one_sided}.tension(l);
-        T[q] = tension;
         Vec3 damp;
         if constexpr (decltype(axial_damping)::value) damp = n * (-gamma * dot(vab[q], n));
         else damp = vab[q] * (-gamma);
@@ -215,13 +213,12 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
     if (kb > 0) {
 #pragma omp simd
       for (int q = 0; q < nk; ++q)
-        law::Hinge::hinge_forces_from_edges(kb, hinge_l0[q], e1[q], e2[q], g2[q], fh[q]);
+        law::Hinge::forces_from_edges(kb, hinge_l0[q], e1[q], e2[q], g2[q], fh[q]);
     }
     // per bond, the forces on its hinge's four vertices: the bond's force on a and b, half of
     // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d
     for (int q = 0; q < nk; ++q) {
       const int k = k0 + q;
-      w.bond_tension[k] = T[q];
       const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
       auto& ef = w.edge_force[k];
       if (kb > 0) {
@@ -461,7 +458,6 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   w.tri_area_vector.resize(m.top.triangles.size());
   w.tri_area.resize(m.top.triangles.size());
   w.fw.resize(nv);
-  w.bond_tension.resize(nb);
   w.edge_force.resize(nb);
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;

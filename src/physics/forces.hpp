@@ -54,7 +54,6 @@ struct Workspace {
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
-  std::vector<double> bond_tension;  // stiff + contraction tension per bond [N]
   // per bond k, the forces on the vertices of hinges[k] = (a, b, c, d), a-b being the bond: its
   // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]
   std::vector<std::array<Vec3, 4>> edge_force;

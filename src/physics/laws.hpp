@@ -19,8 +19,7 @@ struct CubicSpline {
     if (s < 2.0) { const double t = 2.0 - s; return alpha(h) * t * t * t / 6.0; }
     return 0.0;
   }
-  /// dW/dr for one h, with the constants computed once (the inner loop of the SPH sums); the
-  /// same function as dW(r, h).
+  /// (dW/dr)/r for one h, with the constants computed once (the inner loop of the SPH sums).
   struct Derivative {
     double inv_h, c, support2;  // 1/h, alpha(h)/h, (2h)^2
     explicit Derivative(double h) : inv_h(1.0 / h), c(alpha(h) / h), support2(4.0 * h * h) {}
@@ -33,12 +32,6 @@ struct CubicSpline {
       const double t = std::max(0.0, 2.0 - q), u = std::max(0.0, 1.0 - q);
       const double f = c * (2.0 * u * u - 0.5 * t * t) / r;
       return r2 < support2 ? f : 0.0;
-    }
-    double operator()(double r) const {
-      const double q = r * inv_h;
-      if (q < 1.0) return c * (-2.0 * q + 1.5 * q * q);
-      if (q < 2.0) { const double t = 2.0 - q; return -c * 0.5 * t * t; }
-      return 0.0;
     }
   };
   /// dW/dr
@@ -121,17 +114,15 @@ struct Hinge {
   }
   /// Forces (-grad E) on a, b, c, d.
   void forces(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3 f[4]) const {
-    forces_from_edges(b - a, c - a, d - b, f);
+    forces_from_edges(kb, l0, b - a, c - a, d - b, f);
   }
-  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b (the step's most frequent wall
-  /// evaluation, one per bond, written with two square roots and two divisions). With
-  /// N1 = e1 x e2, N2 = (-e1) x g2, s = |N1| |N2| and c = N1.N2 / s:
+  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b, as a function of kb and l0
+  /// (what the vectorised loop over the hinges calls: a Hinge object built inside an `omp simd`
+  /// loop keeps GCC from vectorising it). The step's most frequent wall evaluation, one per bond,
+  /// written with two square roots and two divisions. With N1 = e1 x e2, N2 = (-e1) x g2,
+  /// s = |N1| |N2| and c = N1.N2 / s:
   ///   dc/dN1 = N2/s - c N1/|N1|^2,  dc/dN2 = N1/s - c N2/|N2|^2.
-  void forces_from_edges(const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) const {
-    hinge_forces_from_edges(kb, l0, e1, e2, g2, f);
-  }
-  /// The same as a function of kb and l0 (what a vectorised loop over hinges calls).
-  static void hinge_forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
+  static void forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
     const Vec3 g1 = -e1;                // triangle 2 (b, a, d): N2 = g1 x g2
     const Vec3 N1 = cross(e1, e2), N2 = cross(g1, g2);
     const double q1 = norm2(N1), q2 = norm2(N2);
