@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.2.1 LANGUAGES CXX)
+project(celldry VERSION 0.2.2 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,6 +53,7 @@ endif()
 
 add_library(celldry_lib
   src/config/params.cpp
+  src/core/isa.cpp
   src/geometry/initial.cpp
   src/state/model.cpp
   src/neighbours/cell_list.cpp

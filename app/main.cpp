@@ -16,6 +16,7 @@
 
 #include "config/params.hpp"
 #include "core/error.hpp"
+#include "core/isa.hpp"
 #include "io/checkpoint.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
@@ -149,6 +150,8 @@ void print_check(const Model& m) {
   fmt::print("  {}\n", time_step_line(m));
   fmt::print("  step budget {} steps ({:.3g} s simulated) per state; estimated memory {:.1f} MB\n", m.p.max_steps,
              static_cast<double>(m.p.max_steps) * m.dt, bytes / 1e6);
+  fmt::print("  force kernels: {} instructions (CELLDRY_ISA: auto, baseline or avx2; the same results with each)\n",
+             isa_name(kernel_isa()));
 }
 
 void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
@@ -387,6 +390,7 @@ int main(int argc, char** argv) {
   for (auto* o : {&run_o, &series_o, &check_o}) apply_paper_faithful(o->paper_faithful, o->sets);
   apply_paper_faithful(paper_faithful, paper_sets);
   try {
+    (void)kernel_isa();  // reads and checks CELLDRY_ISA before anything runs or is written
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);

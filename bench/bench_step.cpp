@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/isa.hpp"
 #include "io/summary.hpp"
 #include "run/simulation.hpp"
 
@@ -198,6 +199,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   int n = static_cast<int>(rest.size());
+  benchmark::AddCustomContext("celldry_version", celldry::version_string());
+  benchmark::AddCustomContext("kernel_isa", celldry::isa_name(celldry::kernel_isa()));  // CELLDRY_ISA
   benchmark::Initialize(&n, rest.data());
   if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -1,11 +1,15 @@
 // Internal forces of an isolated cell: zero net force and torque; Newton's third law in the
-// wall-fluid coupling; results identical for 1 and 2 threads.
+// wall-fluid coupling; results identical for 1, 2 and 3 threads and for every instruction set the
+// force kernels are compiled for.
 #include <gtest/gtest.h>
 
 #include <omp.h>
 
+#include <cstring>
 #include <random>
+#include <string>
 
+#include "core/isa.hpp"
 #include "physics/forces.hpp"
 #include "run/simulation.hpp"
 
@@ -138,4 +142,62 @@ TEST(Forces, IdenticalForOneTwoAndThreeThreads) {
     }
   }
   omp_set_num_threads(before);
+}
+
+// The force kernels exist as baseline x86-64 and AVX2 code (core/isa.hpp); the CPU picks one.
+// Both must give the same bits: 300 steps of a perturbed coarse apple, undamped and in the
+// relaxation stage (damping, the capped faster mass transfer), on 1 and 2 threads.
+TEST(Forces, IdenticalForEveryKernelInstructionSet) {
+  const auto isas = supported_isas();
+  if (isas.size() < 2) GTEST_SKIP() << "this CPU runs only the baseline kernels (no AVX2)";
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
+  const KernelIsa before_isa = kernel_isa();
+  const int before_threads = omp_get_max_threads();
+  auto run = [&](KernelIsa isa, int threads, bool damped) {
+    set_kernel_isa(isa);
+    omp_set_num_threads(threads);
+    State start = s;
+    start.damped = damped;
+    Simulation sim(m, start);
+    for (int k = 0; k < 300; ++k) sim.step();
+    return sim.state();
+  };
+  // index of the first entry whose bits differ, or -1
+  auto first_difference = [](const auto& a, const auto& b) {
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (std::memcmp(&a[i], &b[i], sizeof(a[i])) != 0) return static_cast<long>(i);
+    return -1L;
+  };
+  for (const bool damped : {false, true}) {
+    SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
+    const State a = run(KernelIsa::baseline, 1, damped);
+    for (const KernelIsa isa : isas) {
+      for (const int threads : {1, 2}) {
+        if (isa == KernelIsa::baseline && threads == 1) continue;
+        SCOPED_TRACE(std::string(isa_name(isa)) + ", " + std::to_string(threads) + " threads");
+        const State b = run(isa, threads, damped);
+        EXPECT_EQ(first_difference(a.xf, b.xf), -1);
+        EXPECT_EQ(first_difference(a.vf, b.vf), -1);
+        EXPECT_EQ(first_difference(a.rho, b.rho), -1);
+        EXPECT_EQ(first_difference(a.mass, b.mass), -1);
+        EXPECT_EQ(first_difference(a.xw, b.xw), -1);
+        EXPECT_EQ(first_difference(a.vw, b.vw), -1);
+      }
+    }
+  }
+  set_kernel_isa(before_isa);
+  omp_set_num_threads(before_threads);
+}
+
+TEST(Forces, KernelInstructionSetCanBeChosen) {
+  const KernelIsa before = kernel_isa();
+  set_kernel_isa(KernelIsa::baseline);  // every CPU runs the baseline kernels
+  EXPECT_EQ(kernel_isa(), KernelIsa::baseline);
+  EXPECT_STREQ(isa_name(KernelIsa::baseline), "baseline");
+  EXPECT_STREQ(isa_name(KernelIsa::avx2), "avx2");
+  EXPECT_EQ(supported_isas().front(), KernelIsa::baseline);
+  set_kernel_isa(before);
 }

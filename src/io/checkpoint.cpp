@@ -147,6 +147,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
   w.vec(o.history);
   w.pod(o.phases); w.pod(o.particles); w.pod(o.steps_this_run);
   w.pod(o.time_step); w.pod(o.damping_off_at);
+  w.pod(o.threads); w.str(o.kernel_isa);
   w.pod(fnv1a(w.bytes()));
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -193,6 +194,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   o.history = r.vec<MonitorSample>();
   o.phases = r.pod<PhaseTimes>(); o.particles = r.pod<std::int64_t>(); o.steps_this_run = r.pod<std::int64_t>();
   o.time_step = r.pod<double>(); o.damping_off_at = r.pod<double>();
+  o.threads = r.pod<int>(); o.kernel_isa = r.str();
   if (r.at() != body.size()) r.fail("unexpected bytes after the data");
   return c;
 }

@@ -13,7 +13,7 @@
 
 namespace celldry {
 
-constexpr std::uint32_t kCheckpointFormat = 2;  // 2: the relaxation stage (State::damped, verify_from)
+constexpr std::uint32_t kCheckpointFormat = 3;  // 2: the relaxation stage (State::damped, verify_from); 3: the run's threads and kernel instruction set
 
 struct Checkpoint {
   std::string celldry_version;

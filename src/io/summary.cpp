@@ -46,6 +46,8 @@ nlohmann::json state_json(const StateResult& r) {
     const double loop = t.total();
     j["performance"] = {
         {"steps_this_run", r.outcome.steps_this_run},
+        {"threads", r.outcome.threads},
+        {"kernel_isa", r.outcome.kernel_isa},
         {"loop_time_s", loop},
         {"particle_steps_per_s", loop > 0 ? static_cast<double>(r.outcome.steps_this_run) *
                                                 static_cast<double>(r.outcome.particles) / loop

@@ -6,9 +6,11 @@
 #include <numbers>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "analysis/metrics.hpp"
 #include "core/error.hpp"
+#include "core/isa.hpp"
 
 namespace celldry {
 
@@ -320,10 +322,10 @@ std::string performance_summary(const RunOutcome& o) {
   return fmt::format(
       "performance: {} steps of {} particles in {:.2f} s loop time: {:.3g} particle-steps/s, {:.0f} steps/s; "
       "neighbours {:.1f}%, SPH {:.1f}%, wall {:.1f}%, coupling {:.1f}%, mass transfer {:.1f}%, integration {:.1f}%, "
-      "checks {:.1f}%",
+      "checks {:.1f}%; {} threads, {} kernels",
       o.steps_this_run, o.particles, loop, static_cast<double>(o.steps_this_run) * static_cast<double>(o.particles) / loop,
       static_cast<double>(o.steps_this_run) / loop, pct(t.neighbours), pct(t.sph), pct(t.wall), pct(t.coupling),
-      pct(t.transfer), pct(t.integrate), pct(t.checks));
+      pct(t.transfer), pct(t.integrate), pct(t.checks), o.threads, o.kernel_isa);
 }
 
 RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress, const RunMonitor* resume) {
@@ -463,6 +465,8 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   out.particles = s_.n_fluid() + s_.n_wall();
   out.phases = w_.times - times0;
   out.steps_this_run = s_.step - step0;
+  out.threads = omp_get_max_threads();
+  out.kernel_isa = isa_name(kernel_isa());
   out.wall_time = wall_before + std::chrono::duration<double>(Clock::now() - t_start).count();
   return out;
 }

@@ -45,6 +45,8 @@ struct RunOutcome {
   PhaseTimes phases;  // wall-clock seconds per phase in this run (since the last (re)start)
   std::int64_t particles = 0;  // fluid + wall particles stepped
   std::int64_t steps_this_run = 0;  // steps since the last (re)start (the phases' denominator)
+  int threads = 0;                  // OpenMP threads of this run
+  std::string kernel_isa;           // instruction set of the force kernels (core/isa.hpp)
   double time_step = 0;  // dt used [s]
   double damping_off_at = -1;  // steady.method = relaxation: simulated time the damping went off [s] (-1: never)
 };
