@@ -159,7 +159,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds.
   // It runs in chunks of B bonds: the chunk's edge vectors and velocities are gathered into small
   // arrays first, so that the arithmetic (square roots and divisions) runs in `omp simd` loops
-  // without indirection. With GCC 12 the hinge loop vectorises and the bond loop does not.
+  // without indirection, which GCC vectorises.
   const int nv = s.n_wall();
   const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
   constexpr int B = 32;
@@ -182,23 +182,24 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
     }
     Vec3 fb[B], fh[B][4];
-    // the damping's form is chosen outside the loop, so that the loop has no branch
-    auto bond_pass = [&](auto axial_damping) {
+    // the bond loop is written in doubles: GCC does not vectorise an `omp simd` loop with Vec3
+    // locals (it keeps a per-lane copy of each in memory)
 #pragma omp simd
-      for (int q = 0; q < nk; ++q) {
-        const int k = k0 + q;
-        const double l = norm(e1[q]);
-        const Vec3 n = e1[q] * (1.0 / l);  // from a to b
-        const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
-                               law::Contraction{kc, target[q], one_sided}.tension(l);
-        Vec3 damp;
-        if constexpr (decltype(axial_damping)::value) damp = n * (-gamma * dot(vab[q], n));
-        else damp = vab[q] * (-gamma);
-        fb[q] = n * tension + damp;  // on a; the opposite on b
-      }
-    };
-    if (axial) bond_pass(std::true_type{});
-    else bond_pass(std::false_type{});
+    for (int q = 0; q < nk; ++q) {
+      const int k = k0 + q;
+      const double l = norm(e1[q]);
+      const double il = 1.0 / l;
+      const double nx = e1[q].x * il, ny = e1[q].y * il, nz = e1[q].z * il;  // from a to b
+      const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
+                             law::Contraction{kc, target[q], one_sided}.tension(l);
+      // `axial` is the same for every bond: both forms are computed and one is selected
+      const double vn = -gamma * (vab[q].x * nx + vab[q].y * ny + vab[q].z * nz);
+      const double dx = axial ? nx * vn : vab[q].x * -gamma, dy = axial ? ny * vn : vab[q].y * -gamma,
+                   dz = axial ? nz * vn : vab[q].z * -gamma;
+      fb[q].x = nx * tension + dx;  // on a; the opposite on b
+      fb[q].y = ny * tension + dy;
+      fb[q].z = nz * tension + dz;
+    }
     if (kb > 0) {
 #pragma omp simd
       for (int q = 0; q < nk; ++q)
