@@ -325,6 +325,9 @@ int cmd_check(const CommonOptions& o) {
 int main(int argc, char** argv) {
   CLI::App app{"celldry: 3-D SPH-CG simulation of plant cells during drying (Rathnayaka et al., Soft Matter 2018)"};
   app.set_version_flag("--version", version_string());
+  app.footer(
+      "Environment: OMP_NUM_THREADS (threads, unless --threads); CELLDRY_ISA = auto (default), baseline or avx2: "
+      "the instruction set of the force kernels (the same results with each; docs/performance.md)");
   app.require_subcommand(1);
 
   CommonOptions run_o;
