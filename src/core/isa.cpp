@@ -1,6 +1,7 @@
 #include "core/isa.hpp"
 
 #include <cstdlib>
+#include <string>
 #include <string_view>
 
 #include "core/error.hpp"

@@ -1,15 +1,14 @@
 // Which instruction set the force kernels run with.
 //
 // The portable build targets baseline x86-64 (SSE2), so that one binary runs on any x86-64 CPU.
-// The force kernels (src/physics/forces.cpp) are compiled a second time for AVX2,
-// and the CPU picks one at run time. Both give the same result bits: no fused multiply-adds
+// The force kernels (src/physics/force_kernels.inc, included twice by forces.cpp) are compiled a
+// second time for AVX2, and the CPU picks one at run time. Both give the same result bits: no fused multiply-adds
 // (-ffp-contract=off), no reordered sums, and the vector square root and division are IEEE
 // exact, like the scalar ones (test Forces.IdenticalForEveryKernelInstructionSet).
 //
 // The environment variable CELLDRY_ISA chooses one by hand: auto (default: the best this CPU
 // has), baseline or avx2.
 #pragma once
-#include <string>
 #include <vector>
 
 namespace celldry {

@@ -4,10 +4,10 @@
 // `#pragma GCC target("avx2")`. It therefore includes no headers; it sees those of forces.cpp.
 // Both copies give the same result bits (test Forces.IdenticalForEveryKernelInstructionSet).
 
-// The phases below are orphaned worksharing loops (`omp for` without `parallel`): compute_forces
-// opens one parallel region and every thread calls each phase in turn, so a step pays for one
-// fork/join instead of one per loop. The implicit barrier at the end of each `omp for` orders the
-// phases. Buffers are sized before the region (resizing is not thread-safe), and scalars the
+// The phases below are orphaned worksharing loops (`omp for` without `parallel`): force_phases (at
+// the end) opens one parallel region and every thread calls each phase in turn, so a step pays for
+// one fork/join instead of one per loop. The implicit barrier at the end of each `omp for` orders
+// the phases. Buffers are sized before the region (resizing is not thread-safe), and scalars the
 // threads share are passed by reference to variables declared outside it.
 
 /// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and the
