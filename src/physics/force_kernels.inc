@@ -283,14 +283,16 @@ void force_phases(const PhaseArgs& a) {
   const State& s = a.s;
   Workspace& w = a.w;
   const int nf = s.n_fluid(), nv = s.n_wall();
+  double rate_max = 0;      // mass_transfer's maximum, shared by the threads
+  auto t0 = Clock::now();   // the phase timer's last reading
 #pragma omp parallel
   {
     // thread 0 times the phases, after the barrier that ends each
     const bool timer = omp_get_thread_num() == 0;
     auto lap = [&](double& phase) {
       if (timer) {
-        phase += seconds_since(a.t0);
-        a.t0 = Clock::now();
+        phase += seconds_since(t0);
+        t0 = Clock::now();
       }
     };
     fluid_pressure(m, s, w, a.gauge_offset, a.sph);
@@ -316,7 +318,7 @@ void force_phases(const PhaseArgs& a) {
       for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
     }
     lap(w.times.wall);
-    if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, a.rate_max);
+    if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, rate_max);
     lap(w.times.transfer);
   }
 }

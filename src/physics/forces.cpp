@@ -16,7 +16,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// What the force phases read and the variables the threads share.
+/// What the force phases read.
 struct PhaseArgs {
   const Model& m;
   const State& s;
@@ -25,8 +25,6 @@ struct PhaseArgs {
   const ImposedPressure& imposed;
   bool sph, coupling, transfer;
   double gauge_offset;
-  double& rate_max;        // mass_transfer's shared maximum (0 on entry)
-  Clock::time_point& t0;   // the phase timer's last reading
 };
 
 // The force phases (force_kernels.inc), compiled twice: for baseline x86-64 and for AVX2. The
@@ -140,7 +138,6 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
   }
 }
 
-
 /// Whether a particle may have entered an interaction range since the last rebuild, given the
 /// largest fluid and wall displacements since then.
 bool lists_expired(const Model& m, const State& s, const NeighbourLists& L, double df, double dw) {
@@ -219,14 +216,12 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   w.edge_force.resize(nb);
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
-  double rate_max = 0;  // shared by the threads (mass_transfer)
-  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset, rate_max, t0};
+  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset};
 #ifdef CELLDRY_HAVE_AVX2_KERNELS
   const auto phases = kernel_isa() == KernelIsa::avx2 ? avx2::force_phases : baseline::force_phases;
 #else
   const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
 #endif
-  t0 = Clock::now();
   phases(args);
 }
 
