@@ -64,31 +64,36 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     const int e_hi = L.ff_offset[row_hi];
     for (int e = L.ff_offset[row_lo]; e < e_hi; ++e) f[e] = dW.over_r(f[e]);
   }
-  // 3. the pair values
+  // 3. the pair values, and the sums over the pairs in which i is first (in list order), which
+  // row i's own pass can add up as it goes
   for (int i = row_lo; i < row_hi; ++i) {
     const double pi_rho2 = pr2[i];
     const double visc_i = two_mu * inv_rho[i];
     const Vec3 vi = s.vf[i];
+    Vec3 acc{};
+    double drho = 0;
     for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
       const int j = L.ff[e];
       const double F = S[e];
       const Vec3 gradW = C[e] * F;
       const Vec3 vij = vi - s.vf[j];
-      C[e] = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
-      S[e] = dot(vij, gradW);
+      const Vec3 c = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
+      const double sv = dot(vij, gradW);
+      C[e] = c;
+      S[e] = sv;
+      const double mj = s.mass[j];
+      acc += c * mj;
+      drho += sv * mj;
     }
+    w.af[i] = acc;
+    w.drho[i] = drho;
   }
 #pragma omp barrier
-  // gather: the pairs in which i is first, then those in which it is second, in list order
+  // then those in which i is second, in list order
 #pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
-    Vec3 acc{};
-    double drho = 0;
-    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
-      const double mj = s.mass[L.ff[e]];
-      acc += C[e] * mj;
-      drho += S[e] * mj;
-    }
+    Vec3 acc = w.af[i];
+    double drho = w.drho[i];
     for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
       const int p = L.ff_second_pair[e];
       const double mk = s.mass[L.ff_second_first[e]];
@@ -158,8 +163,10 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   // per bond k: its tension and damping, and the bending hinge on the same edge (hinges[k] starts
   // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds.
   // It runs in chunks of B bonds: the chunk's edge vectors and velocities are gathered into small
-  // arrays first, so that the arithmetic (square roots and divisions) runs in `omp simd` loops
-  // without indirection, which GCC vectorises.
+  // arrays of components first, so that the arithmetic (square roots and divisions) runs in
+  // `omp simd` loops without indirection, which GCC vectorises. These loops are written in doubles:
+  // GCC does not vectorise an `omp simd` loop with Vec3 locals (it keeps a per-lane copy of each in
+  // memory). The arrays are left uninitialised; each loop writes the first nk entries it reads.
   const int nv = s.n_wall();
   const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
   constexpr int B = 32;
@@ -168,57 +175,65 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
 #pragma omp for schedule(static)
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
     const int k0 = chunk * B, nk = std::min(B, nb - k0);
-    Vec3 e1[B], e2[B], g2[B], vab[B];  // b - a, c - a, d - b (hinge (a,b,c),(b,a,d)), va - vb
-    double target[B];                  // contraction target length (unused when kc = 0)
-    double hinge_l0[B];                // the hinge's length scale: l0, or 1 for the metric Ln
+    // per bond q of the chunk, hinge (a,b,c),(b,a,d): e1 = b - a, e2 = c - a, g2 = d - b, and
+    // vab = va - vb; each as x, y, z rows
+    double e1[3][B], e2[3][B], g2[3][B], vab[3][B];
+    double target[B];    // contraction target length (unused when kc = 0)
+    double hinge_l0[B];  // the hinge's length scale: l0, or 1 for the metric Ln
     for (int q = 0; q < nk; ++q) {
       const auto& hg = top.hinges[k0 + q];
       const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
-      e1[q] = xb - xa;
-      e2[q] = s.xw[hg[2]] - xa;
-      g2[q] = s.xw[hg[3]] - xb;
-      vab[q] = s.vw[hg[0]] - s.vw[hg[1]];
+      const Vec3 d1 = xb - xa, d2 = s.xw[hg[2]] - xa, d3 = s.xw[hg[3]] - xb, dv = s.vw[hg[0]] - s.vw[hg[1]];
+      e1[0][q] = d1.x, e1[1][q] = d1.y, e1[2][q] = d1.z;
+      e2[0][q] = d2.x, e2[1][q] = d2.y, e2[2][q] = d2.z;
+      g2[0][q] = d3.x, g2[1][q] = d3.y, g2[2][q] = d3.z;
+      vab[0][q] = dv.x, vab[1][q] = dv.y, vab[2][q] = dv.z;
       target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
       hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
     }
-    Vec3 fb[B], fh[B][4];
-    // the bond loop is written in doubles: GCC does not vectorise an `omp simd` loop with Vec3
-    // locals (it keeps a per-lane copy of each in memory)
+    double fb[3][B];        // the bond's force on a (the opposite on b)
+    double fh[3][4][B];     // the hinge's forces on a, b, c, d
 #pragma omp simd
     for (int q = 0; q < nk; ++q) {
       const int k = k0 + q;
-      const double l = norm(e1[q]);
+      const double ex = e1[0][q], ey = e1[1][q], ez = e1[2][q];
+      const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
       const double il = 1.0 / l;
-      const double nx = e1[q].x * il, ny = e1[q].y * il, nz = e1[q].z * il;  // from a to b
+      const double nx = ex * il, ny = ey * il, nz = ez * il;  // from a to b
       const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
                              law::Contraction{kc, target[q], one_sided}.tension(l);
       // `axial` is the same for every bond: both forms are computed and one is selected
-      const double vn = -gamma * (vab[q].x * nx + vab[q].y * ny + vab[q].z * nz);
-      const double dx = axial ? nx * vn : vab[q].x * -gamma, dy = axial ? ny * vn : vab[q].y * -gamma,
-                   dz = axial ? nz * vn : vab[q].z * -gamma;
-      fb[q].x = nx * tension + dx;  // on a; the opposite on b
-      fb[q].y = ny * tension + dy;
-      fb[q].z = nz * tension + dz;
+      const double vx = vab[0][q], vy = vab[1][q], vz = vab[2][q];
+      const double vn = -gamma * (vx * nx + vy * ny + vz * nz);
+      const double dx = axial ? nx * vn : vx * -gamma, dy = axial ? ny * vn : vy * -gamma,
+                   dz = axial ? nz * vn : vz * -gamma;
+      fb[0][q] = nx * tension + dx;
+      fb[1][q] = ny * tension + dy;
+      fb[2][q] = nz * tension + dz;
     }
     if (kb > 0) {
 #pragma omp simd
       for (int q = 0; q < nk; ++q)
-        law::Hinge::forces_from_edges(kb, hinge_l0[q], e1[q], e2[q], g2[q], fh[q]);
+        law::Hinge::forces_from_components(kb, hinge_l0[q], e1[0][q], e1[1][q], e1[2][q], e2[0][q], e2[1][q],
+                                           e2[2][q], g2[0][q], g2[1][q], g2[2][q], &fh[0][0][q], &fh[1][0][q],
+                                           &fh[2][0][q], B);
     }
     // per bond, the forces on its hinge's four vertices: the bond's force on a and b, half of
     // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d
     for (int q = 0; q < nk; ++q) {
       const int k = k0 + q;
       const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
+      const Vec3 bond{fb[0][q], fb[1][q], fb[2][q]};
       auto& ef = w.edge_force[k];
       if (kb > 0) {
-        ef[0] = fb[q] + half_mid + fh[q][0];
-        ef[1] = -fb[q] + half_mid + fh[q][1];
-        ef[2] = fh[q][2];
-        ef[3] = fh[q][3];
+        const auto hinge = [&](int v) { return Vec3{fh[0][v][q], fh[1][v][q], fh[2][v][q]}; };
+        ef[0] = bond + half_mid + hinge(0);
+        ef[1] = -bond + half_mid + hinge(1);
+        ef[2] = hinge(2);
+        ef[3] = hinge(3);
       } else {
-        ef[0] = fb[q] + half_mid;
-        ef[1] = -fb[q] + half_mid;
+        ef[0] = bond + half_mid;
+        ef[1] = -bond + half_mid;
         ef[2] = ef[3] = Vec3{};
       }
     }

@@ -116,38 +116,56 @@ struct Hinge {
   void forces(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3 f[4]) const {
     forces_from_edges(kb, l0, b - a, c - a, d - b, f);
   }
-  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b, as a function of kb and l0
-  /// (what the vectorised loop over the hinges calls: a Hinge object built inside an `omp simd`
-  /// loop keeps GCC from vectorising it). The step's most frequent wall evaluation, one per bond,
-  /// written with two square roots and two divisions. With N1 = e1 x e2, N2 = (-e1) x g2,
+  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b, as a function of kb and l0.
+  static void forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
+    double fx[4], fy[4], fz[4];
+    forces_from_components(kb, l0, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z, g2.x, g2.y, g2.z, fx, fy, fz, 1);
+    for (int v = 0; v < 4; ++v) f[v] = {fx[v], fy[v], fz[v]};
+  }
+  /// The evaluation itself, on the edges' components; the force on vertex v (a, b, c, d for
+  /// v = 0..3) goes to (fx, fy, fz)[v * stride]. It is written in doubles and takes no Vec3, so
+  /// that the wall's loop over hinges, which calls it in an `omp simd` loop on arrays of
+  /// components, vectorises (GCC keeps a per-lane copy in memory of each Vec3 local in such a
+  /// loop, and does not vectorise it). The step's most frequent wall evaluation, one per bond,
+  /// with two square roots and two divisions. With N1 = e1 x e2, N2 = (-e1) x g2,
   /// s = |N1| |N2| and c = N1.N2 / s:
   ///   dc/dN1 = N2/s - c N1/|N1|^2,  dc/dN2 = N1/s - c N2/|N2|^2.
-  static void forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
-    const Vec3 g1 = -e1;                // triangle 2 (b, a, d): N2 = g1 x g2
-    const Vec3 N1 = cross(e1, e2), N2 = cross(g1, g2);
-    const double q1 = norm2(N1), q2 = norm2(N2);
+  static void forces_from_components(double kb, double l0, double e1x, double e1y, double e1z, double e2x,
+                                     double e2y, double e2z, double g2x, double g2y, double g2z, double* fx,
+                                     double* fy, double* fz, int stride) {
+    const double g1x = -e1x, g1y = -e1y, g1z = -e1z;  // triangle 2 (b, a, d): N2 = g1 x g2
+    const double N1x = e1y * e2z - e1z * e2y, N1y = e1z * e2x - e1x * e2z, N1z = e1x * e2y - e1y * e2x;
+    const double N2x = g1y * g2z - g1z * g2y, N2y = g1z * g2x - g1x * g2z, N2z = g1x * g2y - g1y * g2x;
+    const double q1 = N1x * N1x + N1y * N1y + N1z * N1z, q2 = N2x * N2x + N2y * N2y + N2z * N2z;
     const double inv_s = 1.0 / std::sqrt(q1 * q2);
-    const double cth = dot(N1, N2) * inv_s;
-    const double L = std::sqrt(norm2(e1));
+    const double cth = (N1x * N2x + N1y * N2y + N1z * N2z) * inv_s;
+    const double L = std::sqrt(e1x * e1x + e1y * e1y + e1z * e1z);
     const double inv_1pc = 1.0 / (1.0 + cth);
     const double t = (1.0 - cth) * inv_1pc;  // (1 - c)/(1 + c)
     // dE = (kb/2) [ t dLn + Ln dt/dc dc ], dt/dc = -2/(1 + c)^2, Ln = L/l0
     const double A = -kb * (L / l0) * inv_1pc * inv_1pc;
     // 1/|N1|^2 = |N2|^2/s^2 and 1/|N2|^2 = |N1|^2/s^2
     const double inv_s2 = inv_s * inv_s;
-    const Vec3 u1 = N2 * inv_s - N1 * (cth * q2 * inv_s2), u2 = N1 * inv_s - N2 * (cth * q1 * inv_s2);
+    const double c1 = cth * q2 * inv_s2, c2 = cth * q1 * inv_s2;
+    const double u1x = N2x * inv_s - N1x * c1, u1y = N2y * inv_s - N1y * c1, u1z = N2z * inv_s - N1z * c1;
+    const double u2x = N1x * inv_s - N2x * c2, u2y = N1y * inv_s - N2y * c2, u2z = N1z * inv_s - N2z * c2;
     // grad of u.N for N = p x q: d/dp = q x u, d/dq = u x p
     // triangle 1: p = e1 = b - a, q = e2 = c - a; triangle 2: p = g1 = a - b, q = g2 = d - b
-    const Vec3 dp1 = cross(e2, u1), dq1 = cross(u1, e1);
-    const Vec3 dp2 = cross(g2, u2), dq2 = cross(u2, g1);
+    const double dp1x = e2y * u1z - e2z * u1y, dp1y = e2z * u1x - e2x * u1z, dp1z = e2x * u1y - e2y * u1x;
+    const double dq1x = u1y * e1z - u1z * e1y, dq1y = u1z * e1x - u1x * e1z, dq1z = u1x * e1y - u1y * e1x;
+    const double dp2x = g2y * u2z - g2z * u2y, dp2y = g2z * u2x - g2x * u2z, dp2z = g2x * u2y - g2y * u2x;
+    const double dq2x = u2y * g1z - u2z * g1y, dq2y = u2z * g1x - u2x * g1z, dq2z = u2x * g1y - u2y * g1x;
     // length term: dLn/db = e1/(L l0) = -dLn/da
-    const Vec3 gl = e1 * (0.5 * kb * t / (L * l0));
-    const Vec3 gb = (dp1 - dp2 - dq2) * A + gl;
-    const Vec3 gc = dq1 * A, gd = dq2 * A;
-    f[1] = -gb;
-    f[2] = -gc;
-    f[3] = -gd;
-    f[0] = gb + gc + gd;  // -ga: the forces of an internal energy sum to zero
+    const double gl = 0.5 * kb * t / (L * l0);
+    const double gbx = (dp1x - dp2x - dq2x) * A + e1x * gl, gby = (dp1y - dp2y - dq2y) * A + e1y * gl,
+                 gbz = (dp1z - dp2z - dq2z) * A + e1z * gl;
+    const double gcx = dq1x * A, gcy = dq1y * A, gcz = dq1z * A;
+    const double gdx = dq2x * A, gdy = dq2y * A, gdz = dq2z * A;
+    fx[stride] = -gbx, fy[stride] = -gby, fz[stride] = -gbz;
+    fx[2 * stride] = -gcx, fy[2 * stride] = -gcy, fz[2 * stride] = -gcz;
+    fx[3 * stride] = -gdx, fy[3 * stride] = -gdy, fz[3 * stride] = -gdz;
+    // -grad a: the forces of an internal energy sum to zero
+    fx[0] = gbx + gcx + gdx, fy[0] = gby + gcy + gdy, fz[0] = gbz + gcz + gdz;
   }
 };
 
