@@ -37,8 +37,8 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   //   C = -gradW (Pi/rhoi^2 + Pj/rhoj^2) + vij 2 mu F / (rhoi rhoj),  S = vij . gradW;
   //   dvi/dt += mj C, dvj/dt -= mi C, drhoi/dt += mj S, drhoj/dt += mi S
   const law::CubicSpline::Derivative dW{s.h};
-  auto& C = w.ff_pair_acc;
-  auto& S = w.ff_pair_drho;
+  auto& C = w.ff_second_acc;
+  auto& S = w.ff_pair_scratch;
   // each thread takes one block of rows holding an equal share of the pairs (the rows' lengths
   // vary); the pair values do not depend on who computes them
   const int nt = omp_get_num_threads(), t = omp_get_thread_num();
@@ -49,14 +49,10 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   const int row_lo = row_at(t), row_hi = t + 1 == nt ? n : row_at(t + 1);
   // three passes over the block's pairs, so that the square root and the division run in a loop
   // without gathers, which the compiler vectorises:
-  // 1. separations rij (kept in C) and r^2 (kept in S)
+  // 1. r^2 (in S)
   for (int i = row_lo; i < row_hi; ++i) {
     const Vec3 xi = s.xf[i];
-    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
-      const Vec3 rij = xi - s.xf[L.ff[e]];
-      C[e] = rij;
-      S[e] = norm2(rij);
-    }
+    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) S[e] = norm2(xi - s.xf[L.ff[e]]);
   }
   // 2. F = (dW/dr)/r (in S); 0 beyond the support 2h
   {
@@ -64,26 +60,28 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     const int e_hi = L.ff_offset[row_hi];
     for (int e = L.ff_offset[row_lo]; e < e_hi; ++e) f[e] = dW.over_r(f[e]);
   }
-  // 3. the pair values, and the sums over the pairs in which i is first (in list order), which
-  // row i's own pass can add up as it goes
+  // 3. the pair values; row i adds up its own pairs (those in which i is first, in list order) as
+  // it goes, and keeps mi C and mi S (in S) for the pair's second particle
   for (int i = row_lo; i < row_hi; ++i) {
+    const Vec3 xi = s.xf[i];
     const double pi_rho2 = pr2[i];
     const double visc_i = two_mu * inv_rho[i];
     const Vec3 vi = s.vf[i];
+    const double mi = s.mass[i];
     Vec3 acc{};
     double drho = 0;
     for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
       const int j = L.ff[e];
       const double F = S[e];
-      const Vec3 gradW = C[e] * F;
+      const Vec3 gradW = (xi - s.xf[j]) * F;
       const Vec3 vij = vi - s.vf[j];
       const Vec3 c = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
       const double sv = dot(vij, gradW);
-      C[e] = c;
-      S[e] = sv;
       const double mj = s.mass[j];
       acc += c * mj;
       drho += sv * mj;
+      C[e] = c * mi;
+      S[e] = sv * mi;
     }
     w.af[i] = acc;
     w.drho[i] = drho;
@@ -96,9 +94,8 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     double drho = w.drho[i];
     for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
       const int p = L.ff_second_pair[e];
-      const double mk = s.mass[L.ff_second_first[e]];
-      acc -= C[p] * mk;
-      drho += S[p] * mk;
+      acc -= C[p];
+      drho += S[p];
     }
     w.af[i] = acc;
     w.drho[i] = drho;

@@ -70,21 +70,16 @@ void size_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
 }
 
 /// Transpose of a CSR list: for each column c, the entries e (positions in idx) with idx[e] == c,
-/// in increasing row order, and their rows.
+/// in increasing row order.
 void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& idx, int n_cols,
-               std::vector<int>& t_off, std::vector<int>& t_entry, std::vector<int>* t_row) {
+               std::vector<int>& t_off, std::vector<int>& t_entry) {
   t_off.assign(static_cast<std::size_t>(n_cols) + 1, 0);
   for (int v : idx) ++t_off[v + 1];
   for (int c = 0; c < n_cols; ++c) t_off[c + 1] += t_off[c];
   t_entry.resize(idx.size());
-  if (t_row) t_row->resize(idx.size());
   std::vector<int> fill(t_off.begin(), t_off.end() - 1);
   for (int r = 0; r < n_rows; ++r)
-    for (int e = off[r]; e < off[r + 1]; ++e) {
-      const int at = fill[idx[e]]++;
-      t_entry[at] = e;
-      if (t_row) (*t_row)[at] = r;
-    }
+    for (int e = off[r]; e < off[r + 1]; ++e) t_entry[fill[idx[e]]++] = e;
 }
 
 /// Builds the Verlet lists from the current positions (opens its own parallel loops).
@@ -115,7 +110,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
     for (std::size_t i = 0; i < r.size(); ++i) std::copy(r[i].begin(), r[i].end(), idx.begin() + off[i]);
   };
   flatten_rows(rows, L.ff_offset, L.ff);
-  transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair, &L.ff_second_first);
+  transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair);
   // fluid -> site, site -> fluid
   if (coupling) {
     // over the force's range only: the pairs left out contribute exactly zero
@@ -127,7 +122,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
       w.site_cells.for_each_within(s.xf[i], rfs, w.sites, [&](int k, const Vec3&, double) { rows[i].push_back(k); });
     }
     flatten_rows(rows, L.fs_offset, L.fs);
-    transpose(nf, L.fs_offset, L.fs, static_cast<int>(w.sites.size()), L.sf_offset, L.sf, nullptr);
+    transpose(nf, L.fs_offset, L.fs, static_cast<int>(w.sites.size()), L.sf_offset, L.sf);
     auto nonempty_rows = [](const std::vector<int>& off, std::vector<int>& out) {
       out.clear();
       for (std::size_t r = 0; r + 1 < off.size(); ++r)
@@ -198,8 +193,8 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   if (sph) {
     w.p_over_rho2.resize(nf);
     w.inv_rho.resize(nf);
-    w.ff_pair_acc.resize(L.ff.size());
-    w.ff_pair_drho.resize(L.ff.size());
+    w.ff_second_acc.resize(L.ff.size());
+    w.ff_pair_scratch.resize(L.ff.size());
   }
   if (coupling) {
     w.fs_pair_force.resize(L.fs.size());

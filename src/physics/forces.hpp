@@ -28,9 +28,8 @@ inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
 struct NeighbourLists {
   // fluid-fluid half list: row i holds the j > i within 2h + skin; pair p is the entry ff[p]
   std::vector<int> ff_offset, ff;
-  // its transpose: row j holds the pairs p (ff_second_pair[e], first particle ff_second_first[e]) in
-  // which j is second
-  std::vector<int> ff_second_offset, ff_second_pair, ff_second_first;
+  // its transpose: row j holds the pairs p (ff_second_pair[e]) in which j is second
+  std::vector<int> ff_second_offset, ff_second_pair;
   std::vector<int> fs_offset, fs;  // fluid -> wall site within the force's range + skin; pair p is fs[p]
   std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
   // the fluid particles and the sites that have at least one fluid-site pair, in increasing order
@@ -47,8 +46,10 @@ struct Workspace {
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
   std::vector<double> drho, dmass;
   std::vector<double> p_over_rho2, inv_rho;  // per fluid particle: pressure / rho^2 and 1 / rho (scratch)
-  std::vector<Vec3> ff_pair_acc;     // per fluid-fluid pair: acceleration on i per unit mass of j (scratch)
-  std::vector<double> ff_pair_drho;  // per fluid-fluid pair: density rate on either per unit partner mass (scratch)
+  // per fluid-fluid pair p = (i, j): mi C_ij, minus the pair's acceleration of its second particle j
+  // (scratch; C as in fluid_fluid)
+  std::vector<Vec3> ff_second_acc;
+  std::vector<double> ff_pair_scratch;  // per fluid-fluid pair: r^2, then (dW/dr)/r, then mi S_ij (scratch)
   std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
