@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "neighbours/cell_list.hpp"
+
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
 }
@@ -23,23 +25,37 @@ std::vector<Vec3> sphere_points(int n, std::uint64_t seed, int relax_iterations)
     double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     p[i] = {r * std::cos(golden * i), r * std::sin(golden * i), z};
   }
-  // Relaxation by short-range repulsion projected on the sphere (evens out the seam defects).
-  // Brute force O(n^2) per sweep; skipped for very large shells where the Fibonacci lattice alone is used.
+  // Relaxation by short-range repulsion projected on the sphere (evens out the seam defects): each
+  // point is pushed by its neighbours within 2.5 d (d the mean spacing), summed in increasing
+  // neighbour index. The neighbours come from a cell list rebuilt every sweep, so a sweep costs
+  // O(n); skipped for very large shells, where the Fibonacci lattice alone is used.
   if (n <= 20000) {
     const double d = std::sqrt(4.0 * std::numbers::pi / n);
     const double cut2 = 2.5 * d * 2.5 * d;
+    // the cell list's radius test is a superset of r^2 < cut2; the exact test is below
+    const double search = 2.5 * d * (1.0 + 1e-9);
+    CellList cells;
     std::vector<Vec3> f(p.size());
     for (int it = 0; it < relax_iterations; ++it) {
-#pragma omp parallel for schedule(static)
-      for (int i = 0; i < n; ++i) {
-        Vec3 acc{};
-        for (int j = 0; j < n; ++j) {
-          if (j == i) continue;
-          Vec3 r = p[i] - p[j];
-          double r2 = norm2(r);
-          if (r2 < cut2) acc += r * (1.0 / (r2 * std::sqrt(r2)));
+      cells.build(p, search);
+#pragma omp parallel
+      {
+        std::vector<int> near;
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+          near.clear();
+          cells.for_each_within(p[i], search, p, [&](int j, const Vec3&, double r2) {
+            if (j != i && r2 < cut2) near.push_back(j);
+          });
+          std::sort(near.begin(), near.end());
+          Vec3 acc{};
+          for (int j : near) {
+            const Vec3 r = p[i] - p[j];
+            const double r2 = norm2(r);
+            acc += r * (1.0 / (r2 * std::sqrt(r2)));
+          }
+          f[i] = acc;
         }
-        f[i] = acc;
       }
       for (int i = 0; i < n; ++i) {
         Vec3 t = f[i] - p[i] * dot(f[i], p[i]);  // tangential part
