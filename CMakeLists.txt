@@ -57,6 +57,7 @@ add_library(celldry_lib
   src/geometry/initial.cpp
   src/state/model.cpp
   src/neighbours/cell_list.cpp
+  src/neighbours/nearest_direction.cpp
   src/physics/forces.cpp
   src/analysis/metrics.cpp
   src/run/simulation.cpp

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "neighbours/cell_list.hpp"
+#include "neighbours/nearest_direction.hpp"
 #include "physics/forces.hpp"
 
 using namespace celldry;
@@ -36,6 +37,61 @@ TEST(CellList, EqualsBruteForceOnRandomPoints) {
     std::sort(got.begin(), got.end());
     EXPECT_EQ(got, want);
   }
+}
+
+// The leak test's search: the same vertex as the scan of every vertex, on shells from a sphere to
+// a dented, stretched one, for directions at random and straight at vertices (and a near tie: a
+// vertex repeated further out along its direction).
+TEST(NearestDirection, EqualsTheScanOfEveryPoint) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto random_unit = [&] {
+    for (;;) {
+      const Vec3 d{u(rng), u(rng), u(rng)};
+      if (norm2(d) > 1e-4 && norm2(d) <= 1.0) return d / norm(d);
+    }
+  };
+  for (int shape = 0; shape < 3; ++shape) {
+    std::vector<Vec3> x(2000);
+    for (auto& p : x) {
+      const Vec3 d = random_unit();
+      double r = 75e-6;
+      if (shape >= 1) r *= 1.0 + 0.05 * u(rng);                   // rough
+      if (shape == 2) r *= d.z > 0.6 ? 0.5 : 1.0;                  // a deep dent
+      p = Vec3{d.x * 1.4, d.y, d.z * 0.8} * r + Vec3{3e-6, -1e-6, 2e-6};  // stretched, off centre
+    }
+    const Vec3 c{3e-6, -1e-6, 2e-6};
+    x.push_back(c + (x[17] - c) * 1.5);
+    const NearestDirection nd(x, c);
+    std::vector<int> scratch;
+    int fast = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 dir = k % 3 == 0 ? (x[k % x.size()] - c) / norm(x[k % x.size()] - c) : random_unit();
+      bool all = true;
+      EXPECT_EQ(nd.best(dir, scratch, &all), scan_nearest_direction(x, c, dir)) << "shape " << shape << " direction " << k;
+      fast += all ? 0 : 1;
+    }
+    EXPECT_GT(fast, 2500) << "shape " << shape << ": the candidates should answer most queries";
+  }
+}
+
+TEST(NearestDirection, FallsBackToTheScanWhereThePointsAreSparse) {
+  // points in a cap around +x only, and one at the centre: a query towards -x finds no candidate
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  std::vector<Vec3> x;
+  for (int k = 0; k < 1000; ++k) x.push_back(Vec3{1.0, u(rng), u(rng)});
+  x.push_back(Vec3{});
+  const NearestDirection nd(x, Vec3{});
+  std::vector<int> scratch;
+  bool all = false;
+  const Vec3 back{-1, 0, 0};
+  EXPECT_EQ(nd.best(back, scratch, &all), scan_nearest_direction(x, Vec3{}, back));
+  EXPECT_TRUE(all);
+  const Vec3 ahead{1, 0, 0};
+  EXPECT_EQ(nd.best(ahead, scratch, &all), scan_nearest_direction(x, Vec3{}, ahead));
+  EXPECT_FALSE(all);
+  EXPECT_NE(nd.best(ahead, scratch), 1000);  // the point at the centre never wins
 }
 
 TEST(VerletLists, ReusedListsGiveTheSameForcesAsFreshOnes) {

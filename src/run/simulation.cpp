@@ -11,6 +11,7 @@
 #include "analysis/metrics.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
+#include "neighbours/nearest_direction.hpp"
 
 namespace celldry {
 
@@ -255,29 +256,29 @@ HealthReport Simulation::check_health() const {
   }
   // leak: a fluid particle beyond the wall along the ray from the wall centroid (star-shaped wall)
   std::vector<char> out(static_cast<std::size_t>(nf), 0);
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < nf; ++i) {
-    const Vec3 d = s_.xf[i] - c;
-    const double r = norm(d);
-    if (r == 0) continue;
-    const Vec3 u = d / r;
-    int best = 0;
-    double best_dot = -2;
-    for (int v = 0; v < nv; ++v) {
-      const Vec3 q = s_.xw[v] - c;
-      const double cd = dot(q, u) / norm(q);
-      if (cd > best_dot) { best_dot = cd; best = v; }
+  const NearestDirection nearest(s_.xw, c);
+#pragma omp parallel
+  {
+    std::vector<int> candidates;
+#pragma omp for schedule(static)
+    for (int i = 0; i < nf; ++i) {
+      const Vec3 d = s_.xf[i] - c;
+      const double r = norm(d);
+      if (r == 0) continue;
+      const Vec3 u = d / r;
+      // the triangles around the vertex nearest in direction first, then all of them
+      const int best = nearest.best(u, candidates);
+      double t = -1;
+      for (int e = m_.top.vertex_tri_offset[best]; e < m_.top.vertex_tri_offset[best + 1] && t < 0; ++e) {
+        const auto& tri = m_.top.triangles[m_.top.vertex_tri[e]];
+        t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
+      }
+      for (std::size_t k = 0; k < m_.top.triangles.size() && t < 0; ++k) {
+        const auto& tri = m_.top.triangles[k];
+        t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
+      }
+      if (t < 0 || r > t) out[i] = 1;
     }
-    double t = -1;
-    for (int e = m_.top.vertex_tri_offset[best]; e < m_.top.vertex_tri_offset[best + 1] && t < 0; ++e) {
-      const auto& tri = m_.top.triangles[m_.top.vertex_tri[e]];
-      t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
-    }
-    for (std::size_t k = 0; k < m_.top.triangles.size() && t < 0; ++k) {
-      const auto& tri = m_.top.triangles[k];
-      t = ray_triangle(c, u, s_.xw[tri[0]], s_.xw[tri[1]], s_.xw[tri[2]]);
-    }
-    if (t < 0 || r > t) out[i] = 1;
   }
   for (int i = 0; i < nf; ++i)
     if (out[i]) h.particle_ids.push_back(i);
