@@ -249,8 +249,9 @@ int cmd_series(const CommonOptions& o, const std::string& states, const std::str
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
-/// Runs python/celldry_plot.py on an output folder with Debian's python3 (matplotlib).
-int cmd_plot(const std::string& dir, const std::string& out, const std::string& formats) {
+/// Runs python/celldry_plot.py on an output folder with Debian's python3 (matplotlib), with `jobs`
+/// worker processes (0: the CPUs the process may use).
+int cmd_plot(const std::string& dir, const std::string& out, const std::string& formats, int jobs) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir))
     throw InputError(fmt::format("plot: folder '{}' does not exist; allowed: an output folder of run, series or paper", dir));
@@ -260,7 +261,7 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
     throw IoError(fmt::format("plot: the figure script '{}' is missing (set CELLDRY_PLOT_SCRIPT)", script));
   const char* env_python = std::getenv("CELLDRY_PYTHON");
   const std::string python = env_python ? env_python : (fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3");
-  std::vector<std::string> args = {python, script, dir, "--formats", formats};
+  std::vector<std::string> args = {python, script, dir, "--formats", formats, "--jobs", std::to_string(jobs)};
   if (!out.empty()) { args.push_back("--out"); args.push_back(out); }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -304,7 +305,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
                  st.ok() && sr.fresh.ok() ? st.metrics.projected.mean.diameter / sr.fresh.metrics.projected.mean.diameter
                                           : std::nan(""));
   fmt::print("wrote {}/table3.csv and {}/report.md ({:.1f} s)\n", out_dir, out_dir, r.wall_time);
-  const int plot_rc = cmd_plot(out_dir, "", "png,svg");
+  const int plot_rc = cmd_plot(out_dir, "", "png,svg", omp_get_max_threads());  // as many as the run's threads
   if (plot_rc != kExitOk) fmt::print(stderr, "error: the figures were not drawn (celldry plot {} exited {})\n", out_dir, plot_rc);
   if (!r.all_ok) return kExitNumericalFailure;
   return plot_rc;
@@ -380,6 +381,9 @@ int main(int argc, char** argv) {
   plot->add_option("dir", plot_dir, "output folder of celldry run, series or paper")->required();
   plot->add_option("--out", plot_out, "figure folder (default DIR/figures)");
   plot->add_option("--formats", plot_formats, "comma-separated: png, svg, pdf (default png,svg)");
+  int plot_jobs = 0;
+  plot->add_option("--jobs", plot_jobs, "worker processes, one series each (default 0: the CPUs this process may use)")
+      ->check(CLI::Range(0, 4096));
 
   bool schema_json_flag = false;
   auto* schema = app.add_subcommand("schema", "list every configuration key with unit, default, bounds and description");
@@ -398,7 +402,7 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_oo, paper_out);
-    if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats);
+    if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats, plot_jobs);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());
       return kExitOk;

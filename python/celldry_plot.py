@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figures from a celldry output folder, without re-running anything.
 
-Usage: celldry_plot.py DIR [--out FIGDIR] [--formats png,svg]
+Usage: celldry_plot.py DIR [--out FIGDIR] [--formats png,svg] [--jobs N]
 
 DIR is the output of `celldry paper` (DIR/<cell>/series.csv, DIR/table3.csv), of `celldry series`
 (DIR/series.csv) or of `celldry run` (DIR/history.csv). Figures go to FIGDIR (default DIR/figures):
@@ -16,6 +16,7 @@ Needs Debian's python3-matplotlib and python3-numpy.
 import argparse
 import csv
 import math
+import multiprocessing
 import os
 import sys
 
@@ -231,11 +232,23 @@ def plot_convergence(cell, folder, figdir, formats):
     return save(fig, figdir, f"{cell}_convergence", formats)
 
 
+def plot_cell(task):
+    """Every figure of one series (run in a worker process); returns its rows and the files written."""
+    cell, folder, figdir, formats = task
+    rows = read_csv(os.path.join(folder, "series.csv"))
+    written = plot_ratios(cell, rows, figdir, formats)
+    written += plot_states(cell, folder, figdir, formats)
+    written += plot_convergence(cell, folder, figdir, formats)
+    return rows, written
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("dir", help="celldry output folder (paper, series or run)")
     ap.add_argument("--out", help="figure folder (default DIR/figures)")
     ap.add_argument("--formats", default="png,svg", help="comma-separated formats (default png,svg)")
+    ap.add_argument("--jobs", type=int, default=0,
+                    help="worker processes, one series each (default: the CPUs this process may use, at most one per series)")
     a = ap.parse_args(argv)
     if not os.path.isdir(a.dir):
         print(f"celldry plot: '{a.dir}' is not a folder", file=sys.stderr)
@@ -245,17 +258,24 @@ def main(argv=None):
     if bad:
         print(f"celldry plot: --formats: '{bad[0]}' is not allowed; allowed: png, svg, pdf", file=sys.stderr)
         return 2
+    if a.jobs < 0:
+        print(f"celldry plot: --jobs = {a.jobs} is not allowed; allowed: 0 (the CPUs this process may use) or more", file=sys.stderr)
+        return 2
     figdir = a.out or os.path.join(a.dir, "figures")
     os.makedirs(figdir, exist_ok=True)
     series = find_series(a.dir)
     written = []
     loaded = []
-    for cell, folder in series:
-        rows = read_csv(os.path.join(folder, "series.csv"))
+    tasks = [(cell, folder, figdir, formats) for cell, folder in series]
+    jobs = min(len(tasks), a.jobs or len(os.sched_getaffinity(0)))
+    if jobs > 1:  # the series' figures are independent: one worker process each (fork: no re-import)
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            results = pool.map(plot_cell, tasks, chunksize=1)
+    else:
+        results = [plot_cell(t) for t in tasks]
+    for (cell, _, _, _), (rows, files) in zip(tasks, results):  # in the series' order, whatever the jobs
         loaded.append((cell, rows))
-        written += plot_ratios(cell, rows, figdir, formats)
-        written += plot_states(cell, folder, figdir, formats)
-        written += plot_convergence(cell, folder, figdir, formats)
+        written += files
     if loaded:
         written += plot_all_diameters(loaded, figdir, formats)
     if not series:  # a single `celldry run` folder

@@ -50,6 +50,17 @@ for dir in ok failed; do
     test -s "$work/$dir/figures/$name.svg"
   done
 done
+# a folder of two series (paper layout) drawn by two worker processes gives the very files of one
+mkdir -p "$work/two"
+cp -r "$work/ok" "$work/two/apple"
+cp -r "$work/failed" "$work/two/potato"
+sed -i '1s/cell apple/cell potato/' "$work/two/potato/series.csv"
+rm -rf "$work"/two/*/figures
+"$celldry" plot "$work/two" --jobs 2 --out "$work/two-jobs2" > "$work/plot-jobs2.log"
+"$celldry" plot "$work/two" --jobs 1 --out "$work/two-jobs1" > "$work/plot-jobs1.log"
+diff <(sed "s|two-jobs2|X|" "$work/plot-jobs2.log") <(sed "s|two-jobs1|X|" "$work/plot-jobs1.log")
+grep -q potato_ratios.png "$work/plot-jobs2.log"
+for f in "$work"/two-jobs1/*.png; do cmp "$f" "$work/two-jobs2/$(basename "$f")"; done
 # a folder that does not exist is an input error (exit 2)
 set +e
 "$celldry" plot "$work/does-not-exist" 2> "$work/err.txt"
