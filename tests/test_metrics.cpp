@@ -2,6 +2,7 @@
 // projected area and perimeter of a sphere and an ellipsoid, not depend on position or
 // orientation, not grow with particle noise, and see non-convex outlines.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <numbers>
@@ -149,4 +150,24 @@ TEST(Metrics, RasterConvergesWithPixelSize) {
   const auto fine = projected_metrics(m.x, m.tris, raster(400));
   EXPECT_NEAR(coarse.mean.area / fine.mean.area, 1.0, 2e-3);
   EXPECT_NEAR(coarse.mean.perimeter / fine.mean.perimeter, 1.0, 5e-3);
+}
+
+// The coverage image is filled in bands of rows, one per thread: the outline must not depend on
+// the thread count (a wobbly ellipsoid, so that every band holds edges).
+TEST(Metrics, RasterOutlineIsTheSameForAnyThreadCount) {
+  Mesh m = ellipsoid(1.2 * kR, kR, 0.7 * kR);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 0.01 * kR);
+  for (auto& p : m.x) p += Vec3{g(rng), g(rng), g(rng)};
+  const int before = omp_get_max_threads();
+  std::vector<Outline> got;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    for (int axis = 0; axis < 3; ++axis) got.push_back(projected_outline(m.x, m.tris, axis, raster()));
+  }
+  omp_set_num_threads(before);
+  for (std::size_t k = 3; k < got.size(); ++k) {
+    EXPECT_EQ(got[k].area, got[k % 3].area) << "view " << k % 3 << ", run " << k / 3;
+    EXPECT_EQ(got[k].perimeter, got[k % 3].perimeter) << "view " << k % 3 << ", run " << k / 3;
+  }
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <omp.h>
+
 #include "physics/laws.hpp"
 
 namespace celldry {
@@ -63,26 +65,34 @@ Outline raster_outline(const std::vector<P2>& p, const std::vector<std::array<in
   const double sub = pixel / ss;
   const int sx = nx * ss, sy = ny * ss;
   std::vector<unsigned char> covered(static_cast<std::size_t>(sx) * sy, 0);
-  for (const auto& t : tris) {
-    const P2 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
-    const double det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    if (std::abs(det) < 1e-300) continue;  // edge-on triangle covers no area
-    const double xmin = std::min({a[0], b[0], c[0]}), xmax = std::max({a[0], b[0], c[0]});
-    const double ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
-    const int i0 = std::max(0, static_cast<int>(std::floor((xmin - ox) / sub - 0.5)));
-    const int i1 = std::min(sx - 1, static_cast<int>(std::ceil((xmax - ox) / sub - 0.5)));
-    const int j0 = std::max(0, static_cast<int>(std::floor((ymin - oy) / sub - 0.5)));
-    const int j1 = std::min(sy - 1, static_cast<int>(std::ceil((ymax - oy) / sub - 0.5)));
-    for (int j = j0; j <= j1; ++j) {
-      const double y = oy + (j + 0.5) * sub;
-      for (int i = i0; i <= i1; ++i) {
-        const double x = ox + (i + 0.5) * sub;
-        // barycentric sign test, either orientation (the far side of the cell faces the other way)
-        const double w0 = (b[0] - x) * (c[1] - y) - (b[1] - y) * (c[0] - x);
-        const double w1 = (c[0] - x) * (a[1] - y) - (c[1] - y) * (a[0] - x);
-        const double w2 = (a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x);
-        if ((w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0))
-          covered[static_cast<std::size_t>(j) * sx + i] = 1;
+  // each thread fills its own band of rows, testing every triangle there: the same image for any
+  // thread count
+#pragma omp parallel
+  {
+    const int nt = omp_get_num_threads(), th = omp_get_thread_num();
+    const int band_lo = static_cast<int>(static_cast<long>(sy) * th / nt);
+    const int band_hi = static_cast<int>(static_cast<long>(sy) * (th + 1) / nt);
+    for (const auto& t : tris) {
+      const P2 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+      const double det = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+      if (std::abs(det) < 1e-300) continue;  // edge-on triangle covers no area
+      const double xmin = std::min({a[0], b[0], c[0]}), xmax = std::max({a[0], b[0], c[0]});
+      const double ymin = std::min({a[1], b[1], c[1]}), ymax = std::max({a[1], b[1], c[1]});
+      const int i0 = std::max(0, static_cast<int>(std::floor((xmin - ox) / sub - 0.5)));
+      const int i1 = std::min(sx - 1, static_cast<int>(std::ceil((xmax - ox) / sub - 0.5)));
+      const int j0 = std::max(band_lo, static_cast<int>(std::floor((ymin - oy) / sub - 0.5)));
+      const int j1 = std::min(band_hi - 1, static_cast<int>(std::ceil((ymax - oy) / sub - 0.5)));
+      for (int j = j0; j <= j1; ++j) {
+        const double y = oy + (j + 0.5) * sub;
+        for (int i = i0; i <= i1; ++i) {
+          const double x = ox + (i + 0.5) * sub;
+          // barycentric sign test, either orientation (the far side of the cell faces the other way)
+          const double w0 = (b[0] - x) * (c[1] - y) - (b[1] - y) * (c[0] - x);
+          const double w1 = (c[0] - x) * (a[1] - y) - (c[1] - y) * (a[0] - x);
+          const double w2 = (a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x);
+          if ((w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0))
+            covered[static_cast<std::size_t>(j) * sx + i] = 1;
+        }
       }
     }
   }
