@@ -69,6 +69,33 @@ void BM_StepPreset(benchmark::State& st) {
 }
 BENCHMARK(BM_StepPreset)->ArgsProduct({{0, 1, 2, 3}, {1, 2}})->ArgNames({"cell", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// Full step of the apple preset at the paper's resolution in its dried steady state at X/X0 = 0.1
+/// (Table 3's state), reached as `celldry run --moisture 0.1` does (the fresh steady state first):
+/// the contracted wall presses the fluid against it, and the wall-fluid pairs are about ten times
+/// those of the fresh state. Args: threads.
+void BM_StepDried(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Paper, m, s);
+  Simulation sim(m, s);
+  sim.set_moisture(1.0);
+  if (!sim.run_to_steady().steady) {
+    st.SkipWithError("the fresh state did not reach its steady state");
+    return;
+  }
+  sim.record_fresh_reference();
+  sim.set_moisture(0.1);
+  if (!sim.run_to_steady().steady) {
+    st.SkipWithError("the dried state did not reach its steady state");
+    return;
+  }
+  st.SetLabel("apple X/X0=0.1");
+  steps(st, sim);
+  st.counters["wall_fluid_pairs"] = static_cast<double>(sim.workspace().lists.fs.size());
+}
+BENCHMARK(BM_StepDried)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// Full step of an apple cell scaled to about N particles with the same h, spacing and wall
 /// particle area (radius and wall thickness grow by k = (N / 5149)^(1/3)). Args: N, threads.
 void BM_StepSynthetic(benchmark::State& st) {
