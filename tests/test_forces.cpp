@@ -99,15 +99,13 @@ TEST(Forces, WallFluidCouplingObeysNewtonsThirdLaw) {
   ForceSwitches only_coupling;
   only_coupling.sph = only_coupling.wall = only_coupling.transfer = false;
   compute_forces(m, s, w, only_coupling);
-  // with the wall's own forces off, the wall vertices carry only the coupling's reaction: their
-  // sites' forces, a bond-midpoint site's half on each end
-  Vec3 on_fluid{}, on_wall{};
+  Vec3 on_fluid{}, on_sites{};
   for (int i = 0; i < s.n_fluid(); ++i) on_fluid += w.af[i] * s.mass[i];
-  for (const auto& f : w.fw) on_wall += f;
+  for (const auto& f : w.fsite) on_sites += f;
   double scale = 0;
-  for (const auto& f : w.fw) scale += norm(f);
+  for (const auto& f : w.fsite) scale += norm(f);
   ASSERT_GT(scale, 0.0);
-  EXPECT_LT(norm(on_fluid + on_wall), 1e-10 * scale);
+  EXPECT_LT(norm(on_fluid + on_sites), 1e-10 * scale);
 }
 
 TEST(Forces, IdenticalForOneTwoAndThreeThreads) {

@@ -119,8 +119,16 @@ void wall_fluid(const Model& m, const State& s, Workspace& w) {
     }
     w.af[i] += f / s.mass[i];
   }
-  // the sites' forces, the opposite of their pairs', are gathered where the wall's forces are
-  // summed (wall_forces), by the thread that applies them
+  // on sites: the opposite of their pairs' forces, gathered in increasing fluid order; the sites
+  // without pairs keep the zero they were given at the list build
+  const int nsites = static_cast<int>(L.sf_rows.size());
+#pragma omp for schedule(static)
+  for (int r = 0; r < nsites; ++r) {
+    const int k = L.sf_rows[r];
+    Vec3 f{};
+    for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) f -= fp[L.sf[e]];
+    w.fsite[k] = f;
+  }
 }
 
 /// Area vector (outward normal times area) of every wall triangle, and their total area.
@@ -140,18 +148,7 @@ void triangle_area_vectors(const Model& m, const State& s, Workspace& w) {
   }
 }
 
-/// The wall-fluid force on site k: the opposite of its pairs' forces, in increasing fluid order.
-Vec3 site_force(const NeighbourLists& L, const std::vector<Vec3>& fp, int k) {
-  Vec3 f{};
-  for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) f -= fp[L.sf[e]];
-  return f;
-}
-
-/// Forces on the wall vertices: the wall's own (bonds, hinges, the uniform pressure; `internal`)
-/// and the wall-fluid forces on its sites (`coupling`): a vertex site's force goes to its vertex,
-/// a bond-midpoint site's half to each end.
-void wall_forces(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed, bool internal,
-                 bool coupling) {
+void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed) {
   const auto& top = m.top;
   const int nb = static_cast<int>(top.bonds.size());
   const double gamma = m.p.damping;
@@ -168,68 +165,64 @@ void wall_forces(const Model& m, const State& s, Workspace& w, const ImposedPres
   // GCC does not vectorise an `omp simd` loop with Vec3 locals (it keeps a per-lane copy of each in
   // memory). The arrays are left uninitialised; each loop writes the first nk entries it reads.
   const int nv = s.n_wall();
-  const bool sites = coupling, mid_sites = sites && m.virtual_sites;
-  const auto& L = w.lists;
-  const auto& fp = w.fs_pair_force;
+  const bool sites = !w.fsite.empty(), mid_sites = sites && m.virtual_sites;
   constexpr int B = 32;
   const int n_chunks = (nb + B - 1) / B;
   const double kc = contraction ? m.p.contraction_stiffness : 0.0;
 #pragma omp for schedule(static)
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
     const int k0 = chunk * B, nk = std::min(B, nb - k0);
-    double fb[3][B];     // the bond's force on a (the opposite on b)
-    double fh[3][4][B];  // the hinge's forces on a, b, c, d
-    if (internal) {
-      // per bond q of the chunk, hinge (a,b,c),(b,a,d): e1 = b - a, e2 = c - a, g2 = d - b, and
-      // vab = va - vb; each as x, y, z rows
-      double e1[3][B], e2[3][B], g2[3][B], vab[3][B];
-      double target[B];    // contraction target length (unused when kc = 0)
-      double hinge_l0[B];  // the hinge's length scale: l0, or 1 for the metric Ln
-      for (int q = 0; q < nk; ++q) {
-        const auto& hg = top.hinges[k0 + q];
-        const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
-        const Vec3 d1 = xb - xa, d2 = s.xw[hg[2]] - xa, d3 = s.xw[hg[3]] - xb, dv = s.vw[hg[0]] - s.vw[hg[1]];
-        e1[0][q] = d1.x, e1[1][q] = d1.y, e1[2][q] = d1.z;
-        e2[0][q] = d2.x, e2[1][q] = d2.y, e2[2][q] = d2.z;
-        g2[0][q] = d3.x, g2[1][q] = d3.y, g2[2][q] = d3.z;
-        vab[0][q] = dv.x, vab[1][q] = dv.y, vab[2][q] = dv.z;
-        target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
-        hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
-      }
+    // per bond q of the chunk, hinge (a,b,c),(b,a,d): e1 = b - a, e2 = c - a, g2 = d - b, and
+    // vab = va - vb; each as x, y, z rows
+    double e1[3][B], e2[3][B], g2[3][B], vab[3][B];
+    double target[B];    // contraction target length (unused when kc = 0)
+    double hinge_l0[B];  // the hinge's length scale: l0, or 1 for the metric Ln
+    for (int q = 0; q < nk; ++q) {
+      const auto& hg = top.hinges[k0 + q];
+      const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
+      const Vec3 d1 = xb - xa, d2 = s.xw[hg[2]] - xa, d3 = s.xw[hg[3]] - xb, dv = s.vw[hg[0]] - s.vw[hg[1]];
+      e1[0][q] = d1.x, e1[1][q] = d1.y, e1[2][q] = d1.z;
+      e2[0][q] = d2.x, e2[1][q] = d2.y, e2[2][q] = d2.z;
+      g2[0][q] = d3.x, g2[1][q] = d3.y, g2[2][q] = d3.z;
+      vab[0][q] = dv.x, vab[1][q] = dv.y, vab[2][q] = dv.z;
+      target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
+      hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
+    }
+    double fb[3][B];        // the bond's force on a (the opposite on b)
+    double fh[3][4][B];     // the hinge's forces on a, b, c, d
 #pragma omp simd
-      for (int q = 0; q < nk; ++q) {
-        const int k = k0 + q;
-        const double ex = e1[0][q], ey = e1[1][q], ez = e1[2][q];
-        const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
-        const double il = 1.0 / l;
-        const double nx = ex * il, ny = ey * il, nz = ez * il;  // from a to b
-        const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
-                               law::Contraction{kc, target[q], one_sided}.tension(l);
-        // `axial` is the same for every bond: both forms are computed and one is selected
-        const double vx = vab[0][q], vy = vab[1][q], vz = vab[2][q];
-        const double vn = -gamma * (vx * nx + vy * ny + vz * nz);
-        const double dx = axial ? nx * vn : vx * -gamma, dy = axial ? ny * vn : vy * -gamma,
-                     dz = axial ? nz * vn : vz * -gamma;
-        fb[0][q] = nx * tension + dx;
-        fb[1][q] = ny * tension + dy;
-        fb[2][q] = nz * tension + dz;
-      }
-      if (kb > 0) {
+    for (int q = 0; q < nk; ++q) {
+      const int k = k0 + q;
+      const double ex = e1[0][q], ey = e1[1][q], ez = e1[2][q];
+      const double l = std::sqrt(ex * ex + ey * ey + ez * ez);
+      const double il = 1.0 / l;
+      const double nx = ex * il, ny = ey * il, nz = ez * il;  // from a to b
+      const double tension = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l) +
+                             law::Contraction{kc, target[q], one_sided}.tension(l);
+      // `axial` is the same for every bond: both forms are computed and one is selected
+      const double vx = vab[0][q], vy = vab[1][q], vz = vab[2][q];
+      const double vn = -gamma * (vx * nx + vy * ny + vz * nz);
+      const double dx = axial ? nx * vn : vx * -gamma, dy = axial ? ny * vn : vy * -gamma,
+                   dz = axial ? nz * vn : vz * -gamma;
+      fb[0][q] = nx * tension + dx;
+      fb[1][q] = ny * tension + dy;
+      fb[2][q] = nz * tension + dz;
+    }
+    if (kb > 0) {
 #pragma omp simd
-        for (int q = 0; q < nk; ++q)
-          law::Hinge::forces_from_components(kb, hinge_l0[q], e1[0][q], e1[1][q], e1[2][q], e2[0][q], e2[1][q],
-                                             e2[2][q], g2[0][q], g2[1][q], g2[2][q], &fh[0][0][q], &fh[1][0][q],
-                                             &fh[2][0][q], B);
-      }
+      for (int q = 0; q < nk; ++q)
+        law::Hinge::forces_from_components(kb, hinge_l0[q], e1[0][q], e1[1][q], e1[2][q], e2[0][q], e2[1][q],
+                                           e2[2][q], g2[0][q], g2[1][q], g2[2][q], &fh[0][0][q], &fh[1][0][q],
+                                           &fh[2][0][q], B);
     }
     // per bond, the forces on its hinge's four vertices: the bond's force on a and b, half of
     // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d
     for (int q = 0; q < nk; ++q) {
       const int k = k0 + q;
-      const Vec3 half_mid = mid_sites ? site_force(L, fp, nv + k) * 0.5 : Vec3{};
-      const Vec3 bond = internal ? Vec3{fb[0][q], fb[1][q], fb[2][q]} : Vec3{};
+      const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
+      const Vec3 bond{fb[0][q], fb[1][q], fb[2][q]};
       auto& ef = w.edge_force[k];
-      if (internal && kb > 0) {
+      if (kb > 0) {
         const auto hinge = [&](int v) { return Vec3{fh[0][v][q], fh[1][v][q], fh[2][v][q]}; };
         ef[0] = bond + half_mid + hinge(0);
         ef[1] = -bond + half_mid + hinge(1);
@@ -246,14 +239,13 @@ void wall_forces(const Model& m, const State& s, Workspace& w, const ImposedPres
   // each triangle pushes its vertices with P * (area vector) / 3
   double traction = imposed.active ? imposed.pressure : 0.0;
   if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
-  if (!internal) traction = 0.0;
   const double third = traction / 3.0;
   // per vertex, in the fixed order of its incidence lists (so the sums do not depend on the thread
   // count): its site's wall-fluid force, its slots in the bonds' edge forces, then its triangles'
   // pressure load
 #pragma omp for schedule(static)
   for (int i = 0; i < nv; ++i) {
-    Vec3 f = sites ? site_force(L, fp, i) : Vec3{};
+    Vec3 f = sites ? w.fsite[i] : Vec3{};
     for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
       const int slot = top.vertex_hinge_slot[e];
       f += w.edge_force[slot / 4][slot % 4];
@@ -302,7 +294,7 @@ void force_phases(const PhaseArgs& a) {
   const Model& m = a.m;
   const State& s = a.s;
   Workspace& w = a.w;
-  const int nf = s.n_fluid();
+  const int nf = s.n_fluid(), nv = s.n_wall();
   double rate_max = 0;      // mass_transfer's maximum, shared by the threads
   auto t0 = Clock::now();   // the phase timer's last reading
 #pragma omp parallel
@@ -331,7 +323,12 @@ void force_phases(const PhaseArgs& a) {
     if (a.coupling) wall_fluid(m, s, w);
     lap(w.times.coupling);
     triangle_area_vectors(m, s, w);
-    wall_forces(m, s, w, a.imposed, a.sw.wall, a.coupling);
+    if (a.sw.wall) {
+      wall_internal(m, s, w, a.imposed);
+    } else {
+#pragma omp for schedule(static)
+      for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
+    }
     lap(w.times.wall);
     if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, rate_max);
     lap(w.times.transfer);

@@ -129,6 +129,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
         if (off[r + 1] > off[r]) out.push_back(static_cast<int>(r));
     };
     nonempty_rows(L.fs_offset, L.fs_rows);
+    nonempty_rows(L.sf_offset, L.sf_rows);
   }
 }
 
@@ -195,7 +196,15 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
     w.ff_second_acc.resize(L.ff.size());
     w.ff_pair_scratch.resize(L.ff.size());
   }
-  if (coupling) w.fs_pair_force.resize(L.fs.size());
+  if (coupling) {
+    w.fs_pair_force.resize(L.fs.size());
+    if (w.fsite.size() != w.sites.size() || w.fsite_zeroed_at_build != L.builds) {
+      w.fsite.assign(w.sites.size(), Vec3{});  // wall_fluid writes only the sites with pairs
+      w.fsite_zeroed_at_build = L.builds;
+    }
+  } else {
+    w.fsite.clear();
+  }
   w.tri_area_vector.resize(m.top.triangles.size());
   w.tri_area.resize(m.top.triangles.size());
   w.fw.resize(nv);

@@ -32,9 +32,9 @@ struct NeighbourLists {
   std::vector<int> ff_second_offset, ff_second_pair;
   std::vector<int> fs_offset, fs;  // fluid -> wall site within the force's range + skin; pair p is fs[p]
   std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
-  // the fluid particles that have at least one fluid-site pair, in increasing order (most have
-  // none: only a layer of fluid lies within the force's range of the wall)
-  std::vector<int> fs_rows;
+  // the fluid particles and the sites that have at least one fluid-site pair, in increasing order
+  // (most have none: only a layer of fluid lies within the force's range of the wall)
+  std::vector<int> fs_rows, sf_rows;
   std::vector<Vec3> xf_ref, xw_ref;
   double h_ref = 0;
   bool valid = false;
@@ -53,6 +53,8 @@ struct Workspace {
   std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
+  std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
+  long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
   // per bond k, the forces on the vertices of hinges[k] = (a, b, c, d), a-b being the bond: its
   // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]
   std::vector<std::array<Vec3, 4>> edge_force;
