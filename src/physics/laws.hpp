@@ -114,16 +114,14 @@ struct Hinge {
   }
   /// Forces (-grad E) on a, b, c, d.
   void forces(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, Vec3 f[4]) const {
-    forces_from_edges(kb, l0, b - a, c - a, d - b, f);
-  }
-  /// The same from the edges e1 = b - a, e2 = c - a and g2 = d - b, as a function of kb and l0.
-  static void forces_from_edges(double kb, double l0, const Vec3& e1, const Vec3& e2, const Vec3& g2, Vec3 f[4]) {
+    const Vec3 e1 = b - a, e2 = c - a, g2 = d - b;
     double fx[4], fy[4], fz[4];
     forces_from_components(kb, l0, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z, g2.x, g2.y, g2.z, fx, fy, fz, 1);
     for (int v = 0; v < 4; ++v) f[v] = {fx[v], fy[v], fz[v]};
   }
-  /// The evaluation itself, on the edges' components; the force on vertex v (a, b, c, d for
-  /// v = 0..3) goes to (fx, fy, fz)[v * stride]. It is written in doubles and takes no Vec3, so
+  /// The same from the components of the edges e1 = b - a, e2 = c - a and g2 = d - b, as a
+  /// function of kb and l0; the force on vertex v (a, b, c, d for v = 0..3) goes to
+  /// (fx, fy, fz)[v * stride]. It is written in doubles and takes no Vec3, so
   /// that the wall's loop over hinges, which calls it in an `omp simd` loop on arrays of
   /// components, vectorises (GCC keeps a per-lane copy in memory of each Vec3 local in such a
   /// loop, and does not vectorise it). The step's most frequent wall evaluation, one per bond,
