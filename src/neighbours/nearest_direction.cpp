@@ -6,18 +6,30 @@
 
 namespace celldry {
 
-int scan_nearest_direction(const std::vector<Vec3>& x, const Vec3& c, const Vec3& u) {
+namespace {
+
+/// The first of the points point(0..n-1) (increasing indices) with the largest
+/// dot(x_v - c, u) / |x_v - c|; a point at c never wins (its cosine is NaN).
+template <class Point>
+int first_best(const std::vector<Vec3>& x, const Vec3& c, const Vec3& u, int n, Point point) {
   int best = 0;
   double best_dot = -2;
-  for (int v = 0; v < static_cast<int>(x.size()); ++v) {
+  for (int k = 0; k < n; ++k) {
+    const int v = point(k);
     const Vec3 q = x[v] - c;
-    const double cd = dot(q, u) / norm(q);  // NaN for a point at c: never the best
+    const double cd = dot(q, u) / norm(q);
     if (cd > best_dot) {
       best_dot = cd;
       best = v;
     }
   }
   return best;
+}
+
+}  // namespace
+
+int scan_nearest_direction(const std::vector<Vec3>& x, const Vec3& c, const Vec3& u) {
+  return first_best(x, c, u, static_cast<int>(x.size()), [](int k) { return k; });
 }
 
 NearestDirection::NearestDirection(const std::vector<Vec3>& x, const Vec3& c) : x_(x), c_(c) {
@@ -49,24 +61,9 @@ int NearestDirection::best(const Vec3& u, std::vector<int>& candidates, bool* sc
   // when that is within half the search chord the best point is a candidate.
   const bool all = candidates.empty() || nearest2 > 0.25 * radius_ * radius_;
   if (scanned_all) *scanned_all = all;
-  if (all) return scan(u, nullptr);
+  if (all) return scan_nearest_direction(x_, c_, u);
   std::sort(candidates.begin(), candidates.end());  // the scan's order, for its tie-break
-  return scan(u, &candidates);
-}
-
-int NearestDirection::scan(const Vec3& u, const std::vector<int>* among) const {
-  if (!among) return scan_nearest_direction(x_, c_, u);
-  int best = 0;
-  double best_dot = -2;
-  for (int v : *among) {
-    const Vec3 q = x_[v] - c_;
-    const double cd = dot(q, u) / norm(q);
-    if (cd > best_dot) {
-      best_dot = cd;
-      best = v;
-    }
-  }
-  return best;
+  return first_best(x_, c_, u, static_cast<int>(candidates.size()), [&](int k) { return candidates[k]; });
 }
 
 }  // namespace celldry

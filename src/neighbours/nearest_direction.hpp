@@ -26,7 +26,6 @@ class NearestDirection {
   int best(const Vec3& u, std::vector<int>& candidates, bool* scanned_all = nullptr) const;
 
  private:
-  int scan(const Vec3& u, const std::vector<int>* among) const;
   const std::vector<Vec3>& x_;
   Vec3 c_;
   std::vector<Vec3> dir_;
