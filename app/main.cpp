@@ -150,7 +150,7 @@ void print_check(const Model& m) {
   fmt::print("  {}\n", time_step_line(m));
   fmt::print("  step budget {} steps ({:.3g} s simulated) per state; estimated memory {:.1f} MB\n", m.p.max_steps,
              static_cast<double>(m.p.max_steps) * m.dt, bytes / 1e6);
-  fmt::print("  force kernels: {} instructions (CELLDRY_ISA: auto, baseline or avx2; the same results with each)\n",
+  fmt::print("  force kernels: {} instructions (CELLDRY_ISA: auto, baseline, avx2 or avx512; the same results with each)\n",
              isa_name(kernel_isa()));
 }
 
@@ -327,7 +327,7 @@ int main(int argc, char** argv) {
   CLI::App app{"celldry: 3-D SPH-CG simulation of plant cells during drying (Rathnayaka et al., Soft Matter 2018)"};
   app.set_version_flag("--version", version_string());
   app.footer(
-      "Environment: OMP_NUM_THREADS (threads, unless --threads); CELLDRY_ISA = auto (default), baseline or avx2: "
+      "Environment: OMP_NUM_THREADS (threads, unless --threads); CELLDRY_ISA = auto (default), baseline, avx2 or avx512: "
       "the instruction set of the force kernels (the same results with each; docs/performance.md)");
   app.require_subcommand(1);
 

@@ -30,7 +30,7 @@ expect 2 "no such checkpoint" -- run apple --restart "$tmp/none.ckpt"
 expect 2 "--states: 'abc'" -- series apple --states 1,abc
 expect 2 "damped contracted wall" -- run carrot --set numerics.time_step_s=1e-9
 # the environment's choice of force-kernel instruction set (core/isa.hpp)
-CELLDRY_ISA=sse9 expect 2 "CELLDRY_ISA=sse9: unknown instruction set; allowed: auto, baseline, avx2" -- run apple
+CELLDRY_ISA=sse9 expect 2 "CELLDRY_ISA=sse9: unknown instruction set; allowed: auto, baseline, avx2, avx512" -- run apple
 # in a file: the file, the key, the value and what is allowed
 printf '[cell]\nname = "x"\nradius_um = "big"\n' > "$tmp/type.toml"
 expect 2 "type.toml: cell.radius_um has the wrong type" -- run "$tmp/type.toml"

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <string>
@@ -144,8 +145,8 @@ TEST(Forces, IdenticalForOneTwoAndThreeThreads) {
   omp_set_num_threads(before);
 }
 
-// The force kernels exist as baseline x86-64 and AVX2 code (core/isa.hpp); the CPU picks one.
-// Both must give the same bits: 300 steps of a perturbed coarse apple, undamped and in the
+// The force kernels exist as baseline x86-64, AVX2 and AVX-512 code (core/isa.hpp); the CPU
+// picks one. All must give the same bits: 300 steps of a perturbed coarse apple, undamped and in the
 // relaxation stage (damping, the capped faster mass transfer), on 1 and 2 threads.
 TEST(Forces, IdenticalForEveryKernelInstructionSet) {
   const auto isas = supported_isas();
@@ -198,6 +199,12 @@ TEST(Forces, KernelInstructionSetCanBeChosen) {
   EXPECT_EQ(kernel_isa(), KernelIsa::baseline);
   EXPECT_STREQ(isa_name(KernelIsa::baseline), "baseline");
   EXPECT_STREQ(isa_name(KernelIsa::avx2), "avx2");
-  EXPECT_EQ(supported_isas().front(), KernelIsa::baseline);
+  EXPECT_STREQ(isa_name(KernelIsa::avx512), "avx512");
+  const auto isas = supported_isas();
+  EXPECT_EQ(isas.front(), KernelIsa::baseline);
+  // AVX-512 (x86-64-v4) includes AVX2: a CPU with the one has the other
+  if (std::find(isas.begin(), isas.end(), KernelIsa::avx512) != isas.end()) {
+    EXPECT_NE(std::find(isas.begin(), isas.end(), KernelIsa::avx2), isas.end());
+  }
   set_kernel_isa(before);
 }

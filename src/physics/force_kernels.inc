@@ -1,8 +1,9 @@
 // The force phases: every force and rate of the model for one state (MODEL sections 4 and 5).
 // This file is not compiled on its own: src/physics/forces.cpp includes it once per instruction
-// set (core/isa.hpp), inside a namespace of that name, the second time under
-// `#pragma GCC target("avx2")`. It therefore includes no headers; it sees those of forces.cpp.
-// Both copies give the same result bits (test Forces.IdenticalForEveryKernelInstructionSet).
+// set (core/isa.hpp), inside a namespace of that name: baseline, then under
+// `#pragma GCC target("avx2")`, then under an AVX-512 target. It therefore includes no headers; it
+// sees those of forces.cpp. All copies give the same result bits (test
+// Forces.IdenticalForEveryKernelInstructionSet).
 
 // The phases below are orphaned worksharing loops (`omp for` without `parallel`): force_phases (at
 // the end) opens one parallel region and every thread calls each phase in turn, so a step pays for

@@ -27,9 +27,11 @@ struct PhaseArgs {
   double gauge_offset;
 };
 
-// The force phases (force_kernels.inc), compiled twice: for baseline x86-64 and for AVX2. The
-// CPU, or CELLDRY_ISA, picks one at run time (core/isa.hpp). Functions the phases call from
-// headers (Vec3, the force laws, the standard library) are compiled baseline and inlined.
+// The force phases (force_kernels.inc), compiled three times: for baseline x86-64, for AVX2 and
+// for AVX-512 (the x86-64-v4 subset, 512-bit vectors preferred). The CPU, or CELLDRY_ISA, picks
+// one at run time (core/isa.hpp). Functions the phases call from headers (Vec3, the force laws,
+// the standard library) are compiled baseline and inlined. Neither target adds FMA contraction:
+// -ffp-contract=off holds under both pragmas.
 namespace baseline {
 #include "physics/force_kernels.inc"
 }  // namespace baseline
@@ -40,7 +42,13 @@ namespace avx2 {
 #include "physics/force_kernels.inc"
 }  // namespace avx2
 #pragma GCC pop_options
-#define CELLDRY_HAVE_AVX2_KERNELS 1
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,prefer-vector-width=512")
+namespace avx512 {
+#include "physics/force_kernels.inc"
+}  // namespace avx512
+#pragma GCC pop_options
+#define CELLDRY_HAVE_X86_KERNELS 1
 #endif
 
 /// Largest squared distance between x and ref, merged into the threads' shared `result` (orphaned).
@@ -212,8 +220,11 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset};
-#ifdef CELLDRY_HAVE_AVX2_KERNELS
-  const auto phases = kernel_isa() == KernelIsa::avx2 ? avx2::force_phases : baseline::force_phases;
+#ifdef CELLDRY_HAVE_X86_KERNELS
+  const KernelIsa isa = kernel_isa();
+  const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases
+                      : isa == KernelIsa::avx2 ? avx2::force_phases
+                                               : baseline::force_phases;
 #else
   const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
 #endif
