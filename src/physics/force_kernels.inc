@@ -222,7 +222,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       const int k = k0 + q;
       const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
       const Vec3 bond{fb[0][q], fb[1][q], fb[2][q]};
-      auto& ef = w.edge_force[k];
+      Vec3* ef = &w.edge_force[4 * static_cast<std::size_t>(k)];
       if (kb > 0) {
         const auto hinge = [&](int v) { return Vec3{fh[0][v][q], fh[1][v][q], fh[2][v][q]}; };
         ef[0] = bond + half_mid + hinge(0);
@@ -247,10 +247,8 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
 #pragma omp for schedule(static)
   for (int i = 0; i < nv; ++i) {
     Vec3 f = sites ? w.fsite[i] : Vec3{};
-    for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
-      const int slot = top.vertex_hinge_slot[e];
-      f += w.edge_force[slot / 4][slot % 4];
-    }
+    for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e)
+      f += w.edge_force[top.vertex_hinge_slot[e]];
     if (traction != 0.0) {
       Vec3 p{};
       for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) p += w.tri_area_vector[top.vertex_tri[e]];

@@ -216,7 +216,7 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   w.tri_area_vector.resize(m.top.triangles.size());
   w.tri_area.resize(m.top.triangles.size());
   w.fw.resize(nv);
-  w.edge_force.resize(nb);
+  w.edge_force.resize(4 * nb);
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset};

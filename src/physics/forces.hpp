@@ -2,7 +2,6 @@
 // Gather-style loops: each thread writes only its own particles, so results are identical for
 // any number of threads.
 #pragma once
-#include <array>
 #include <vector>
 
 #include "neighbours/cell_list.hpp"
@@ -56,8 +55,9 @@ struct Workspace {
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
   // per bond k, the forces on the vertices of hinges[k] = (a, b, c, d), a-b being the bond: its
-  // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]
-  std::vector<std::array<Vec3, 4>> edge_force;
+  // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]. Entry
+  // 4k + s is slot s of hinge k, the numbering of Topology::vertex_hinge_slot.
+  std::vector<Vec3> edge_force;
   std::vector<Vec3> tri_area_vector;  // per wall triangle: outward normal times area [m^2]
   std::vector<double> tri_area;       // per wall triangle: area [m^2]
   CellList fluid_cells, site_cells;
