@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.2.3 LANGUAGES CXX)
+project(celldry VERSION 0.2.4 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -30,6 +30,7 @@ if(CELLDRY_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+find_package(Threads REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -64,6 +65,7 @@ add_library(celldry_lib
   src/run/procedure.cpp
   src/run/series.cpp
   src/run/paper.cpp
+  src/run/concurrent.cpp
   src/io/summary.cpp
   src/io/dump.cpp
   src/io/checkpoint.cpp
@@ -73,7 +75,7 @@ target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})
 target_compile_definitions(celldry_lib PUBLIC
   CELLDRY_VERSION="${PROJECT_VERSION}"
   CELLDRY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
-target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX Threads::Threads tomlplusplus::tomlplusplus
   nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r)
 
 add_executable(celldry app/main.cpp)

@@ -1,4 +1,5 @@
 // celldry command-line program: the only place that knows about argv, the terminal and files.
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstdio>
@@ -281,10 +282,11 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
   return rc == 2 ? kExitInputError : kExitIoError;
 }
 
-int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, const std::string& states,
-              bool alternatives, const OutputOptions& oo, const std::string& out_dir) {
+int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, int jobs,
+              const std::string& states, bool alternatives, const OutputOptions& oo, const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
+  opt.jobs = jobs > 0 ? jobs : std::min(4, omp_get_max_threads());
   opt.resolution = parse_resolution(resolution);
   opt.sets = sets;
   opt.states = parse_states(states);
@@ -362,6 +364,12 @@ int main(int argc, char** argv) {
   bool paper_faithful = false;
   paper->add_flag("--paper-faithful", paper_faithful, kPaperFaithfulHelp);
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
+  int paper_jobs = 0;
+  paper->add_option("--jobs", paper_jobs,
+                    "cells (and alternative runs) run at once, each on threads/jobs OpenMP threads (default 0: the "
+                    "threads, at most 4); the results are the same for any value, only the log's order and the wall "
+                    "times change")
+      ->check(CLI::Range(0, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
   OutputOptions paper_oo;
@@ -401,7 +409,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_out);
-    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_states, !no_alternatives, paper_oo, paper_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives, paper_oo, paper_out);
     if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats, plot_jobs);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -169,4 +170,39 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
   for (const char* cell : cells) EXPECT_TRUE(fs::exists(dir / cell / "series.csv")) << cell;
   EXPECT_NE(rep.find("| no mass transfer (fluid.mass_transfer=false, relaxation.time_step_safety=0.5) | apple |"), std::string::npos) << rep;
   EXPECT_NE(rep.find("figures/diameter_all_cells.png"), std::string::npos);
+}
+
+// `paper --jobs`: the cells and the alternative runs side by side, each on its share of the
+// threads, give the very files of one-after-the-other (every state is identical for any thread
+// count); only the wall times differ.
+TEST(Paper, SameFilesForAnyNumberOfJobs) {
+  auto run = [](int jobs) {
+    const fs::path dir = fresh_dir("paper_jobs_" + std::to_string(jobs));
+    PaperOptions opt;
+    opt.resolution = Resolution::Coarse;
+    opt.states = {1.0, 0.1};
+    opt.out_dir = dir.string();
+    opt.alternative_cells = {"carrot"};
+    opt.link_figures = false;
+    opt.jobs = jobs;
+    EXPECT_TRUE(run_paper(opt).all_ok);
+    return dir;
+  };
+  const fs::path one = run(1), two = run(2);
+  // the report without its wall times (the first paragraph's and every table's last column)
+  auto without_times = [](std::string text) {
+    text = std::regex_replace(text, std::regex(R"(Wall time: [0-9.]+ s in all \([0-9.]+ s)"), "Wall time: T");
+    return std::regex_replace(text, std::regex(R"(\| [0-9]+\.[0-9] \|\n)"), "| T |\n");
+  };
+  EXPECT_EQ(without_times(read(one / "report.md")), without_times(read(two / "report.md")));
+  EXPECT_EQ(read(one / "table3.csv"), read(two / "table3.csv"));
+  int compared = 0;
+  for (const char* cell : {"apple", "potato", "grape", "carrot"})
+    for (const char* state : {"state_1", "state_0.1"}) {
+      const fs::path f = fs::path(cell) / state / "final.xyz";
+      ASSERT_TRUE(fs::exists(one / f)) << f;
+      EXPECT_EQ(read(one / f), read(two / f)) << f;
+      ++compared;
+    }
+  EXPECT_EQ(compared, 8);
 }

@@ -6,11 +6,14 @@
 #include <filesystem>
 #include <memory>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/dump.hpp"
 #include "io/summary.hpp"
+#include "run/concurrent.hpp"
 
 namespace celldry {
 namespace fs = std::filesystem;
@@ -142,6 +145,21 @@ Ratios ratios(const StateResult& fresh, const StateResult& st) {
   return q;
 }
 
+/// The log and progress calls of one work item: with several items running at once, every line
+/// starts with the item's name, so that the interleaved lines can be told apart.
+struct ItemOutput {
+  LogFn log;
+  ProgressFn progress;
+};
+ItemOutput item_output(const PaperOptions& opt, bool concurrent, const std::string& name) {
+  if (!concurrent) return {opt.log, opt.progress};
+  ItemOutput o;
+  if (opt.log) o.log = [log = opt.log, name](const std::string& line) { log("[" + name + "] " + line); };
+  if (opt.progress)
+    o.progress = [progress = opt.progress, name](const std::string& label, const Progress& p) { progress(name + " " + label, p); };
+  return o;
+}
+
 const StateResult* find_state(const SeriesResult& r, double x) {
   for (const auto& st : r.states)
     if (std::abs(st.x_over_x0 - x) < 1e-12) return &st;
@@ -160,10 +178,25 @@ PaperResult run_paper(const PaperOptions& opt) {
     State s;
     initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
   }
-  for (const auto& row : t3) {
-    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), opt.log, opt.progress, {}, opt.dump_every,
+  // the cells side by side, opt.jobs at a time, each on its share of the threads (the results are
+  // the same for any split: run/concurrent.hpp); they are stored and reported in Table 3's order
+  const int jobs = std::max(1, opt.jobs);
+  const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
+  const bool concurrent = jobs > 1;
+  if (opt.log && concurrent)
+    opt.log(fmt::format("paper: up to {} cells (and alternative runs) at a time, on {} OpenMP thread{} each; every "
+                        "line is marked with its cell",
+                        jobs, threads_per_job, threads_per_job == 1 ? "" : "s"));
+  std::vector<SeriesResult> series(t3.size());
+  for_each_concurrently(static_cast<int>(t3.size()), jobs, threads_per_job, [&](int c) {
+    const auto& row = t3[static_cast<std::size_t>(c)];
+    const ItemOutput io = item_output(opt, concurrent, row.cell);
+    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), io.log, io.progress, {}, opt.dump_every,
                     opt.checkpoint_every, opt.resume};
-    res.cells.emplace_back(row.cell, write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so));
+    series[static_cast<std::size_t>(c)] = write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so);
+  });
+  for (std::size_t c = 0; c < t3.size(); ++c) {
+    res.cells.emplace_back(t3[c].cell, std::move(series[c]));
     res.all_ok = res.all_ok && res.cells.back().second.all_ok();
   }
   const double series_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -172,24 +205,31 @@ PaperResult run_paper(const PaperOptions& opt) {
   struct AltRow { std::string cell, label; Ratios q; double wall_time = 0; std::string stop; };
   std::vector<AltRow> alt_rows;
   if (opt.alternatives) {
+    struct AltItem { const Alternative* alt; const char* cell; };
+    std::vector<AltItem> items;
     for (const auto& alt : paper_alternatives())
-      for (const auto& row : t3) {
-        if (!opt.alternative_cells.empty() &&
-            std::find(opt.alternative_cells.begin(), opt.alternative_cells.end(), row.cell) == opt.alternative_cells.end())
-          continue;
-        auto sets = opt.sets;
-        sets.insert(sets.end(), alt.sets.begin(), alt.sets.end());
-        Model m;
-        State s;
-        initialise(load_params(row.cell, sets), opt.alternatives_resolution, m, s);
-        const auto ta = std::chrono::steady_clock::now();
-        if (opt.log) opt.log(fmt::format("alternative reading '{}', {}:", alt.label, row.cell));
-        const auto pr = run_procedure(m, s, 0.1, opt.log, opt.progress);
-        AltRow ar{row.cell, alt.label, {}, 0, pr.target().outcome.stop_reason};
-        if (pr.dried) ar.q = ratios(pr.fresh, *pr.dried);
-        ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
-        alt_rows.push_back(ar);
-      }
+      for (const auto& row : t3)
+        if (opt.alternative_cells.empty() ||
+            std::find(opt.alternative_cells.begin(), opt.alternative_cells.end(), row.cell) != opt.alternative_cells.end())
+          items.push_back({&alt, row.cell});
+    alt_rows.resize(items.size());
+    for_each_concurrently(static_cast<int>(items.size()), jobs, threads_per_job, [&](int k) {
+      const auto& [alt, cell] = items[static_cast<std::size_t>(k)];
+      // marked with the cell and the reading's short name (its label before the --set values)
+      const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, {}", cell, alt->label.substr(0, alt->label.find(" ("))));
+      auto sets = opt.sets;
+      sets.insert(sets.end(), alt->sets.begin(), alt->sets.end());
+      Model m;
+      State s;
+      initialise(load_params(cell, sets), opt.alternatives_resolution, m, s);
+      const auto ta = std::chrono::steady_clock::now();
+      if (io.log) io.log(fmt::format("alternative reading '{}', {}:", alt->label, cell));
+      const auto pr = run_procedure(m, s, 0.1, io.log, io.progress);
+      AltRow ar{cell, alt->label, {}, 0, pr.target().outcome.stop_reason};
+      if (pr.dried) ar.q = ratios(pr.fresh, *pr.dried);
+      ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+      alt_rows[static_cast<std::size_t>(k)] = ar;
+    });
   }
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -62,6 +62,10 @@ struct PaperOptions {
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
   bool link_figures = true;  // report.md links the figures that `celldry plot` draws
+  /// Cells (and alternative runs) run at once, each on omp_get_max_threads() / jobs threads
+  /// (run/concurrent.hpp); 1: one after the other on all threads. The results are the same for any
+  /// value; only the log's order and the wall times differ.
+  int jobs = 1;
   LogFn log;
   ProgressFn progress;
 };

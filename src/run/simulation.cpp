@@ -323,10 +323,10 @@ std::string performance_summary(const RunOutcome& o) {
   return fmt::format(
       "performance: {} steps of {} particles in {:.2f} s loop time: {:.3g} particle-steps/s, {:.0f} steps/s; "
       "neighbours {:.1f}%, SPH {:.1f}%, wall {:.1f}%, coupling {:.1f}%, mass transfer {:.1f}%, integration {:.1f}%, "
-      "checks {:.1f}%; {} threads, {} kernels",
+      "checks {:.1f}%; {} thread{}, {} kernels",
       o.steps_this_run, o.particles, loop, static_cast<double>(o.steps_this_run) * static_cast<double>(o.particles) / loop,
       static_cast<double>(o.steps_this_run) / loop, pct(t.neighbours), pct(t.sph), pct(t.wall), pct(t.coupling),
-      pct(t.transfer), pct(t.integrate), pct(t.checks), o.threads, o.kernel_isa);
+      pct(t.transfer), pct(t.integrate), pct(t.checks), o.threads, o.threads == 1 ? "" : "s", o.kernel_isa);
 }
 
 RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>& progress, const RunMonitor* resume) {
