@@ -225,7 +225,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
 }
 
 SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir,
-                             const OutputOptions& oo) {
+                             const OutputOptions& oo, int jobs) {
   check_checkpoint_interval(oo, p);
   {
     Model model;
@@ -234,7 +234,8 @@ SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<
     print_derived(model);
   }
   SeriesResult r = write_series(
-      p, res, xs, SeriesOutput{dir, log_line, print_progress, {}, oo.dump_every, oo.checkpoint_every, !oo.no_resume});
+      p, res, xs,
+      SeriesOutput{dir, log_line, print_progress, {}, oo.dump_every, oo.checkpoint_every, !oo.no_resume, jobs});
   fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, dir);
   for (const auto& st : r.states)
     fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
@@ -242,11 +243,11 @@ SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<
   return r;
 }
 
-int cmd_series(const CommonOptions& o, const std::string& states, const std::string& out_dir) {
+int cmd_series(const CommonOptions& o, const std::string& states, int jobs, const std::string& out_dir) {
   set_threads(o.threads);
   const auto xs = parse_states(states);
   Params p = load_params(o.cell, o.sets);
-  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.out);
+  SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.out, jobs);
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
@@ -352,6 +353,12 @@ int main(int argc, char** argv) {
   add_common(series, series_o);
   series->add_option("--states", states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1)");
   series->add_option("--out", series_out, "output folder (default celldry-series): series.csv, state_<X>/summary.json");
+  int series_jobs = 1;
+  series->add_option("--jobs", series_jobs,
+                     "dried states run at once after the fresh state, each on threads/jobs OpenMP threads (default 1: "
+                     "one after the other on all threads); the results are the same for any value, only the log's "
+                     "order and the wall times change")
+      ->check(CLI::Range(1, 4096));
 
   std::string paper_res = "paper", paper_out = "celldry-paper";
   std::vector<std::string> paper_sets;
@@ -408,7 +415,7 @@ int main(int argc, char** argv) {
     (void)kernel_isa();  // reads and checks CELLDRY_ISA before anything runs or is written
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
-    if (*series) return cmd_series(series_o, states, series_out);
+    if (*series) return cmd_series(series_o, states, series_jobs, series_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives, paper_oo, paper_out);
     if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats, plot_jobs);
     if (*schema) {

@@ -206,3 +206,28 @@ TEST(Paper, SameFilesForAnyNumberOfJobs) {
     }
   EXPECT_EQ(compared, 8);
 }
+
+// `series --jobs`: the dried states side by side (each from the fresh steady state, on its share
+// of the threads), with a trajectory each, give the very files of one-after-the-other.
+TEST(Series, SameFilesForAnyNumberOfJobs) {
+  const std::vector<double> xs = {1.0, 0.7, 0.3, 0.1};
+  auto run = [&](int jobs) {
+    const fs::path dir = fresh_dir("series_jobs_" + std::to_string(jobs));
+    SeriesOutput out;
+    out.dir = dir.string();
+    out.dump_every = 500;
+    out.jobs = jobs;
+    EXPECT_TRUE(write_series(load_params("apple"), Resolution::Coarse, xs, out).all_ok());
+    return dir;
+  };
+  const fs::path one = run(1), two = run(3);
+  int compared = 0;
+  for (const char* state : {"state_1", "state_0.7", "state_0.3", "state_0.1"})
+    for (const char* file : {"final.xyz", "history.csv", "trajectory.xyz"}) {
+      const fs::path f = fs::path(state) / file;
+      ASSERT_TRUE(fs::exists(one / f)) << f;
+      EXPECT_EQ(read(one / f), read(two / f)) << f;
+      ++compared;
+    }
+  EXPECT_EQ(compared, 12);
+}

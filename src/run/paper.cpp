@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include <omp.h>
 
@@ -41,19 +43,28 @@ std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
 
 SeriesResult run_series_with_files(const Model& model, const State& initial, const std::vector<double>& xs,
                                    const SeriesOutput& out, const StateFolders& folders) {
-  // the final state of every state always, a crash snapshot after a failure, a trajectory on request
-  std::unique_ptr<TrajectoryWriter> traj;
+  // the final state of every state always, a crash snapshot after a failure, a trajectory on request;
+  // one trajectory writer per running state (with out.jobs > 1, several states run at once)
+  std::mutex traj_mutex;
+  std::map<double, std::unique_ptr<TrajectoryWriter>> trajs;
   SeriesHooks hooks;
   hooks.before_state = [&](Simulation& sim, double x) {
     if (out.hooks.before_state) out.hooks.before_state(sim, x);
     if (out.dump_every > 0 && (!folders.with_trajectory || folders.with_trajectory(x))) {
-      traj = std::make_unique<TrajectoryWriter>(folders.dir_for(x));
-      sim.set_observer(out.dump_every, [&](const Simulation& s) { traj->write(s.model(), s.state()); });
+      TrajectoryWriter* traj = nullptr;
+      {
+        const std::lock_guard<std::mutex> lock(traj_mutex);
+        traj = (trajs[x] = std::make_unique<TrajectoryWriter>(folders.dir_for(x))).get();
+      }
+      sim.set_observer(out.dump_every, [traj](const Simulation& s) { traj->write(s.model(), s.state()); });
     }
   };
   hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
     if (out.hooks.after_state) out.hooks.after_state(sim, st);
-    traj.reset();
+    {
+      const std::lock_guard<std::mutex> lock(traj_mutex);
+      trajs.erase(st.x_over_x0);
+    }
     const std::string dir = folders.dir_for(st.x_over_x0);
     write_snapshot(sim.model(), sim.state(), dir, "final");
     if (!st.outcome.health.ok)
@@ -64,7 +75,7 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
   ck.dir_for = folders.dir_for;
   ck.every = out.checkpoint_every;
   ck.resume = out.resume;
-  return run_series(model, initial, xs, out.log, out.progress, hooks, &ck);
+  return run_series(model, initial, xs, out.log, out.progress, hooks, &ck, out.jobs);
 }
 
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {

@@ -19,6 +19,7 @@ struct SeriesOutput {
   std::int64_t dump_every = 0;  // trajectory frame every N steps (0: final snapshots only)
   std::int64_t checkpoint_every = 50000;  // steps between checkpoints of a running state (0: none)
   bool resume = true;  // skip states finished in DIR earlier and continue an interrupted one
+  int jobs = 1;  // dried states run at once, each on threads / jobs threads (run_series)
 };
 
 /// Where each state of a series keeps its files, and which states write a trajectory.

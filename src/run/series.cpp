@@ -1,7 +1,10 @@
 #include "run/series.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+
+#include <omp.h>
 
 #include <fmt/format.h>
 
@@ -9,6 +12,7 @@
 
 #include "io/checkpoint.hpp"
 #include "io/summary.hpp"
+#include "run/concurrent.hpp"
 
 namespace celldry {
 
@@ -77,7 +81,7 @@ StateResult run_checkpointed(Simulation& sim, double x, const std::string& label
 }  // namespace
 
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& xs, const LogFn& log,
-                        const ProgressFn& progress, const SeriesHooks& hooks, const CheckpointOptions* ck) {
+                        const ProgressFn& progress, const SeriesHooks& hooks, const CheckpointOptions* ck, int jobs) {
   const auto t0 = std::chrono::steady_clock::now();
   SeriesResult r;
   r.n_fluid = initial.n_fluid();
@@ -89,23 +93,33 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
   base.set_observer(0, {});
   if (hooks.after_state) hooks.after_state(base, r.fresh);
   if (r.fresh.ok()) base.record_fresh_reference();
-  for (double x : xs) {
-    if (x == 1.0) { r.states.push_back(r.fresh); continue; }
-    if (!r.fresh.ok()) {
-      StateResult failed;
+  r.states.resize(xs.size());
+  std::vector<std::size_t> dried;  // the entries of xs that run from the fresh steady state
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    const double x = xs[k];
+    if (x == 1.0) {
+      r.states[k] = r.fresh;
+    } else if (!r.fresh.ok()) {
+      StateResult& failed = r.states[k];
       failed.x_over_x0 = x;
       failed.turgor = model.p.turgor * x;
       failed.outcome.stop_reason = "fresh_state_failed";
       failed.outcome.message = "not run: the fresh state did not reach a steady state (" + r.fresh.outcome.stop_reason + ")";
-      r.states.push_back(failed);
-      continue;
+    } else {
+      dried.push_back(k);
     }
+  }
+  const int n_dried = static_cast<int>(dried.size());
+  const int per_job = std::max(1, omp_get_max_threads() / std::max(1, jobs));
+  for_each_concurrently(n_dried, jobs, per_job, [&](int item) {
+    const std::size_t k = dried[static_cast<std::size_t>(item)];
+    const double x = xs[k];
     Simulation sim = base;
     sim.set_moisture(x);
     if (hooks.before_state) hooks.before_state(sim, x);
-    r.states.push_back(run_checkpointed(sim, x, fmt::format("state X/X0={:g}", x), log, progress, ck));
-    if (hooks.after_state) hooks.after_state(sim, r.states.back());
-  }
+    r.states[k] = run_checkpointed(sim, x, fmt::format("state X/X0={:g}", x), log, progress, ck);
+    if (hooks.after_state) hooks.after_state(sim, r.states[k]);
+  });
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -1,6 +1,7 @@
 // The moisture-domain series (MODEL section 6): the fresh state once, then every dried state from
 // the fresh steady state. A failed state is recorded with its reason; the others go on.
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -36,9 +37,13 @@ struct CheckpointOptions {
   bool resume = true;
 };
 
+/// Runs the fresh state on the caller's threads, then the dried states, up to `jobs` at a time
+/// (run/concurrent.hpp), each on omp_get_max_threads() / jobs threads: they are independent, each
+/// starting from the fresh steady state. The results are the same for any `jobs`. With jobs > 1
+/// the hooks, `log` and `progress` are called from worker threads, for different states at once.
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
                         const LogFn& log = {}, const ProgressFn& progress = {}, const SeriesHooks& hooks = {},
-                        const CheckpointOptions* checkpoints = nullptr);
+                        const CheckpointOptions* checkpoints = nullptr, int jobs = 1);
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const Params& p);
