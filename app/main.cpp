@@ -353,11 +353,12 @@ int main(int argc, char** argv) {
   add_common(series, series_o);
   series->add_option("--states", states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1)");
   series->add_option("--out", series_out, "output folder (default celldry-series): series.csv, state_<X>/summary.json");
+  // --jobs of series and paper: independent runs side by side (run/concurrent.hpp)
+  const std::string jobs_same = "; the results are the same for any value, only the log's order and the wall times change";
   int series_jobs = 1;
   series->add_option("--jobs", series_jobs,
                      "dried states run at once after the fresh state, each on threads/jobs OpenMP threads (default 1: "
-                     "one after the other on all threads); the results are the same for any value, only the log's "
-                     "order and the wall times change")
+                     "one after the other on all threads)" + jobs_same)
       ->check(CLI::Range(1, 4096));
 
   std::string paper_res = "paper", paper_out = "celldry-paper";
@@ -374,8 +375,7 @@ int main(int argc, char** argv) {
   int paper_jobs = 0;
   paper->add_option("--jobs", paper_jobs,
                     "cells (and alternative runs) run at once, each on threads/jobs OpenMP threads (default 0: the "
-                    "threads, at most 4); the results are the same for any value, only the log's order and the wall "
-                    "times change")
+                    "threads, at most 4)" + jobs_same)
       ->check(CLI::Range(0, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");
