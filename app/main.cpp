@@ -357,7 +357,7 @@ int main(int argc, char** argv) {
   const std::string jobs_same = "; the results are the same for any value, only the log's order and the wall times change";
   int series_jobs = 1;
   series->add_option("--jobs", series_jobs,
-                     "dried states run at once after the fresh state, each on threads/jobs OpenMP threads (default 1: "
+                     "dried states run at once after the fresh state, sharing the OpenMP threads (7 threads, 3 jobs: 3, 2 and 2; default 1: "
                      "one after the other on all threads)" + jobs_same)
       ->check(CLI::Range(1, 4096));
 
@@ -374,7 +374,7 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
   int paper_jobs = 0;
   paper->add_option("--jobs", paper_jobs,
-                    "cells (and alternative runs) run at once, each on threads/jobs OpenMP threads (default 0: the "
+                    "cells (and alternative runs) run at once, sharing the OpenMP threads (7 threads, 3 jobs: 3, 2 and 2; default 0: the "
                     "threads, at most 4)" + jobs_same)
       ->check(CLI::Range(0, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";

@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "core/error.hpp"
 #include "io/dump.hpp"
@@ -192,14 +193,16 @@ PaperResult run_paper(const PaperOptions& opt) {
   // the cells side by side, opt.jobs at a time, each on its share of the threads (the results are
   // the same for any split: run/concurrent.hpp); they are stored and reported in Table 3's order
   const int jobs = std::max(1, opt.jobs);
-  const int threads_per_job = std::max(1, omp_get_max_threads() / jobs);
+  const int threads = omp_get_max_threads();
   const bool concurrent = jobs > 1;
-  if (opt.log && concurrent)
-    opt.log(fmt::format("paper: up to {} cells (and alternative runs) at a time, on {} OpenMP thread{} each; every "
-                        "line is marked with its cell",
-                        jobs, threads_per_job, threads_per_job == 1 ? "" : "s"));
+  if (opt.log && concurrent) {
+    const auto teams = team_sizes(std::min<int>(jobs, static_cast<int>(t3.size())), threads);
+    opt.log(fmt::format("paper: up to {} cells at a time (and up to {} alternative runs), {} OpenMP threads shared as "
+                        "{} per cell; every line is marked with its cell",
+                        teams.size(), jobs, threads, fmt::join(teams, "/")));
+  }
   std::vector<SeriesResult> series(t3.size());
-  for_each_concurrently(static_cast<int>(t3.size()), jobs, threads_per_job, [&](int c) {
+  for_each_concurrently(static_cast<int>(t3.size()), jobs, threads, [&](int c) {
     const auto& row = t3[static_cast<std::size_t>(c)];
     const ItemOutput io = item_output(opt, concurrent, row.cell);
     SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), io.log, io.progress, {}, opt.dump_every,
@@ -224,7 +227,7 @@ PaperResult run_paper(const PaperOptions& opt) {
             std::find(opt.alternative_cells.begin(), opt.alternative_cells.end(), row.cell) != opt.alternative_cells.end())
           items.push_back({&alt, row.cell});
     alt_rows.resize(items.size());
-    for_each_concurrently(static_cast<int>(items.size()), jobs, threads_per_job, [&](int k) {
+    for_each_concurrently(static_cast<int>(items.size()), jobs, threads, [&](int k) {
       const auto& [alt, cell] = items[static_cast<std::size_t>(k)];
       // marked with the cell and the reading's short name (its label before the --set values)
       const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, {}", cell, alt->label.substr(0, alt->label.find(" ("))));

@@ -19,7 +19,7 @@ struct SeriesOutput {
   std::int64_t dump_every = 0;  // trajectory frame every N steps (0: final snapshots only)
   std::int64_t checkpoint_every = 50000;  // steps between checkpoints of a running state (0: none)
   bool resume = true;  // skip states finished in DIR earlier and continue an interrupted one
-  int jobs = 1;  // dried states run at once, each on threads / jobs threads (run_series)
+  int jobs = 1;  // dried states run at once, sharing the threads (run_series)
 };
 
 /// Where each state of a series keeps its files, and which states write a trajectory.
@@ -63,8 +63,8 @@ struct PaperOptions {
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
   bool link_figures = true;  // report.md links the figures that `celldry plot` draws
-  /// Cells (and alternative runs) run at once, each on omp_get_max_threads() / jobs threads
-  /// (run/concurrent.hpp); 1: one after the other on all threads. The results are the same for any
+  /// Cells (and alternative runs) run at once, sharing omp_get_max_threads() threads
+  /// (run/concurrent.hpp: team_sizes); 1: one after the other on all threads. The results are the same for any
   /// value; only the log's order and the wall times differ.
   int jobs = 1;
   LogFn log;

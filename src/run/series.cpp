@@ -110,8 +110,7 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     }
   }
   const int n_dried = static_cast<int>(dried.size());
-  const int per_job = std::max(1, omp_get_max_threads() / std::max(1, jobs));
-  for_each_concurrently(n_dried, jobs, per_job, [&](int item) {
+  for_each_concurrently(n_dried, jobs, omp_get_max_threads(), [&](int item) {
     const std::size_t k = dried[static_cast<std::size_t>(item)];
     const double x = xs[k];
     Simulation sim = base;

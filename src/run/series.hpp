@@ -38,7 +38,7 @@ struct CheckpointOptions {
 };
 
 /// Runs the fresh state on the caller's threads, then the dried states, up to `jobs` at a time
-/// (run/concurrent.hpp), each on omp_get_max_threads() / jobs threads: they are independent, each
+/// (run/concurrent.hpp), sharing omp_get_max_threads() threads: they are independent, each
 /// starting from the fresh steady state. The results are the same for any `jobs`. With jobs > 1
 /// the hooks, `log` and `progress` are called from worker threads, for different states at once.
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
