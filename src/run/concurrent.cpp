@@ -12,7 +12,8 @@ namespace celldry {
 
 std::vector<int> team_sizes(int workers, int total_threads) {
   std::vector<int> sizes(static_cast<std::size_t>(std::max(0, workers)));
-  for (int k = 0; k < workers; ++k) sizes[static_cast<std::size_t>(k)] = std::max(1, total_threads / workers + (k < total_threads % workers ? 1 : 0));
+  for (int k = 0; k < workers; ++k)
+    sizes[static_cast<std::size_t>(k)] = std::max(1, total_threads / workers + (k < total_threads % workers ? 1 : 0));
   return sizes;
 }
 
