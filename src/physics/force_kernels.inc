@@ -24,45 +24,160 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
       const double ir = 1.0 / s.rho[i];
       w.inv_rho[i] = ir;
       w.p_over_rho2[i] = P * ir * ir;
+#ifdef CELLDRY_KERNEL_AVX512
+      w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, w.p_over_rho2[i], s.vf[i].x, s.vf[i].y, s.vf[i].z, ir, s.mass[i]}};
+#endif
     }
   }
 }
+
+#ifdef CELLDRY_KERNEL_AVX512
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -Wmaybe-uninitialized
+// reports as a use of an uninitialised value (GCC bug 105593, fixed in GCC 13).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+/// The pairs of one group of rows (NeighbourLists::ff_slot_j) side by side, one row per lane of
+/// an AVX-512 vector: step k takes the k-th pair of each row. Each lane does, in the same order,
+/// the IEEE operations of the scalar code below (no contraction into FMA: -ffp-contract=off, and
+/// no intrinsic here fuses), and adds its pair to its own row's sums in list order; lanes past a
+/// row's end are masked out. So the results equal those of one row at a time, bit for bit.
+void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, double two_mu, const State& s,
+                       Workspace& w) {
+  constexpr int G = NeighbourLists::kLanes;
+  static_assert(G == 8, "one AVX-512 vector of doubles per group");
+  const auto& L = w.lists;
+  const double* X = &s.xf[0].x;
+  const double* V = &s.vf[0].x;
+  const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
+  alignas(64) double xi[3][G], vi[3][G], pi_rho2[G], visc_i[G], mi[G];
+  alignas(32) int length[G];
+  for (int lane = 0; lane < G; ++lane) {
+    const int i = std::min(g * G + lane, n - 1);  // lanes past the last row repeat it, with no pairs
+    for (int c = 0; c < 3; ++c) xi[c][lane] = X[3 * i + c], vi[c][lane] = V[3 * i + c];
+    pi_rho2[lane] = w.p_over_rho2[i];
+    visc_i[lane] = two_mu * w.inv_rho[i];
+    mi[lane] = s.mass[i];
+    length[lane] = g * G + lane < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
+  }
+  const __m512d xix = _mm512_load_pd(xi[0]), xiy = _mm512_load_pd(xi[1]), xiz = _mm512_load_pd(xi[2]);
+  const __m512d vix = _mm512_load_pd(vi[0]), viy = _mm512_load_pd(vi[1]), viz = _mm512_load_pd(vi[2]);
+  const __m512d pi = _mm512_load_pd(pi_rho2), visc = _mm512_load_pd(visc_i), m_i = _mm512_load_pd(mi);
+  const __m256i len = _mm256_load_si256(reinterpret_cast<const __m256i*>(length));
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0),
+                half = _mm512_set1_pd(0.5), inv_h = _mm512_set1_pd(dW.inv_h), coef = _mm512_set1_pd(dW.c),
+                support2 = _mm512_set1_pd(dW.support2);
+  __m512d ax = zero, ay = zero, az = zero, drho = zero;
+  // per step, the first cache lines of the eight second particles' records (FluidRecord), one
+  // vector each, are transposed into one vector per field: lane l of field c is field c of lane
+  // l's particle; the masses come from the second lines, one load each
+  const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), hi2 = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  const __m512i lo4 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11), hi4 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  const double* rec = w.fluid_record[0].v;
+  for (int k = 0; k < longest; ++k) {
+    const int s0 = base + k * G;
+    const __mmask8 pair = _mm256_cmpgt_epi32_mask(len, _mm256_set1_epi32(k));
+    const int* js = &L.ff_slot_j[s0];
+    __m512d row[G];
+    for (int lane = 0; lane < G; ++lane) row[lane] = _mm512_load_pd(rec + 16 * static_cast<std::ptrdiff_t>(js[lane]));
+    __m512d t1[G], t2[G];
+    for (int p = 0; p < G; p += 2) t1[p] = _mm512_unpacklo_pd(row[p], row[p + 1]), t1[p + 1] = _mm512_unpackhi_pd(row[p], row[p + 1]);
+    // t1[p] = fields 0 2 4 6 of lanes p, p+1; t1[p+1] = fields 1 3 5 7
+    for (int p = 0; p < G; p += 4)
+      for (int odd = 0; odd < 2; ++odd) {
+        t2[p + 2 * odd] = _mm512_permutex2var_pd(t1[p + odd], lo2, t1[p + 2 + odd]);
+        t2[p + 2 * odd + 1] = _mm512_permutex2var_pd(t1[p + odd], hi2, t1[p + 2 + odd]);
+      }
+    // t2[p + 0..3] (lanes p..p+3, in each half): fields (0,4), (2,6), (1,5), (3,7)
+    const __m512d xj = _mm512_permutex2var_pd(t2[0], lo4, t2[4]), vxj = _mm512_permutex2var_pd(t2[0], hi4, t2[4]);
+    const __m512d zj = _mm512_permutex2var_pd(t2[1], lo4, t2[5]), vzj = _mm512_permutex2var_pd(t2[1], hi4, t2[5]);
+    const __m512d yj = _mm512_permutex2var_pd(t2[2], lo4, t2[6]), vyj = _mm512_permutex2var_pd(t2[2], hi4, t2[6]);
+    const __m512d pr2j = _mm512_permutex2var_pd(t2[3], lo4, t2[7]), irj = _mm512_permutex2var_pd(t2[3], hi4, t2[7]);
+    const __m512d dx = _mm512_sub_pd(xix, xj), dy = _mm512_sub_pd(xiy, yj), dz = _mm512_sub_pd(xiz, zj);
+    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    // F = dW.over_r(r2)
+    const __m512d r = _mm512_sqrt_pd(r2);
+    const __m512d q = _mm512_mul_pd(r, inv_h);
+    const __m512d t = _mm512_max_pd(_mm512_sub_pd(two, q), zero), u = _mm512_max_pd(_mm512_sub_pd(one, q), zero);
+    const __m512d f = _mm512_div_pd(
+        _mm512_mul_pd(coef, _mm512_sub_pd(_mm512_mul_pd(_mm512_mul_pd(two, u), u), _mm512_mul_pd(_mm512_mul_pd(half, t), t))), r);
+    const __m512d F = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask(r2, support2, _CMP_LT_OQ), f);
+    const __m512d gx = _mm512_mul_pd(dx, F), gy = _mm512_mul_pd(dy, F), gz = _mm512_mul_pd(dz, F);
+    const __m512d vx = _mm512_sub_pd(vix, vxj), vy = _mm512_sub_pd(viy, vyj), vz = _mm512_sub_pd(viz, vzj);
+    const __m512d a = _mm512_mul_pd(_mm512_mul_pd(visc, irj), F);
+    const __m512d b = _mm512_add_pd(pi, pr2j);
+    const __m512d cx = _mm512_sub_pd(_mm512_mul_pd(vx, a), _mm512_mul_pd(gx, b));
+    const __m512d cy = _mm512_sub_pd(_mm512_mul_pd(vy, a), _mm512_mul_pd(gy, b));
+    const __m512d cz = _mm512_sub_pd(_mm512_mul_pd(vz, a), _mm512_mul_pd(gz, b));
+    const __m512d sv = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vx, gx), _mm512_mul_pd(vy, gy)), _mm512_mul_pd(vz, gz));
+    const auto mass_of = [&](int lane) { return rec[16 * static_cast<std::ptrdiff_t>(js[lane]) + 8]; };
+    const __m512d mj = _mm512_setr_pd(mass_of(0), mass_of(1), mass_of(2), mass_of(3), mass_of(4), mass_of(5), mass_of(6), mass_of(7));
+    ax = _mm512_mask_add_pd(ax, pair, ax, _mm512_mul_pd(cx, mj));
+    ay = _mm512_mask_add_pd(ay, pair, ay, _mm512_mul_pd(cy, mj));
+    az = _mm512_mask_add_pd(az, pair, az, _mm512_mul_pd(cz, mj));
+    drho = _mm512_mask_add_pd(drho, pair, drho, _mm512_mul_pd(sv, mj));
+    // kept for the pair's second particle (padding slots are never read)
+    _mm512_storeu_pd(&w.ff_second_acc[0][s0], _mm512_mul_pd(cx, m_i));
+    _mm512_storeu_pd(&w.ff_second_acc[1][s0], _mm512_mul_pd(cy, m_i));
+    _mm512_storeu_pd(&w.ff_second_acc[2][s0], _mm512_mul_pd(cz, m_i));
+    _mm512_storeu_pd(&w.ff_second_drho[s0], _mm512_mul_pd(sv, m_i));
+  }
+  alignas(64) double out[4][G];
+  _mm512_store_pd(out[0], ax);
+  _mm512_store_pd(out[1], ay);
+  _mm512_store_pd(out[2], az);
+  _mm512_store_pd(out[3], drho);
+  for (int lane = 0; lane < G && g * G + lane < n; ++lane) {
+    w.af[g * G + lane] = Vec3{out[0][lane], out[1][lane], out[2][lane]};
+    w.drho[g * G + lane] = out[3][lane];
+  }
+}
+#pragma GCC diagnostic pop
+#endif
 
 void fluid_fluid(const Model& m, const State& s, Workspace& w) {
   const int n = s.n_fluid();
   const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
-  const auto& pr2 = w.p_over_rho2;
-  const auto& inv_rho = w.inv_rho;
   // every pair once (half list): with gradW = rij F and vij = vi - vj,
   //   C = -gradW (Pi/rhoi^2 + Pj/rhoj^2) + vij 2 mu F / (rhoi rhoj),  S = vij . gradW;
   //   dvi/dt += mj C, dvj/dt -= mi C, drhoi/dt += mj S, drhoj/dt += mi S
   const law::CubicSpline::Derivative dW{s.h};
   auto& C = w.ff_second_acc;
-  auto& S = w.ff_pair_scratch;
-  // each thread takes one block of rows holding an equal share of the pairs (the rows' lengths
-  // vary); the pair values do not depend on who computes them
+  auto& S = w.ff_second_drho;
+  // First the pairs in which i is first. Row i adds up its own pairs in list order, and keeps
+  // mi C and mi S in the pair's slot (NeighbourLists::ff_slot_j) for the second particle. Each
+  // thread takes one block of row groups holding an equal share of the slots; the pair values do
+  // not depend on who computes them.
+  constexpr int G = NeighbourLists::kLanes;
+  const int n_groups = (n + G - 1) / G;
   const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-  const auto row_at = [&](int k) {
-    const long target = static_cast<long>(L.ff.size()) * k / nt;
-    return static_cast<int>(std::lower_bound(L.ff_offset.begin(), L.ff_offset.begin() + n, target) - L.ff_offset.begin());
+  const auto group_at = [&](int k) {
+    const long target = static_cast<long>(L.ff_group_offset[n_groups]) * k / nt;
+    return static_cast<int>(std::lower_bound(L.ff_group_offset.begin(), L.ff_group_offset.begin() + n_groups, target) -
+                            L.ff_group_offset.begin());
   };
-  const int row_lo = row_at(t), row_hi = t + 1 == nt ? n : row_at(t + 1);
-  // three passes over the block's pairs, so that the square root and the division run in a loop
-  // without gathers, which the compiler vectorises:
-  // 1. r^2 (in S)
+  const int g_lo = group_at(t), g_hi = t + 1 == nt ? n_groups : group_at(t + 1);
+#ifdef CELLDRY_KERNEL_AVX512
+  for (int g = g_lo; g < g_hi; ++g) fluid_fluid_group(g, n, dW, two_mu, s, w);
+#else
+  const auto& pr2 = w.p_over_rho2;
+  const auto& inv_rho = w.inv_rho;
+  const int row_lo = std::min(n, g_lo * G), row_hi = std::min(n, g_hi * G);
+  // one row at a time, in three passes over the block's pairs, so that the square root and the
+  // division run in a loop without gathers, which the compiler vectorises:
+  // 1. r^2 (in F)
+  auto& F = w.ff_pair_scratch;
   for (int i = row_lo; i < row_hi; ++i) {
     const Vec3 xi = s.xf[i];
-    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) S[e] = norm2(xi - s.xf[L.ff[e]]);
+    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) F[e] = norm2(xi - s.xf[L.ff[e]]);
   }
-  // 2. F = (dW/dr)/r (in S); 0 beyond the support 2h
+  // 2. F = (dW/dr)/r; 0 beyond the support 2h
   {
-    double* __restrict f = S.data();
+    double* __restrict f = F.data();
     const int e_hi = L.ff_offset[row_hi];
     for (int e = L.ff_offset[row_lo]; e < e_hi; ++e) f[e] = dW.over_r(f[e]);
   }
-  // 3. the pair values; row i adds up its own pairs (those in which i is first, in list order) as
-  // it goes, and keeps mi C and mi S (in S) for the pair's second particle
+  // 3. the pair values
   for (int i = row_lo; i < row_hi; ++i) {
     const Vec3 xi = s.xf[i];
     const double pi_rho2 = pr2[i];
@@ -71,22 +186,26 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     const double mi = s.mass[i];
     Vec3 acc{};
     double drho = 0;
-    for (int e = L.ff_offset[i]; e < L.ff_offset[i + 1]; ++e) {
+    // the row's k-th pair is in slot base + k G + lane
+    const int lane = i % G, slot0 = L.ff_group_offset[i / G] + lane;
+    for (int e = L.ff_offset[i], slot = slot0; e < L.ff_offset[i + 1]; ++e, slot += G) {
       const int j = L.ff[e];
-      const double F = S[e];
-      const Vec3 gradW = (xi - s.xf[j]) * F;
+      const Vec3 gradW = (xi - s.xf[j]) * F[e];
       const Vec3 vij = vi - s.vf[j];
-      const Vec3 c = vij * (visc_i * inv_rho[j] * F) - gradW * (pi_rho2 + pr2[j]);
+      const Vec3 c = vij * (visc_i * inv_rho[j] * F[e]) - gradW * (pi_rho2 + pr2[j]);
       const double sv = dot(vij, gradW);
       const double mj = s.mass[j];
       acc += c * mj;
       drho += sv * mj;
-      C[e] = c * mi;
-      S[e] = sv * mi;
+      C[0][slot] = c.x * mi;
+      C[1][slot] = c.y * mi;
+      C[2][slot] = c.z * mi;
+      S[slot] = sv * mi;
     }
     w.af[i] = acc;
     w.drho[i] = drho;
   }
+#endif
 #pragma omp barrier
   // then those in which i is second, in list order
 #pragma omp for schedule(static)
@@ -95,7 +214,7 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     double drho = w.drho[i];
     for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
       const int p = L.ff_second_pair[e];
-      acc -= C[p];
+      acc -= Vec3{C[0][p], C[1][p], C[2][p]};
       drho += S[p];
     }
     w.af[i] = acc;

@@ -7,6 +7,10 @@
 
 #include <omp.h>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include "core/isa.hpp"
 #include "physics/laws.hpp"
 
@@ -45,7 +49,9 @@ namespace avx2 {
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,prefer-vector-width=512")
 namespace avx512 {
+#define CELLDRY_KERNEL_AVX512 1  // the .inc's intrinsics paths
 #include "physics/force_kernels.inc"
+#undef CELLDRY_KERNEL_AVX512
 }  // namespace avx512
 #pragma GCC pop_options
 #define CELLDRY_HAVE_X86_KERNELS 1
@@ -90,6 +96,38 @@ void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& 
     for (int e = off[r]; e < off[r + 1]; ++e) t_entry[fill[idx[e]]++] = e;
 }
 
+/// The fluid-fluid pairs' slots (NeighbourLists::ff_group_offset, ff_slot_j), from the rows; the
+/// transpose's entries become slots.
+void slot_pairs(int nf, NeighbourLists& L) {
+  constexpr int G = NeighbourLists::kLanes;
+  const int ng = (nf + G - 1) / G;
+  const auto row_length = [&](int i) { return L.ff_offset[i + 1] - L.ff_offset[i]; };
+  L.ff_group_offset.assign(static_cast<std::size_t>(ng) + 1, 0);
+  for (int g = 0; g < ng; ++g) {
+    int longest = 0;
+    for (int i = g * G; i < std::min(nf, (g + 1) * G); ++i) longest = std::max(longest, row_length(i));
+    L.ff_group_offset[g + 1] = L.ff_group_offset[g] + G * longest;
+  }
+  L.ff_slot_j.resize(static_cast<std::size_t>(L.ff_group_offset[ng]));
+  std::vector<int> slot_of_entry(L.ff.size());
+  for (int g = 0; g < ng; ++g) {
+    const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
+    for (int lane = 0; lane < G; ++lane) {
+      const int i = g * G + lane;
+      for (int k = 0; k < longest; ++k) {
+        const int slot = base + k * G + lane;
+        if (i < nf && k < row_length(i)) {
+          L.ff_slot_j[slot] = L.ff[L.ff_offset[i] + k];
+          slot_of_entry[L.ff_offset[i] + k] = slot;
+        } else {
+          L.ff_slot_j[slot] = std::min(i, nf - 1);  // padding
+        }
+      }
+    }
+  }
+  for (int& e : L.ff_second_pair) e = slot_of_entry[e];
+}
+
 /// Builds the Verlet lists from the current positions (opens its own parallel loops).
 void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   auto& L = w.lists;
@@ -119,6 +157,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
   };
   flatten_rows(rows, L.ff_offset, L.ff);
   transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair);
+  slot_pairs(nf, L);
   // fluid -> site, site -> fluid
   if (coupling) {
     // over the force's range only: the pairs left out contribute exactly zero
@@ -201,7 +240,9 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
   if (sph) {
     w.p_over_rho2.resize(nf);
     w.inv_rho.resize(nf);
-    w.ff_second_acc.resize(L.ff.size());
+    w.fluid_record.resize(nf);
+    for (auto& c : w.ff_second_acc) c.resize(L.ff_slot_j.size());
+    w.ff_second_drho.resize(L.ff_slot_j.size());
     w.ff_pair_scratch.resize(L.ff.size());
   }
   if (coupling) {

@@ -27,7 +27,16 @@ inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
 struct NeighbourLists {
   // fluid-fluid half list: row i holds the j > i within 2h + skin; pair p is the entry ff[p]
   std::vector<int> ff_offset, ff;
-  // its transpose: row j holds the pairs p (ff_second_pair[e]) in which j is second
+  // The same pairs in slots, for the SPH kernel, which runs kLanes rows side by side (one per
+  // vector lane): the rows form groups of kLanes (group g: rows g kLanes + lane), and the k-th pair
+  // of row i = g kLanes + lane takes slot ff_group_offset[g] + k kLanes + lane, so that the k-th
+  // pairs of a group's rows are adjacent. A group has kLanes times its longest row's slots; those
+  // past a row's end are padding. ff_slot_j is each slot's second particle (padding: the row's own
+  // particle, a valid index whose values are never used).
+  static constexpr int kLanes = 8;
+  std::vector<int> ff_group_offset, ff_slot_j;
+  // the transpose: row j holds the slots (ff_second_pair[e]) of the pairs in which j is second, in
+  // increasing order of the first particle
   std::vector<int> ff_second_offset, ff_second_pair;
   std::vector<int> fs_offset, fs;  // fluid -> wall site within the force's range + skin; pair p is fs[p]
   std::vector<int> sf_offset, sf;  // wall site -> its pairs p in fs (transpose), in increasing fluid order
@@ -40,15 +49,26 @@ struct NeighbourLists {
   long builds = 0;
 };
 
+/// One fluid particle's values that the AVX-512 SPH kernel reads per pair, so that it loads one
+/// record per pair instead of gathering nine arrays: in the first cache line x, y, z, P/rho^2,
+/// vx, vy, vz, 1/rho (one vector, which the kernel transposes with seven others), in the second
+/// the mass, then unused space.
+struct alignas(64) FluidRecord {
+  double v[16];
+};
+
 struct Workspace {
   std::vector<Vec3> af;        // fluid acceleration [m/s^2]
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
   std::vector<double> drho, dmass;
   std::vector<double> p_over_rho2, inv_rho;  // per fluid particle: pressure / rho^2 and 1 / rho (scratch)
-  // per fluid-fluid pair p = (i, j): mi C_ij, minus the pair's acceleration of its second particle j
-  // (scratch; C as in fluid_fluid)
-  std::vector<Vec3> ff_second_acc;
-  std::vector<double> ff_pair_scratch;  // per fluid-fluid pair: r^2, then (dW/dr)/r, then mi S_ij (scratch)
+  std::vector<FluidRecord> fluid_record;       // per fluid particle (scratch of the AVX-512 kernel)
+  // per fluid-fluid pair slot (NeighbourLists::ff_slot_j) of pair (i, j): mi C_ij, minus the
+  // pair's acceleration of its second particle j, as x, y and z arrays; and mi S_ij, the pair's
+  // drho/dt of j (scratch; C and S as in fluid_fluid)
+  std::vector<double> ff_second_acc[3];
+  std::vector<double> ff_second_drho;
+  std::vector<double> ff_pair_scratch;  // per fluid-fluid pair: r^2, then (dW/dr)/r (scratch of the non-AVX-512 kernels)
   std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
   std::vector<Vec3> sites;     // wall sites: vertices then bond midpoints (virtual particles)
