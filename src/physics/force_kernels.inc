@@ -7,15 +7,17 @@
 
 // The phases below are orphaned worksharing loops (`omp for` without `parallel`): force_phases (at
 // the end) opens one parallel region and every thread calls each phase in turn, so a step pays for
-// one fork/join instead of one per loop. The implicit barrier at the end of each `omp for` orders
-// the phases. Buffers are sized before the region (resizing is not thread-safe), and scalars the
-// threads share are passed by reference to variables declared outside it.
+// one fork/join instead of one per loop. The loops are `nowait`, and team.sync() (a TeamBarrier,
+// which makes no system call, unlike libgomp's barriers) orders the phases wherever an `omp for`
+// would have ended with its implicit barrier. Buffers are sized before the region (resizing is not
+// thread-safe), and scalars the threads share are passed by reference to variables declared
+// outside it.
 
 /// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and the
 /// per-particle factors of the SPH sums, P/rho^2 and 1/rho.
-void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_offset, bool sph) {
+void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_offset, bool sph, const Team& team) {
   const int n = s.n_fluid();
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
     const double P =
         law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor) - gauge_offset;
@@ -29,6 +31,7 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
 #endif
     }
   }
+  team.sync();
 }
 
 #ifdef CELLDRY_KERNEL_AVX512
@@ -134,7 +137,7 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
 #pragma GCC diagnostic pop
 #endif
 
-void fluid_fluid(const Model& m, const State& s, Workspace& w) {
+void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
   const int n = s.n_fluid();
   const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
@@ -206,9 +209,9 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     w.drho[i] = drho;
   }
 #endif
-#pragma omp barrier
+  team.sync();
   // then those in which i is second, in list order
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
     Vec3 acc = w.af[i];
     double drho = w.drho[i];
@@ -220,15 +223,16 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w) {
     w.af[i] = acc;
     w.drho[i] = drho;
   }
+  team.sync();
 }
 
-void wall_fluid(const Model& m, const State& s, Workspace& w) {
+void wall_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
   const law::WallFluidLJ lj{m.r0, m.rcut, m.f0_rep, m.f0_att};
   const auto& L = w.lists;
   auto& fp = w.fs_pair_force;
   // on fluid particles: each pair once, kept for the sites; only the particles with pairs
   const int nrows = static_cast<int>(L.fs_rows.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int r = 0; r < nrows; ++r) {
     const int i = L.fs_rows[r];
     Vec3 f{};
@@ -239,36 +243,39 @@ void wall_fluid(const Model& m, const State& s, Workspace& w) {
     }
     w.af[i] += f / s.mass[i];
   }
+  team.sync();
   // on sites: the opposite of their pairs' forces, gathered in increasing fluid order; the sites
   // without pairs keep the zero they were given at the list build
   const int nsites = static_cast<int>(L.sf_rows.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int r = 0; r < nsites; ++r) {
     const int k = L.sf_rows[r];
     Vec3 f{};
     for (int e = L.sf_offset[k]; e < L.sf_offset[k + 1]; ++e) f -= fp[L.sf[e]];
     w.fsite[k] = f;
   }
+  team.sync();
 }
 
 /// Area vector (outward normal times area) of every wall triangle, and their total area.
-void triangle_area_vectors(const Model& m, const State& s, Workspace& w) {
+void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const Team& team) {
   const int nt = static_cast<int>(m.top.triangles.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int k = 0; k < nt; ++k) {
     const auto& t = m.top.triangles[k];
     w.tri_area_vector[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
     w.tri_area[k] = norm(w.tri_area_vector[k]);
   }
-#pragma omp single
-  {
+  team.sync();
+  if (team.rank == 0) {
     double a = 0;
     for (double x : w.tri_area) a += x;  // serial, in triangle order: the same sum for any thread count
     w.wall_area = a;
   }
+  team.sync();
 }
 
-void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed) {
+void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed, const Team& team) {
   const auto& top = m.top;
   const int nb = static_cast<int>(top.bonds.size());
   const double gamma = m.p.damping;
@@ -289,7 +296,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   constexpr int B = 32;
   const int n_chunks = (nb + B - 1) / B;
   const double kc = contraction ? m.p.contraction_stiffness : 0.0;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
     const int k0 = chunk * B, nk = std::min(B, nb - k0);
     // per bond q of the chunk, hinge (a,b,c),(b,a,d): e1 = b - a, e2 = c - a, g2 = d - b, and
@@ -355,6 +362,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       }
     }
   }
+  team.sync();
   // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
   // each triangle pushes its vertices with P * (area vector) / 3
   double traction = imposed.active ? imposed.pressure : 0.0;
@@ -363,7 +371,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   // per vertex, in the fixed order of its incidence lists (so the sums do not depend on the thread
   // count): its site's wall-fluid force, its slots in the bonds' edge forces, then its triangles'
   // pressure load
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < nv; ++i) {
     Vec3 f = sites ? w.fsite[i] : Vec3{};
     for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e)
@@ -375,11 +383,12 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
     }
     w.fw[i] = f;
   }
+  team.sync();
 }
 
 /// Mass transfer through the wall, dm/dt = -(A_c L_p rho / n_f)(P + Pi); the continuity equation
 /// gains (rho/m) dm/dt. `rate_max` is shared by the threads (0 on entry).
-void mass_transfer(const Model& m, const State& s, Workspace& w, double gauge_offset, double& rate_max) {
+void mass_transfer(const Model& m, const State& s, Workspace& w, double gauge_offset, double& rate_max, const Team& team) {
   const int nf = s.n_fluid();
   double lp = m.p.permeability;
   if (s.damped && m.p.relaxation_permeability_factor > 1.0) {
@@ -393,18 +402,19 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, double gauge_of
     for (int i = 0; i < nf; ++i) mine = std::max(mine, m.p.eos_exponent * (w.pressure[i] + base) * s.rho[i] / s.mass[i]);
 #pragma omp critical(celldry_transfer_rate_max)
     rate_max = std::max(rate_max, mine);  // a maximum: the same for any thread count and order
-#pragma omp barrier
+    team.sync();
     const double k_over_lp = rate_max * (w.wall_area / nf);
     const double cap = k_over_lp > 0 ? 0.5 / (k_over_lp * m.p.permeability * m.dt) : m.p.relaxation_permeability_factor;
     lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
   }
   const double coef = w.wall_area * lp / nf;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < nf; ++i) {
     const double dm = -coef * s.rho[i] * (w.pressure[i] + gauge_offset + s.osmotic);
     w.dmass[i] = dm;
     w.drho[i] += s.rho[i] / s.mass[i] * dm;
   }
+  team.sync();
 }
 
 /// Every force and rate, in one parallel region.
@@ -415,19 +425,21 @@ void force_phases(const PhaseArgs& a) {
   const int nf = s.n_fluid(), nv = s.n_wall();
   double rate_max = 0;      // mass_transfer's maximum, shared by the threads
   auto t0 = Clock::now();   // the phase timer's last reading
+  TeamBarrier barrier;
 #pragma omp parallel
   {
+    const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
     // thread 0 times the phases, after the barrier that ends each
-    const bool timer = omp_get_thread_num() == 0;
+    const bool timer = team.rank == 0;
     auto lap = [&](double& phase) {
       if (timer) {
         phase += seconds_since(t0);
         t0 = Clock::now();
       }
     };
-    fluid_pressure(m, s, w, a.gauge_offset, a.sph);
+    fluid_pressure(m, s, w, a.gauge_offset, a.sph, team);
     if (!a.sph || !a.transfer) {  // the rates no phase below writes
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (int i = 0; i < nf; ++i) {
         if (!a.sph) {
           w.af[i] = Vec3{};
@@ -435,20 +447,22 @@ void force_phases(const PhaseArgs& a) {
         }
         if (!a.transfer) w.dmass[i] = 0.0;
       }
+      team.sync();
     }
-    if (a.sph) fluid_fluid(m, s, w);
+    if (a.sph) fluid_fluid(m, s, w, team);
     lap(w.times.sph);
-    if (a.coupling) wall_fluid(m, s, w);
+    if (a.coupling) wall_fluid(m, s, w, team);
     lap(w.times.coupling);
-    triangle_area_vectors(m, s, w);
+    triangle_area_vectors(m, s, w, team);
     if (a.sw.wall) {
-      wall_internal(m, s, w, a.imposed);
+      wall_internal(m, s, w, a.imposed, team);
     } else {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
+      team.sync();
     }
     lap(w.times.wall);
-    if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, rate_max);
+    if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, rate_max, team);
     lap(w.times.transfer);
   }
 }

@@ -12,6 +12,7 @@
 #endif
 
 #include "core/isa.hpp"
+#include "core/team_barrier.hpp"
 #include "physics/laws.hpp"
 
 namespace celldry {
@@ -19,6 +20,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// One thread's view of the force region's team: the barrier that orders the phases
+/// (core/team_barrier.hpp, in place of OpenMP's implicit ones), the team size and its rank.
+struct Team {
+  TeamBarrier& barrier;
+  int size, rank;
+  void sync() const { barrier.wait(size); }
+};
 
 /// What the force phases read.
 struct PhaseArgs {
