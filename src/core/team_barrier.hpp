@@ -49,4 +49,12 @@ class TeamBarrier {
   std::atomic<int> sleepers_{0};
 };
 
+/// One thread's view of its parallel region's team: the barrier the threads share, the team
+/// size and the thread's rank (omp_get_num_threads(), omp_get_thread_num()).
+struct Team {
+  TeamBarrier& barrier;
+  int size, rank;
+  void sync() const { barrier.wait(size); }
+};
+
 }  // namespace celldry

@@ -417,52 +417,46 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, double gauge_of
   team.sync();
 }
 
-/// Every force and rate, in one parallel region.
-void force_phases(const PhaseArgs& a) {
+/// Every force and rate: called by every thread of the team (compute_forces_in_team).
+void force_phases(const PhaseArgs& a, const Team& team) {
   const Model& m = a.m;
   const State& s = a.s;
   Workspace& w = a.w;
   const int nf = s.n_fluid(), nv = s.n_wall();
-  double rate_max = 0;      // mass_transfer's maximum, shared by the threads
-  auto t0 = Clock::now();   // the phase timer's last reading
-  TeamBarrier barrier;
-#pragma omp parallel
-  {
-    const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
-    // thread 0 times the phases, after the barrier that ends each
-    const bool timer = team.rank == 0;
-    auto lap = [&](double& phase) {
-      if (timer) {
-        phase += seconds_since(t0);
-        t0 = Clock::now();
-      }
-    };
-    fluid_pressure(m, s, w, a.gauge_offset, a.sph, team);
-    if (!a.sph || !a.transfer) {  // the rates no phase below writes
-#pragma omp for schedule(static) nowait
-      for (int i = 0; i < nf; ++i) {
-        if (!a.sph) {
-          w.af[i] = Vec3{};
-          w.drho[i] = 0.0;
-        }
-        if (!a.transfer) w.dmass[i] = 0.0;
-      }
-      team.sync();
+  // thread 0 times the phases, after the barrier that ends each
+  const bool timer = team.rank == 0;
+  auto t0 = Clock::now();
+  auto lap = [&](double& phase) {
+    if (timer) {
+      phase += seconds_since(t0);
+      t0 = Clock::now();
     }
-    if (a.sph) fluid_fluid(m, s, w, team);
-    lap(w.times.sph);
-    if (a.coupling) wall_fluid(m, s, w, team);
-    lap(w.times.coupling);
-    triangle_area_vectors(m, s, w, team);
-    if (a.sw.wall) {
-      wall_internal(m, s, w, a.imposed, team);
-    } else {
+  };
+  fluid_pressure(m, s, w, a.gauge_offset, a.sph, team);
+  if (!a.sph || !a.transfer) {  // the rates no phase below writes
 #pragma omp for schedule(static) nowait
-      for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
-      team.sync();
+    for (int i = 0; i < nf; ++i) {
+      if (!a.sph) {
+        w.af[i] = Vec3{};
+        w.drho[i] = 0.0;
+      }
+      if (!a.transfer) w.dmass[i] = 0.0;
     }
-    lap(w.times.wall);
-    if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, rate_max, team);
-    lap(w.times.transfer);
+    team.sync();
   }
+  if (a.sph) fluid_fluid(m, s, w, team);
+  lap(w.times.sph);
+  if (a.coupling) wall_fluid(m, s, w, team);
+  lap(w.times.coupling);
+  triangle_area_vectors(m, s, w, team);
+  if (a.sw.wall) {
+    wall_internal(m, s, w, a.imposed, team);
+  } else {
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
+    team.sync();
+  }
+  lap(w.times.wall);
+  if (a.transfer) mass_transfer(m, s, w, a.gauge_offset, w.team_shared.transfer_rate_max, team);
+  lap(w.times.transfer);
 }

@@ -21,14 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// One thread's view of the force region's team: the barrier that orders the phases
-/// (core/team_barrier.hpp, in place of OpenMP's implicit ones), the team size and its rank.
-struct Team {
-  TeamBarrier& barrier;
-  int size, rank;
-  void sync() const { barrier.wait(size); }
-};
-
 /// What the force phases read.
 struct PhaseArgs {
   const Model& m;
@@ -215,58 +207,70 @@ void update_sites(const Model& m, const State& s, std::vector<Vec3>& sites) {
   sites_from_wall(m, s, sites);
 }
 
-void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw,
-                    const ImposedPressure& imposed) {
+bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const Team& team,
+                            const ForceSwitches& sw, const ImposedPressure& imposed) {
   const int nf = s.n_fluid(), nv = s.n_wall();
   const std::size_t nb = m.top.bonds.size();
   const bool sph = sw.sph && nf > 0, coupling = sw.coupling && nf > 0;
   const bool transfer = sw.transfer && m.p.mass_transfer && nf > 0;
   auto& L = w.lists;
+  auto& shared = w.team_shared;
+  const bool leader = team.rank == 0;  // sizes the buffers and times the phases
+  const auto t0 = Clock::now();
 
-  // 1. wall sites and the Verlet-list test, in one parallel region; a rebuild (rare) opens its own
-  auto t0 = Clock::now();
+  // 1. the wall sites and the Verlet-list test
   if (sph || coupling) {
-    size_sites(m, s, w.sites);
+    if (leader) {
+      size_sites(m, s, w.sites);
+      shared.fluid_moved2 = shared.wall_moved2 = 0.0;
+    }
+    team.sync();
     const bool comparable = lists_comparable(s, L);
-    double df2 = 0, dw2 = 0;
-#pragma omp parallel
-    {
-      sites_from_wall(m, s, w.sites);
-      if (comparable) {
-        max_norm2_difference(s.xf, L.xf_ref, df2);
-        max_norm2_difference(s.xw, L.xw_ref, dw2);
-      }
+    sites_from_wall(m, s, w.sites);
+    if (comparable) {
+      max_norm2_difference(s.xf, L.xf_ref, shared.fluid_moved2);
+      max_norm2_difference(s.xw, L.xw_ref, shared.wall_moved2);
     }
-    if (!comparable || lists_expired(m, s, L, std::sqrt(df2), std::sqrt(dw2))) rebuild_lists(m, s, w, coupling);
+    team.sync();
+    // every thread reads the same maxima (the leader resets them only in the next call, after
+    // the next barrier), so all return here or none
+    if (!comparable || lists_expired(m, s, L, std::sqrt(shared.fluid_moved2), std::sqrt(shared.wall_moved2))) {
+      if (leader) w.times.neighbours += seconds_since(t0);
+      return false;
+    }
   }
-  w.times.neighbours += seconds_since(t0);
 
-  // 2. every force and rate, in one parallel region (the buffers sized first)
-  w.af.resize(nf);
-  w.drho.resize(nf);
-  w.dmass.resize(nf);
-  w.pressure.resize(nf);
-  if (sph) {
-    w.p_over_rho2.resize(nf);
-    w.inv_rho.resize(nf);
-    w.fluid_record.resize(nf);
-    for (auto& c : w.ff_second_acc) c.resize(L.ff_slot_j.size());
-    w.ff_second_drho.resize(L.ff_slot_j.size());
-    w.ff_pair_scratch.resize(L.ff.size());
-  }
-  if (coupling) {
-    w.fs_pair_force.resize(L.fs.size());
-    if (w.fsite.size() != w.sites.size() || w.fsite_zeroed_at_build != L.builds) {
-      w.fsite.assign(w.sites.size(), Vec3{});  // wall_fluid writes only the sites with pairs
-      w.fsite_zeroed_at_build = L.builds;
+  // 2. every force and rate (the buffers sized first, by one thread)
+  if (leader) {
+    w.times.neighbours += seconds_since(t0);
+    w.af.resize(nf);
+    w.drho.resize(nf);
+    w.dmass.resize(nf);
+    w.pressure.resize(nf);
+    if (sph) {
+      w.p_over_rho2.resize(nf);
+      w.inv_rho.resize(nf);
+      w.fluid_record.resize(nf);
+      for (auto& c : w.ff_second_acc) c.resize(L.ff_slot_j.size());
+      w.ff_second_drho.resize(L.ff_slot_j.size());
+      w.ff_pair_scratch.resize(L.ff.size());
     }
-  } else {
-    w.fsite.clear();
+    if (coupling) {
+      w.fs_pair_force.resize(L.fs.size());
+      if (w.fsite.size() != w.sites.size() || w.fsite_zeroed_at_build != L.builds) {
+        w.fsite.assign(w.sites.size(), Vec3{});  // wall_fluid writes only the sites with pairs
+        w.fsite_zeroed_at_build = L.builds;
+      }
+    } else {
+      w.fsite.clear();
+    }
+    w.tri_area_vector.resize(m.top.triangles.size());
+    w.tri_area.resize(m.top.triangles.size());
+    w.fw.resize(nv);
+    w.edge_force.resize(4 * nb);
+    shared.transfer_rate_max = 0.0;
   }
-  w.tri_area_vector.resize(m.top.triangles.size());
-  w.tri_area.resize(m.top.triangles.size());
-  w.fw.resize(nv);
-  w.edge_force.resize(4 * nb);
+  team.sync();
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
   const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset};
@@ -278,7 +282,30 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
 #else
   const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
 #endif
-  phases(args);
+  phases(args, team);
+  return true;
+}
+
+void rebuild_expired_lists(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw) {
+  const auto t0 = Clock::now();
+  rebuild_lists(m, s, w, sw.coupling && s.n_fluid() > 0);
+  w.times.neighbours += seconds_since(t0);
+}
+
+void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw,
+                    const ImposedPressure& imposed) {
+  for (;;) {
+    TeamBarrier barrier;
+    bool done = false;
+#pragma omp parallel
+    {
+      const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
+      const bool ok = compute_forces_in_team(m, s, w, team, sw, imposed);
+      if (team.rank == 0) done = ok;
+    }
+    if (done) return;
+    rebuild_expired_lists(m, s, w, sw);  // then the test passes: nothing has moved since
+  }
 }
 
 }  // namespace celldry

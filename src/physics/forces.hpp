@@ -4,6 +4,7 @@
 #pragma once
 #include <vector>
 
+#include "core/team_barrier.hpp"
 #include "neighbours/cell_list.hpp"
 #include "state/model.hpp"
 #include "state/state.hpp"
@@ -57,6 +58,12 @@ struct alignas(64) FluidRecord {
   double v[16];
 };
 
+/// Scalars the threads of the force region share (scratch; see compute_forces_in_team).
+struct TeamShared {
+  double fluid_moved2 = 0, wall_moved2 = 0;  // largest squared displacements since the list build [m^2]
+  double transfer_rate_max = 0;              // mass_transfer's maximum rate [1/s]
+};
+
 struct Workspace {
   std::vector<Vec3> af;        // fluid acceleration [m/s^2]
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
@@ -84,6 +91,7 @@ struct Workspace {
   NeighbourLists lists;
   double wall_area = 0;        // current wall surface area A_c [m^2]
   PhaseTimes times;
+  TeamShared team_shared;
 };
 
 /// Which force groups to evaluate (tests switch groups off).
@@ -100,6 +108,17 @@ struct ImposedPressure {
 /// Fills the workspace with accelerations, forces and rates for the current state.
 void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw = {},
                     const ImposedPressure& imposed = {});
+
+/// compute_forces for a caller that has opened the parallel region itself (Simulation::step, so
+/// that a step opens one region, not four): every thread of the team calls it, with the same
+/// arguments. It returns true on every thread when the forces are computed, or false on every
+/// thread when the Verlet lists have expired; the caller then calls rebuild_expired_lists outside
+/// the region and this again in a new one. Same results as compute_forces.
+bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const Team& team,
+                            const ForceSwitches& sw = {}, const ImposedPressure& imposed = {});
+
+/// Rebuilds the Verlet lists from the current positions (opens its own parallel loops).
+void rebuild_expired_lists(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw = {});
 
 /// Rebuilds the Verlet lists from `at_reference` (the positions and h of the last rebuild), so
 /// that a restored run sees the very lists, in the very order, of the run it continues.

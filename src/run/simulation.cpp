@@ -82,39 +82,13 @@ void Simulation::set_imposed_pressure(double pressure_pa) {
 
 void Simulation::step() {
   const double dt = m_.dt;
-  auto t0 = Clock::now();
   const int nf = s_.n_fluid(), nv = s_.n_wall();
   const double inv_mw = 1.0 / s_.wall_mass;
-  // one parallel region per half step; the fluid and wall loops are independent (nowait)
-#pragma omp parallel
-  {
-#pragma omp for schedule(static) nowait
-    for (int i = 0; i < nf; ++i) {
-      s_.vf[i] += w_.af[i] * (0.5 * dt);
-      s_.xf[i] += s_.vf[i] * dt;
-    }
-#pragma omp for schedule(static) nowait
-    for (int i = 0; i < nv; ++i) {
-      s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
-      s_.xw[i] += s_.vw[i] * dt;
-    }
-  }
-  // needed only by the health check that follows this step (run_to_steady checks at multiples of
-  // check_interval and at the budget)
-  const std::int64_t next = s_.step + 1;
-  if (next % m_.p.check_interval == 0 || next == m_.p.max_steps) wall_half_step_rms_ = rms_relative_to_mean(s_.vw);
-  s_.time += dt;
-  ++s_.step;
-  update_drying();
-  w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
-  refresh_forces();
-  t0 = Clock::now();
   // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting) after
-  // the half kick
+  // the second half kick
   const bool damped = s_.damped;
   const double f = damped ? std::exp(-m_.p.relaxation_rate * dt) : 1.0;
-#pragma omp parallel
-  {
+  const auto second_half_kick = [&] {
 #pragma omp for schedule(static) nowait
     for (int i = 0; i < nf; ++i) {
       s_.vf[i] += w_.af[i] * (0.5 * dt);
@@ -127,8 +101,65 @@ void Simulation::step() {
       s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
       if (damped) s_.vw[i] *= f;
     }
+  };
+  // One parallel region for the whole step (opening one costs 1-3 us on this VM): half kick and
+  // drift, the serial updates on one thread, the forces (compute_forces_in_team), the second half
+  // kick. Only when the Verlet lists have expired (rarely) does the region end after the list
+  // test, and the lists are rebuilt outside it, the forces and the kick following in a second.
+  auto t0 = Clock::now();
+  TeamBarrier barrier;
+  bool forces_done = false;
+  Clock::time_point kick_start{};
+#pragma omp parallel
+  {
+    const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nf; ++i) {
+      s_.vf[i] += w_.af[i] * (0.5 * dt);
+      s_.xf[i] += s_.vf[i] * dt;
+    }
+#pragma omp for schedule(static) nowait
+    for (int i = 0; i < nv; ++i) {
+      s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+      s_.xw[i] += s_.vw[i] * dt;
+    }
+    team.sync();
+    if (team.rank == 0) {
+      // needed only by the health check that follows this step (run_to_steady checks at
+      // multiples of check_interval and at the budget)
+      const std::int64_t next = s_.step + 1;
+      if (next % m_.p.check_interval == 0 || next == m_.p.max_steps) wall_half_step_rms_ = rms_relative_to_mean(s_.vw);
+      s_.time += dt;
+      ++s_.step;
+      update_drying();
+      w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
+      update_smoothing_length();
+    }
+    team.sync();
+    const bool done = compute_forces_in_team(m_, s_, w_, team, ForceSwitches{}, imposed_);
+    if (done) {
+      if (team.rank == 0) kick_start = Clock::now();
+      second_half_kick();
+    }
+    if (team.rank == 0) forces_done = done;
   }
-  w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!forces_done) {
+    rebuild_expired_lists(m_, s_, w_);
+    TeamBarrier barrier2;
+#pragma omp parallel
+    {
+      const Team team{barrier2, omp_get_num_threads(), omp_get_thread_num()};
+      const bool done = compute_forces_in_team(m_, s_, w_, team, ForceSwitches{}, imposed_);
+      if (done) {
+        if (team.rank == 0) kick_start = Clock::now();
+        second_half_kick();
+      }
+      if (team.rank == 0) forces_done = done;
+    }
+    // nothing has moved since the rebuild, so the test cannot fail again
+    if (!forces_done) throw std::logic_error("the Verlet lists expired right after their rebuild");
+  }
+  w_.times.integrate += std::chrono::duration<double>(Clock::now() - kick_start).count();
 }
 
 void Simulation::record_fresh_reference() {
