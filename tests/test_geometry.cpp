@@ -42,12 +42,18 @@ TEST(Wall, EveryHingeStartsWithItsBondAndEveryVertexSlotPointsBack) {
     EXPECT_EQ(top.hinges[k][0], top.bonds[k][0]) << k;
     EXPECT_EQ(top.hinges[k][1], top.bonds[k][1]) << k;
   }
-  for (int v = 0; v < top.n_vertices; ++v)
+  // entry s nb + k is slot s of hinge k; a vertex's entries are in increasing (hinge, slot) order
+  const int nb = static_cast<int>(top.bonds.size());
+  for (int v = 0; v < top.n_vertices; ++v) {
+    int previous = -1;
     for (int e = top.vertex_hinge_offset[v]; e < top.vertex_hinge_offset[v + 1]; ++e) {
-      const int slot = top.vertex_hinge_slot[e];
-      EXPECT_EQ(top.hinges[slot / 4][slot % 4], v);
-      ++seen[slot];
+      const int entry = top.vertex_hinge_slot[e], k = entry % nb, slot = entry / nb;
+      EXPECT_EQ(top.hinges[k][slot], v);
+      EXPECT_GT(4 * k + slot, previous);
+      previous = 4 * k + slot;
+      ++seen[entry];
     }
+  }
   for (int c : seen) EXPECT_EQ(c, 1);
 }
 

@@ -134,6 +134,23 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
     w.drho[g * G + lane] = out[3][lane];
   }
 }
+
+/// x, y and z (out[0..2], lane l) of the eight Vec3 v[index[l * stride]], l = 0..7. Each is one
+/// masked 256-bit load (the fourth double is not read, so nothing past an array's end is), and
+/// the eight are transposed with six shuffles.
+inline void load_eight_vec3(const Vec3* v, const int* index, int stride, __m512d out[3]) {
+  const auto two = [&](int l) {
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_maskz_loadu_pd(0x7, &v[index[l * stride]].x)),
+                              _mm256_maskz_loadu_pd(0x7, &v[index[(l + 1) * stride]].x), 1);
+  };
+  const __m512d r01 = two(0), r23 = two(2), r45 = two(4), r67 = two(6);  // [x y z 0] of lanes l, l+1
+  const __m512i xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), z0 = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const __m512d xy03 = _mm512_permutex2var_pd(r01, xy, r23), xy47 = _mm512_permutex2var_pd(r45, xy, r67);  // x of 4 lanes, y of 4
+  const __m512d z03 = _mm512_permutex2var_pd(r01, z0, r23), z47 = _mm512_permutex2var_pd(r45, z0, r67);
+  out[0] = _mm512_shuffle_f64x2(xy03, xy47, 0x44);
+  out[1] = _mm512_shuffle_f64x2(xy03, xy47, 0xEE);
+  out[2] = _mm512_shuffle_f64x2(z03, z47, 0x44);
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -304,7 +321,25 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
     double e1[3][B], e2[3][B], g2[3][B], vab[3][B];
     double target[B];    // contraction target length (unused when kc = 0)
     double hinge_l0[B];  // the hinge's length scale: l0, or 1 for the metric Ln
-    for (int q = 0; q < nk; ++q) {
+    int q_vector = 0;  // the bonds before it are gathered eight at a time
+#ifdef CELLDRY_KERNEL_AVX512
+    for (; q_vector + 8 <= nk; q_vector += 8) {
+      const int* hg = top.hinges[k0 + q_vector].data();  // 4 vertices per hinge, 8 hinges
+      const auto vertices = [&](const std::vector<Vec3>& v, int slot, __m512d out[3]) {
+        load_eight_vec3(v.data(), hg + slot, 4, out);
+      };
+      __m512d xa[3], xb[3], xc[3], xd[3], va[3], vb[3];
+      vertices(s.xw, 0, xa), vertices(s.xw, 1, xb), vertices(s.xw, 2, xc), vertices(s.xw, 3, xd);
+      vertices(s.vw, 0, va), vertices(s.vw, 1, vb);
+      for (int c = 0; c < 3; ++c) {
+        _mm512_storeu_pd(&e1[c][q_vector], _mm512_sub_pd(xb[c], xa[c]));
+        _mm512_storeu_pd(&e2[c][q_vector], _mm512_sub_pd(xc[c], xa[c]));
+        _mm512_storeu_pd(&g2[c][q_vector], _mm512_sub_pd(xd[c], xb[c]));
+        _mm512_storeu_pd(&vab[c][q_vector], _mm512_sub_pd(va[c], vb[c]));
+      }
+    }
+#endif
+    for (int q = q_vector; q < nk; ++q) {
       const auto& hg = top.hinges[k0 + q];
       const Vec3 xa = s.xw[hg[0]], xb = s.xw[hg[1]];
       const Vec3 d1 = xb - xa, d2 = s.xw[hg[2]] - xa, d3 = s.xw[hg[3]] - xb, dv = s.vw[hg[0]] - s.vw[hg[1]];
@@ -312,6 +347,8 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
       e2[0][q] = d2.x, e2[1][q] = d2.y, e2[2][q] = d2.z;
       g2[0][q] = d3.x, g2[1][q] = d3.y, g2[2][q] = d3.z;
       vab[0][q] = dv.x, vab[1][q] = dv.y, vab[2][q] = dv.z;
+    }
+    for (int q = 0; q < nk; ++q) {
       target[q] = contraction ? s.bond_ref[k0 + q] * s.contraction_factor : 0.0;
       hinge_l0[q] = metric ? 1.0 : top.bond_l0[k0 + q];
     }
@@ -343,12 +380,43 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
                                            &fh[2][0][q], B);
     }
     // per bond, the forces on its hinge's four vertices: the bond's force on a and b, half of
-    // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d
-    for (int q = 0; q < nk; ++q) {
+    // its midpoint site's wall-fluid force on each, and the hinge's forces on a, b, c and d, into
+    // slot s of the bond (edge_force[component][s nb + k])
+    double* E[3] = {w.edge_force[0].data(), w.edge_force[1].data(), w.edge_force[2].data()};
+    q_vector = 0;
+#ifdef CELLDRY_KERNEL_AVX512
+    for (; q_vector + 8 <= nk; q_vector += 8) {
+      const int k = k0 + q_vector;
+      __m512d half_mid[3] = {_mm512_setzero_pd(), _mm512_setzero_pd(), _mm512_setzero_pd()};
+      if (mid_sites) {
+        alignas(32) int sites_of_bonds[8];
+        for (int l = 0; l < 8; ++l) sites_of_bonds[l] = nv + k + l;
+        load_eight_vec3(w.fsite.data(), sites_of_bonds, 1, half_mid);
+        for (auto& h : half_mid) h = _mm512_mul_pd(h, _mm512_set1_pd(0.5));
+      }
+      for (int c = 0; c < 3; ++c) {
+        const __m512d bond = _mm512_loadu_pd(&fb[c][q_vector]);
+        __m512d on_a = _mm512_add_pd(bond, half_mid[c]);
+        __m512d on_b = _mm512_add_pd(_mm512_xor_pd(bond, _mm512_set1_pd(-0.0)), half_mid[c]);  // -bond: the sign bit flipped
+        __m512d on_c = _mm512_setzero_pd(), on_d = _mm512_setzero_pd();
+        if (kb > 0) {
+          on_a = _mm512_add_pd(on_a, _mm512_loadu_pd(&fh[c][0][q_vector]));
+          on_b = _mm512_add_pd(on_b, _mm512_loadu_pd(&fh[c][1][q_vector]));
+          on_c = _mm512_loadu_pd(&fh[c][2][q_vector]);
+          on_d = _mm512_loadu_pd(&fh[c][3][q_vector]);
+        }
+        _mm512_storeu_pd(E[c] + k, on_a);
+        _mm512_storeu_pd(E[c] + nb + k, on_b);
+        _mm512_storeu_pd(E[c] + 2 * static_cast<std::ptrdiff_t>(nb) + k, on_c);
+        _mm512_storeu_pd(E[c] + 3 * static_cast<std::ptrdiff_t>(nb) + k, on_d);
+      }
+    }
+#endif
+    for (int q = q_vector; q < nk; ++q) {
       const int k = k0 + q;
       const Vec3 half_mid = mid_sites ? w.fsite[nv + k] * 0.5 : Vec3{};
       const Vec3 bond{fb[0][q], fb[1][q], fb[2][q]};
-      Vec3* ef = &w.edge_force[4 * static_cast<std::size_t>(k)];
+      Vec3 ef[4];
       if (kb > 0) {
         const auto hinge = [&](int v) { return Vec3{fh[0][v][q], fh[1][v][q], fh[2][v][q]}; };
         ef[0] = bond + half_mid + hinge(0);
@@ -359,6 +427,10 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
         ef[0] = bond + half_mid;
         ef[1] = -bond + half_mid;
         ef[2] = ef[3] = Vec3{};
+      }
+      for (int slot = 0; slot < 4; ++slot) {
+        const std::ptrdiff_t at = slot * static_cast<std::ptrdiff_t>(nb) + k;
+        E[0][at] = ef[slot].x, E[1][at] = ef[slot].y, E[2][at] = ef[slot].z;
       }
     }
   }
@@ -375,7 +447,8 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   for (int i = 0; i < nv; ++i) {
     Vec3 f = sites ? w.fsite[i] : Vec3{};
     for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e)
-      f += w.edge_force[top.vertex_hinge_slot[e]];
+      f += Vec3{w.edge_force[0][top.vertex_hinge_slot[e]], w.edge_force[1][top.vertex_hinge_slot[e]],
+                w.edge_force[2][top.vertex_hinge_slot[e]]};
     if (traction != 0.0) {
       Vec3 p{};
       for (int e = top.vertex_tri_offset[i]; e < top.vertex_tri_offset[i + 1]; ++e) p += w.tri_area_vector[top.vertex_tri[e]];

@@ -267,7 +267,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.tri_area_vector.resize(m.top.triangles.size());
     w.tri_area.resize(m.top.triangles.size());
     w.fw.resize(nv);
-    w.edge_force.resize(4 * nb);
+    for (auto& e : w.edge_force) e.resize(4 * nb);
     shared.transfer_rate_max = 0.0;
   }
   team.sync();

@@ -82,9 +82,10 @@ struct Workspace {
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros
   // per bond k, the forces on the vertices of hinges[k] = (a, b, c, d), a-b being the bond: its
-  // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N]. Entry
-  // 4k + s is slot s of hinge k, the numbering of Topology::vertex_hinge_slot.
-  std::vector<Vec3> edge_force;
+  // tension and damping, half the wall-fluid force on its midpoint site, its hinge [N], as x, y
+  // and z arrays. Entry s nb + k (nb bonds) is slot s of hinge k, the numbering of
+  // Topology::vertex_hinge_slot: one slot's entries for consecutive bonds are adjacent.
+  std::vector<double> edge_force[3];
   std::vector<Vec3> tri_area_vector;  // per wall triangle: outward normal times area [m^2]
   std::vector<double> tri_area;       // per wall triangle: area [m^2]
   CellList fluid_cells, site_cells;

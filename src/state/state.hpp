@@ -17,8 +17,8 @@ struct WallTopology {
   std::vector<double> bond_area;              // A_b: a third of the two adjacent triangles' area [m^2]
   /// Bending element per bond: {a, b, c, d}: triangles (a, b, c) and (b, a, d), both outward.
   std::vector<std::array<int, 4>> hinges;
-  // vertex -> (hinge * 4 + slot) entries (CSR); slots 0 and 1 of hinge k are bond k's ends, so
-  // these also list every vertex's bonds
+  // vertex -> (slot * n_bonds + hinge) entries (CSR), in increasing hinge and slot order; slots
+  // 0 and 1 of hinge k are bond k's ends, so these also list every vertex's bonds
   std::vector<int> vertex_hinge_offset, vertex_hinge_slot;
   // vertex -> incident triangles, in increasing order (CSR)
   std::vector<int> vertex_tri_offset, vertex_tri;
