@@ -27,7 +27,7 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
       w.inv_rho[i] = ir;
       w.p_over_rho2[i] = P * ir * ir;
 #ifdef CELLDRY_KERNEL_AVX512
-      w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, w.p_over_rho2[i], s.vf[i].x, s.vf[i].y, s.vf[i].z, ir, s.mass[i]}};
+      w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, w.p_over_rho2[i], s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
 #endif
     }
   }
@@ -70,9 +70,9 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
                 half = _mm512_set1_pd(0.5), inv_h = _mm512_set1_pd(dW.inv_h), coef = _mm512_set1_pd(dW.c),
                 support2 = _mm512_set1_pd(dW.support2);
   __m512d ax = zero, ay = zero, az = zero, drho = zero;
-  // per step, the first cache lines of the eight second particles' records (FluidRecord), one
-  // vector each, are transposed into one vector per field: lane l of field c is field c of lane
-  // l's particle; the masses come from the second lines, one load each
+  // per step, the eight second particles' records (FluidRecord), one vector each, are transposed
+  // into one vector per field: lane l of field c is field c of lane l's particle; the masses are
+  // eight scalar loads (a gather instruction was slower here: 0.319 against 0.329 ms per step)
   const __m512i lo2 = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), hi2 = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
   const __m512i lo4 = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11), hi4 = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
   const double* rec = w.fluid_record[0].v;
@@ -81,7 +81,7 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
     const __mmask8 pair = _mm256_cmpgt_epi32_mask(len, _mm256_set1_epi32(k));
     const int* js = &L.ff_slot_j[s0];
     __m512d row[G];
-    for (int lane = 0; lane < G; ++lane) row[lane] = _mm512_load_pd(rec + 16 * static_cast<std::ptrdiff_t>(js[lane]));
+    for (int lane = 0; lane < G; ++lane) row[lane] = _mm512_load_pd(rec + 8 * static_cast<std::ptrdiff_t>(js[lane]));
     __m512d t1[G], t2[G];
     for (int p = 0; p < G; p += 2) t1[p] = _mm512_unpacklo_pd(row[p], row[p + 1]), t1[p + 1] = _mm512_unpackhi_pd(row[p], row[p + 1]);
     // t1[p] = fields 0 2 4 6 of lanes p, p+1; t1[p+1] = fields 1 3 5 7
@@ -112,7 +112,7 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
     const __m512d cy = _mm512_sub_pd(_mm512_mul_pd(vy, a), _mm512_mul_pd(gy, b));
     const __m512d cz = _mm512_sub_pd(_mm512_mul_pd(vz, a), _mm512_mul_pd(gz, b));
     const __m512d sv = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(vx, gx), _mm512_mul_pd(vy, gy)), _mm512_mul_pd(vz, gz));
-    const auto mass_of = [&](int lane) { return rec[16 * static_cast<std::ptrdiff_t>(js[lane]) + 8]; };
+    const auto mass_of = [&](int lane) { return s.mass[js[lane]]; };
     const __m512d mj = _mm512_setr_pd(mass_of(0), mass_of(1), mass_of(2), mass_of(3), mass_of(4), mass_of(5), mass_of(6), mass_of(7));
     ax = _mm512_mask_add_pd(ax, pair, ax, _mm512_mul_pd(cx, mj));
     ay = _mm512_mask_add_pd(ay, pair, ay, _mm512_mul_pd(cy, mj));

@@ -50,12 +50,11 @@ struct NeighbourLists {
   long builds = 0;
 };
 
-/// One fluid particle's values that the AVX-512 SPH kernel reads per pair, so that it loads one
-/// record per pair instead of gathering nine arrays: in the first cache line x, y, z, P/rho^2,
-/// vx, vy, vz, 1/rho (one vector, which the kernel transposes with seven others), in the second
-/// the mass, then unused space.
+/// One fluid particle's values that the AVX-512 SPH kernel reads per pair, in one cache line, so
+/// that it loads one vector per pair (and transposes eight) instead of gathering eight arrays:
+/// x, y, z, P/rho^2, vx, vy, vz, 1/rho. (The mass, the ninth value, it loads from State::mass.)
 struct alignas(64) FluidRecord {
-  double v[16];
+  double v[8];
 };
 
 /// Scalars the threads of the force region share (scratch; see compute_forces_in_team).
