@@ -38,7 +38,7 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
 
 #ifdef CELLDRY_KERNEL_AVX512
 // GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -Wmaybe-uninitialized
-// reports as a use of an uninitialised value (GCC bug 105593, fixed in GCC 13).
+// reports as a use of an uninitialised value (a false positive: GCC bug 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 /// The pairs of one group of rows (NeighbourLists::ff_slot_j) side by side, one row per lane of
