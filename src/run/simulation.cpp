@@ -110,6 +110,15 @@ void Simulation::step() {
   TeamBarrier barrier;
   bool forces_done = false;
   Clock::time_point kick_start{};
+  // the forces, then (when they are done) the second half kick; forces_done tells the caller
+  const auto forces_and_kick = [&](const Team& team) {
+    const bool done = compute_forces_in_team(m_, s_, w_, team, ForceSwitches{}, imposed_);
+    if (done) {
+      if (team.rank == 0) kick_start = Clock::now();
+      second_half_kick();
+    }
+    if (team.rank == 0) forces_done = done;
+  };
 #pragma omp parallel
   {
     const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
@@ -136,26 +145,13 @@ void Simulation::step() {
       update_smoothing_length();
     }
     team.sync();
-    const bool done = compute_forces_in_team(m_, s_, w_, team, ForceSwitches{}, imposed_);
-    if (done) {
-      if (team.rank == 0) kick_start = Clock::now();
-      second_half_kick();
-    }
-    if (team.rank == 0) forces_done = done;
+    forces_and_kick(team);
   }
   if (!forces_done) {
     rebuild_expired_lists(m_, s_, w_);
     TeamBarrier barrier2;
 #pragma omp parallel
-    {
-      const Team team{barrier2, omp_get_num_threads(), omp_get_thread_num()};
-      const bool done = compute_forces_in_team(m_, s_, w_, team, ForceSwitches{}, imposed_);
-      if (done) {
-        if (team.rank == 0) kick_start = Clock::now();
-        second_half_kick();
-      }
-      if (team.rank == 0) forces_done = done;
-    }
+    forces_and_kick(Team{barrier2, omp_get_num_threads(), omp_get_thread_num()});
     // nothing has moved since the rebuild, so the test cannot fail again
     if (!forces_done) throw std::logic_error("the Verlet lists expired right after their rebuild");
   }
