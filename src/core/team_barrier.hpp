@@ -8,6 +8,8 @@
 #pragma once
 #include <atomic>
 
+#include <omp.h>
+
 namespace celldry {
 
 class TeamBarrier {
@@ -55,6 +57,8 @@ struct Team {
   TeamBarrier& barrier;
   int size, rank;
   void sync() const { barrier.wait(size); }
+  /// The calling thread's view, inside a parallel region whose threads share `barrier`.
+  static Team current(TeamBarrier& barrier) { return {barrier, omp_get_num_threads(), omp_get_thread_num()}; }
 };
 
 }  // namespace celldry

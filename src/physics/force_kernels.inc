@@ -172,7 +172,7 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team)
   // not depend on who computes them.
   constexpr int G = NeighbourLists::kLanes;
   const int n_groups = (n + G - 1) / G;
-  const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+  const int nt = team.size, t = team.rank;
   const auto group_at = [&](int k) {
     const long target = static_cast<long>(L.ff_group_offset[n_groups]) * k / nt;
     return static_cast<int>(std::lower_bound(L.ff_group_offset.begin(), L.ff_group_offset.begin() + n_groups, target) -

@@ -303,7 +303,7 @@ void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwi
     bool done = false;
 #pragma omp parallel
     {
-      const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
+      const Team team = Team::current(barrier);
       const bool ok = compute_forces_in_team(m, s, w, team, sw, imposed);
       if (team.rank == 0) done = ok;
     }

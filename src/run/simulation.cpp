@@ -121,7 +121,7 @@ void Simulation::step() {
   };
 #pragma omp parallel
   {
-    const Team team{barrier, omp_get_num_threads(), omp_get_thread_num()};
+    const Team team = Team::current(barrier);
 #pragma omp for schedule(static) nowait
     for (int i = 0; i < nf; ++i) {
       s_.vf[i] += w_.af[i] * (0.5 * dt);
@@ -151,7 +151,7 @@ void Simulation::step() {
     rebuild_expired_lists(m_, s_, w_);
     TeamBarrier barrier2;
 #pragma omp parallel
-    forces_and_kick(Team{barrier2, omp_get_num_threads(), omp_get_thread_num()});
+    forces_and_kick(Team::current(barrier2));
     // nothing has moved since the rebuild, so the test cannot fail again
     if (!forces_done) throw std::logic_error("the Verlet lists expired right after their rebuild");
   }
