@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cfenv>
 #include <cstring>
 #include <random>
 #include <string>
@@ -188,6 +189,33 @@ TEST(Forces, IdenticalForEveryKernelInstructionSet) {
         EXPECT_EQ(first_difference(a.vw, b.vw), -1);
       }
     }
+  }
+  set_kernel_isa(before_isa);
+  omp_set_num_threads(before_threads);
+}
+
+// No kernel forms an invalid operation (0/0, sqrt of a negative, inf - inf) or a division by zero
+// on a healthy state, so that a run with floating-point exceptions trapped (a common way to hunt a
+// NaN) does not stop in the kernels. The AVX-512 SPH kernel's padding lanes once computed 0/0,
+// masked out. One thread: the flags are per thread, and this one reads the main thread's.
+TEST(Forces, NoKernelRaisesAnInvalidOperationOrADivisionByZero) {
+  const KernelIsa before_isa = kernel_isa();
+  const int before_threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
+  for (const KernelIsa isa : supported_isas()) {
+    SCOPED_TRACE(isa_name(isa));
+    set_kernel_isa(isa);
+    Workspace w;
+    compute_forces(m, s, w);  // builds the lists (outside the flags' window: std::sort etc.)
+    std::feclearexcept(FE_ALL_EXCEPT);
+    compute_forces(m, s, w);
+    const int raised = std::fetestexcept(FE_INVALID | FE_DIVBYZERO);
+    EXPECT_EQ(raised & FE_INVALID, 0) << "invalid operation";
+    EXPECT_EQ(raised & FE_DIVBYZERO, 0) << "division by zero";
   }
   set_kernel_isa(before_isa);
   omp_set_num_threads(before_threads);

@@ -98,7 +98,11 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
     const __m512d yj = _mm512_permutex2var_pd(t2[2], lo4, t2[6]), vyj = _mm512_permutex2var_pd(t2[2], hi4, t2[6]);
     const __m512d pr2j = _mm512_permutex2var_pd(t2[3], lo4, t2[7]), irj = _mm512_permutex2var_pd(t2[3], hi4, t2[7]);
     const __m512d dx = _mm512_sub_pd(xix, xj), dy = _mm512_sub_pd(xiy, yj), dz = _mm512_sub_pd(xiz, zj);
-    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    // padding lanes (the row's own particle: r^2 = 0) take r^2 = (2h)^2 instead, so that they
+    // compute F = 0 and form no 0/0 (a run with floating-point exceptions trapped would stop there)
+    const __m512d r2 = _mm512_mask_mov_pd(
+        support2, pair,
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz)));
     // F = dW.over_r(r2)
     const __m512d r = _mm512_sqrt_pd(r2);
     const __m512d q = _mm512_mul_pd(r, inv_h);
