@@ -3,7 +3,8 @@
 // set (core/isa.hpp), inside a namespace of that name: baseline, then under
 // `#pragma GCC target("avx2")`, then under an AVX-512 target. It therefore includes no headers; it
 // sees those of forces.cpp. In the AVX-512 copy CELLDRY_KERNEL_AVX512 is defined, and the parts
-// under it (the SPH kernel's eight rows side by side, the wall's gather and edge-force stores)
+// under it (the SPH kernel's eight rows side by side, the triangles' area vectors eight at a time,
+// the wall's gather and edge-force stores)
 // replace plain loops with intrinsics. All copies give the same result bits (test
 // Forces.IdenticalForEveryKernelInstructionSet).
 
@@ -280,11 +281,40 @@ void wall_fluid(const Model& m, const State& s, Workspace& w, const Team& team) 
   team.sync();
 }
 
+#ifdef CELLDRY_KERNEL_AVX512
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593, as above
+#endif
 /// Area vector (outward normal times area) of every wall triangle, and their total area.
 void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const Team& team) {
   const int nt = static_cast<int>(m.top.triangles.size());
+  int k_vector = 0;  // the triangles before it are done eight at a time
+#ifdef CELLDRY_KERNEL_AVX512
+  // the same operations as the loop below, lane by lane: cross(b - a, c - a) * 0.5 and its norm
+  k_vector = nt / 8 * 8;
 #pragma omp for schedule(static) nowait
-  for (int k = 0; k < nt; ++k) {
+  for (int block = 0; block < nt / 8; ++block) {
+    const int k = 8 * block;
+    const int* corners = m.top.triangles[k].data();  // 3 vertices per triangle, 8 triangles
+    __m512d a[3], b[3], c[3];
+    load_eight_vec3(s.xw.data(), corners, 3, a);
+    load_eight_vec3(s.xw.data(), corners + 1, 3, b);
+    load_eight_vec3(s.xw.data(), corners + 2, 3, c);
+    __m512d e1[3], e2[3];
+    for (int d = 0; d < 3; ++d) e1[d] = _mm512_sub_pd(b[d], a[d]), e2[d] = _mm512_sub_pd(c[d], a[d]);
+    const __m512d half = _mm512_set1_pd(0.5);
+    const __m512d nx = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(e1[1], e2[2]), _mm512_mul_pd(e1[2], e2[1])), half);
+    const __m512d ny = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(e1[2], e2[0]), _mm512_mul_pd(e1[0], e2[2])), half);
+    const __m512d nz = _mm512_mul_pd(_mm512_sub_pd(_mm512_mul_pd(e1[0], e2[1]), _mm512_mul_pd(e1[1], e2[0])), half);
+    _mm512_storeu_pd(&w.tri_area[k], _mm512_sqrt_pd(_mm512_add_pd(
+                                          _mm512_add_pd(_mm512_mul_pd(nx, nx), _mm512_mul_pd(ny, ny)), _mm512_mul_pd(nz, nz))));
+    alignas(64) double n[3][8];
+    _mm512_store_pd(n[0], nx), _mm512_store_pd(n[1], ny), _mm512_store_pd(n[2], nz);
+    for (int l = 0; l < 8; ++l) w.tri_area_vector[k + l] = Vec3{n[0][l], n[1][l], n[2][l]};
+  }
+#endif
+#pragma omp for schedule(static) nowait
+  for (int k = k_vector; k < nt; ++k) {
     const auto& t = m.top.triangles[k];
     w.tri_area_vector[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
     w.tri_area[k] = norm(w.tri_area_vector[k]);
@@ -297,6 +327,9 @@ void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const T
   }
   team.sync();
 }
+#ifdef CELLDRY_KERNEL_AVX512
+#pragma GCC diagnostic pop
+#endif
 
 void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed, const Team& team) {
   const auto& top = m.top;
