@@ -27,10 +27,11 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
     w.pressure[i] = P;
     if (sph) {
       const double ir = 1.0 / s.rho[i];
+#ifdef CELLDRY_KERNEL_AVX512
+      w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, P * ir * ir, s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
+#else
       w.inv_rho[i] = ir;
       w.p_over_rho2[i] = P * ir * ir;
-#ifdef CELLDRY_KERNEL_AVX512
-      w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, w.p_over_rho2[i], s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
 #endif
     }
   }
@@ -60,8 +61,8 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
   for (int lane = 0; lane < G; ++lane) {
     const int i = std::min(g * G + lane, n - 1);  // lanes past the last row repeat it, with no pairs
     for (int c = 0; c < 3; ++c) xi[c][lane] = X[3 * i + c], vi[c][lane] = V[3 * i + c];
-    pi_rho2[lane] = w.p_over_rho2[i];
-    visc_i[lane] = two_mu * w.inv_rho[i];
+    pi_rho2[lane] = w.fluid_record[i].v[3];
+    visc_i[lane] = two_mu * w.fluid_record[i].v[7];
     mi[lane] = s.mass[i];
     length[lane] = g * G + lane < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
   }

@@ -248,14 +248,14 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.dmass.resize(nf);
     w.pressure.resize(nf);
     if (sph) {
-      w.p_over_rho2.resize(nf);
-      w.inv_rho.resize(nf);
       for (auto& c : w.ff_second_acc) c.resize(L.ff_slot_j.size());
       w.ff_second_drho.resize(L.ff_slot_j.size());
       // the scratch of one kernel or the other (kernel_isa() may change between calls)
       if (kernel_isa() == KernelIsa::avx512) {
         w.fluid_record.resize(nf);
       } else {
+        w.p_over_rho2.resize(nf);
+        w.inv_rho.resize(nf);
         w.ff_pair_scratch.resize(L.ff.size());
       }
     }

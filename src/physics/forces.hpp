@@ -67,8 +67,8 @@ struct Workspace {
   std::vector<Vec3> af;        // fluid acceleration [m/s^2]
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
   std::vector<double> drho, dmass;
-  std::vector<double> p_over_rho2, inv_rho;  // per fluid particle: pressure / rho^2 and 1 / rho (scratch)
-  std::vector<FluidRecord> fluid_record;       // per fluid particle (scratch of the AVX-512 kernel)
+  std::vector<double> p_over_rho2, inv_rho;  // per fluid particle: P/rho^2 and 1/rho (scratch of the baseline and AVX2 kernels)
+  std::vector<FluidRecord> fluid_record;       // per fluid particle, with P/rho^2 and 1/rho (scratch of the AVX-512 kernel)
   // per fluid-fluid pair slot (NeighbourLists::ff_slot_j) of pair (i, j): mi C_ij, minus the
   // pair's acceleration of its second particle j, as x, y and z arrays; and mi S_ij, the pair's
   // drho/dt of j (scratch; C and S as in fluid_fluid)
