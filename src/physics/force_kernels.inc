@@ -39,10 +39,6 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_o
 }
 
 #ifdef CELLDRY_KERNEL_AVX512
-// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -Wmaybe-uninitialized
-// reports as a use of an uninitialised value (a false positive: GCC bug 105593).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 /// The pairs of one group of rows (NeighbourLists::ff_slot_j) side by side, one row per lane of
 /// an AVX-512 vector: step k takes the k-th pair of each row. Each lane does, in the same order,
 /// the IEEE operations of the scalar code below (no contraction into FMA: -ffp-contract=off, and
@@ -61,8 +57,8 @@ void fluid_fluid_group(int g, int n, const law::CubicSpline::Derivative& dW, dou
   for (int lane = 0; lane < G; ++lane) {
     const int i = std::min(g * G + lane, n - 1);  // lanes past the last row repeat it, with no pairs
     for (int c = 0; c < 3; ++c) xi[c][lane] = X[3 * i + c], vi[c][lane] = V[3 * i + c];
-    pi_rho2[lane] = w.fluid_record[i].v[3];
-    visc_i[lane] = two_mu * w.fluid_record[i].v[7];
+    pi_rho2[lane] = w.fluid_record[i].v[3];  // P/rho^2 (FluidRecord's fields)
+    visc_i[lane] = two_mu * w.fluid_record[i].v[7];  // 1/rho
     mi[lane] = s.mass[i];
     length[lane] = g * G + lane < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
   }
@@ -159,7 +155,6 @@ inline void load_eight_vec3(const Vec3* v, const int* index, int stride, __m512d
   out[1] = _mm512_shuffle_f64x2(xy03, xy47, 0xEE);
   out[2] = _mm512_shuffle_f64x2(z03, z47, 0x44);
 }
-#pragma GCC diagnostic pop
 #endif
 
 void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
@@ -282,10 +277,6 @@ void wall_fluid(const Model& m, const State& s, Workspace& w, const Team& team) 
   team.sync();
 }
 
-#ifdef CELLDRY_KERNEL_AVX512
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC bug 105593, as above
-#endif
 /// Area vector (outward normal times area) of every wall triangle, and their total area.
 void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const Team& team) {
   const int nt = static_cast<int>(m.top.triangles.size());
@@ -328,9 +319,6 @@ void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const T
   }
   team.sync();
 }
-#ifdef CELLDRY_KERNEL_AVX512
-#pragma GCC diagnostic pop
-#endif
 
 void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed, const Team& team) {
   const auto& top = m.top;

@@ -49,11 +49,18 @@ namespace avx2 {
 #pragma GCC pop_options
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512vl,avx512dq,avx512bw,avx512cd,prefer-vector-width=512")
+// GCC 12's AVX-512 intrinsics start from _mm512_undefined_pd(), which -Wmaybe-uninitialized
+// reports as a use of an uninitialised value wherever they are inlined (a false positive: GCC bug
+// 105593). It is silenced for this copy only: the baseline and AVX2 copies compile the same
+// plain code and still report a real one.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 namespace avx512 {
 #define CELLDRY_KERNEL_AVX512 1  // the .inc's intrinsics paths
 #include "physics/force_kernels.inc"
 #undef CELLDRY_KERNEL_AVX512
 }  // namespace avx512
+#pragma GCC diagnostic pop
 #pragma GCC pop_options
 #define CELLDRY_HAVE_X86_KERNELS 1
 #endif
