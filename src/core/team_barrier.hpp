@@ -6,7 +6,9 @@
 // 10-20 us (docs/performance.md). This barrier makes no system call unless a thread has waited
 // so long that it went to sleep.
 #pragma once
+#include <algorithm>
 #include <atomic>
+#include <utility>
 
 #include <omp.h>
 
@@ -57,6 +59,26 @@ struct Team {
   TeamBarrier& barrier;
   int size, rank;
   void sync() const { barrier.wait(size); }
+  /// This thread's block [first, second) of n items: `size` contiguous blocks in rank order, the
+  /// first n % size of them one item longer.
+  std::pair<int, int> block(int n) const {
+    const int q = n / size, extra = n % size;
+    const int lo = rank * q + std::min(rank, extra);
+    return {lo, lo + q + (rank < extra ? 1 : 0)};
+  }
+  /// Runs body(lo, hi) on each thread's block(n), one thread after another in rank order, with a
+  /// sync after each turn (so every thread has passed the last one on return). A sum carried
+  /// from turn to turn through shared variables adds its items in index order, the bits of one
+  /// serial loop for any team size, while each thread reads only its own block: no thread reads
+  /// the lines another just wrote, as one thread summing everything would.
+  template <class Body>
+  void in_rank_order(int n, Body&& body) const {
+    const auto [lo, hi] = block(n);
+    for (int turn = 0; turn < size; ++turn) {
+      if (turn == rank) body(lo, hi);
+      sync();
+    }
+  }
   /// The calling thread's view, inside a parallel region whose threads share `barrier`.
   static Team current(TeamBarrier& barrier) { return {barrier, omp_get_num_threads(), omp_get_thread_num()}; }
 };

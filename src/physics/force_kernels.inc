@@ -312,12 +312,12 @@ void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const T
     w.tri_area[k] = norm(w.tri_area_vector[k]);
   }
   team.sync();
-  if (team.rank == 0) {
-    double a = 0;
-    for (double x : w.tri_area) a += x;  // serial, in triangle order: the same sum for any thread count
+  // the total in triangle order, each thread its block in turn: the same sum for any team size
+  team.in_rank_order(nt, [&](int lo, int hi) {
+    double a = team.rank == 0 ? 0.0 : w.wall_area;
+    for (int k = lo; k < hi; ++k) a += w.tri_area[k];
     w.wall_area = a;
-  }
-  team.sync();
+  });
 }
 
 void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPressure& imposed, const Team& team) {

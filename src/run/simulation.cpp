@@ -51,15 +51,28 @@ Simulation::Simulation(Model model, State state) : m_(std::move(model)), s_(std:
   tri_area0_ = w_.tri_area;  // the force evaluation measured every triangle
 }
 
-void Simulation::update_smoothing_length() {
-  if (!m_.p.smoothing_follows_diameter) { s_.h = m_.h0; return; }
-  Vec3 c{};
-  for (const auto& x : s_.xw) c += x;
-  c = c / s_.n_wall();
-  double r = 0;
-  for (const auto& x : s_.xw) r += norm(x - c);
-  r /= s_.n_wall();
-  s_.h = m_.h0 * r / m_.R0;  // D/D0 with D0 the initial diameter 2 R0
+void Simulation::update_smoothing_length(const Team& team) {
+  if (!m_.p.smoothing_follows_diameter) {
+    if (team.rank == 0) s_.h = m_.h0;
+    return;
+  }
+  // h0 D/D0, D/D0 the wall's mean distance from its centroid over R0 (D0 the initial diameter
+  // 2 R0). Both sums add the vertices in index order, each thread its own block in turn (the
+  // block its drift wrote), so h has the same bits for any team size.
+  const int nv = s_.n_wall();
+  auto& sum = smoothing_sums_;
+  team.in_rank_order(nv, [&](int lo, int hi) {
+    Vec3 c = team.rank == 0 ? Vec3{} : sum.position;
+    for (int i = lo; i < hi; ++i) c += s_.xw[i];
+    sum.position = c;
+  });
+  const Vec3 c = sum.position / nv;
+  team.in_rank_order(nv, [&](int lo, int hi) {
+    double r = team.rank == 0 ? 0.0 : sum.distance;
+    for (int i = lo; i < hi; ++i) r += norm(s_.xw[i] - c);
+    sum.distance = r;
+  });
+  if (team.rank == 0) s_.h = m_.h0 * (sum.distance / nv) / m_.R0;
 }
 
 void Simulation::update_drying() {
@@ -70,7 +83,8 @@ void Simulation::update_drying() {
 }
 
 void Simulation::refresh_forces() {
-  update_smoothing_length();
+  TeamBarrier barrier;
+  update_smoothing_length(Team{barrier, 1, 0});
   compute_forces(m_, s_, w_, ForceSwitches{}, imposed_);
 }
 
@@ -127,10 +141,12 @@ void Simulation::step() {
       s_.vf[i] += w_.af[i] * (0.5 * dt);
       s_.xf[i] += s_.vf[i] * dt;
     }
-#pragma omp for schedule(static) nowait
-    for (int i = 0; i < nv; ++i) {
-      s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
-      s_.xw[i] += s_.vw[i] * dt;
+    {
+      const auto [lo, hi] = team.block(nv);  // the blocks update_smoothing_length reads
+      for (int i = lo; i < hi; ++i) {
+        s_.vw[i] += w_.fw[i] * (0.5 * dt * inv_mw);
+        s_.xw[i] += s_.vw[i] * dt;
+      }
     }
     team.sync();
     if (team.rank == 0) {
@@ -142,8 +158,8 @@ void Simulation::step() {
       ++s_.step;
       update_drying();
       w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
-      update_smoothing_length();
     }
+    update_smoothing_length(team);
     team.sync();
     forces_and_kick(team);
   }

@@ -127,7 +127,9 @@ class Simulation {
   }
 
  private:
-  void update_smoothing_length();
+  /// s.h from the wall's current size (when it follows the diameter); every thread of the team
+  /// calls it.
+  void update_smoothing_length(const Team& team);
   void update_drying();
   Model m_;
   State s_;
@@ -135,6 +137,10 @@ class Simulation {
   ImposedPressure imposed_;
   std::vector<double> tri_area0_;
   double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
+  struct {
+    Vec3 position;         // sum of the wall's positions [m]
+    double distance = 0;   // sum of their distances from the centroid [m]
+  } smoothing_sums_;       // update_smoothing_length's sums, shared by the team's threads
   std::int64_t observe_every_ = 0;
   std::function<void(const Simulation&)> observer_;
   std::int64_t checkpoint_every_ = 0;
