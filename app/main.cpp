@@ -374,8 +374,8 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
   int paper_jobs = 0;
   paper->add_option("--jobs", paper_jobs,
-                    "cells (and alternative runs) run at once, sharing the OpenMP threads (7 threads, 3 jobs: 3, 2 and 2; default 0: the "
-                    "threads, at most 4)" + jobs_same)
+                    "states run at once (of any cell: a cell's dried states start once its fresh state is done; and the alternative "
+                    "runs), sharing the OpenMP threads (7 threads, 3 jobs: 3, 2 and 2; default 0: the threads, at most 4)" + jobs_same)
       ->check(CLI::Range(0, 4096));
   std::string paper_states = "1,0.9,0.7,0.5,0.3,0.1";
   paper->add_option("--states", paper_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1); Table 3 needs 0.1");

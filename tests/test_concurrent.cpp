@@ -1,5 +1,6 @@
 // Work items side by side (run/concurrent.hpp): each runs once, on a team of the asked size, and
-// a failure stops the rest and is reported; the threads are shared with nothing left over.
+// a failure stops the rest and is reported; the threads are shared with nothing left over. A
+// TaskPool's items may add items and wait for them, and start by priority, then in order.
 #include <gtest/gtest.h>
 
 #include <omp.h>
@@ -100,4 +101,79 @@ TEST(Concurrent, NoItemsIsNothingToDo) {
   int calls = 0;
   for_each_concurrently(0, 4, 1, [&](int) { ++calls; });
   EXPECT_EQ(calls, 0);
+}
+
+namespace {
+/// The order in which items start on a pool of one worker: two "cells" (priority 2), each adding
+/// two "states" (priority 1) and waiting for them, and two "alternatives" (priority 0).
+std::vector<std::string> start_order_on_one_worker() {
+  TaskPool pool(1, 1);
+  std::mutex m;
+  std::vector<std::string> order;
+  const auto started = [&](const std::string& name) {
+    std::lock_guard<std::mutex> lock(m);
+    order.push_back(name);
+  };
+  pool.for_each(
+      4,
+      [&](int i) {
+        if (i >= 2) return started("a" + std::to_string(i - 2));
+        const std::string cell = "c" + std::to_string(i);
+        started(cell);
+        pool.for_each(2, [&](int k) { started(cell + "." + std::to_string(k)); }, [](int) { return 1; });
+        started(cell + " done");
+      },
+      [](int i) { return i < 2 ? 2 : 0; });
+  return order;
+}
+}  // namespace
+
+TEST(Concurrent, PoolItemsStartByPriorityThenInOrderAndAWaitingItemRunsOthers) {
+  // c0 waits for its states and its worker runs the best waiting item meanwhile: c1, which adds
+  // its own; the states then go in the order they were added, before the alternatives
+  EXPECT_EQ(start_order_on_one_worker(),
+            (std::vector<std::string>{"c0", "c1", "c0.0", "c0.1", "c1.0", "c1.1", "c1 done", "c0 done", "a0", "a1"}));
+}
+
+TEST(Concurrent, EveryNestedPoolItemRunsOnceAndItsCallerWaitsForIt) {
+  for (const int workers : {1, 2, 3}) {
+    SCOPED_TRACE(std::to_string(workers) + " workers");
+    TaskPool pool(workers, workers);
+    constexpr int n = 6, m = 5;
+    std::vector<std::atomic<int>> runs(n * m);
+    std::vector<int> finished_before_return(n, 0);
+    pool.for_each(n, [&](int i) {
+      pool.for_each(m, [&](int k) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        ++runs[i * m + k];
+      });
+      int done = 0;
+      for (int k = 0; k < m; ++k) done += runs[i * m + k].load();
+      finished_before_return[i] = done;
+    });
+    for (int j = 0; j < n * m; ++j) EXPECT_EQ(runs[j].load(), 1) << j;
+    for (int i = 0; i < n; ++i) EXPECT_EQ(finished_before_return[i], m) << i;
+  }
+}
+
+TEST(Concurrent, ANestedFailureStopsItsGroupAndReachesTheOuterCaller) {
+  TaskPool pool(1, 1);
+  std::vector<int> ran;
+  try {
+    pool.for_each(3, [&](int i) {
+      pool.for_each(
+          4,
+          [&](int k) {
+            ran.push_back(10 * i + k);
+            if (i == 1 && k == 1) throw std::runtime_error("state 1." + std::to_string(k));
+          },
+          [](int) { return 1; });  // before the outer items that wait
+    });
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "state 1.1");
+  }
+  // one worker: item 0's states, then item 1's up to the failed one; item 1's later states do not
+  // start, and item 1's failure stops item 2
+  EXPECT_EQ(ran, (std::vector<int>{0, 1, 2, 3, 10, 11}));
 }

@@ -191,7 +191,7 @@ TEST(Paper, SameFilesForAnyNumberOfJobs) {
   const fs::path one = run(1), two = run(2);
   // the report without its wall times (the first paragraph's and every table's last column)
   auto without_times = [](std::string text) {
-    text = std::regex_replace(text, std::regex(R"(Wall time: [0-9.]+ s in all \([0-9.]+ s)"), "Wall time: T");
+    text = std::regex_replace(text, std::regex(R"(Wall time: [0-9.]+ s in all \(the four series done after [0-9.]+ s)"), "Wall time: T");
     return std::regex_replace(text, std::regex(R"(\| [0-9]+\.[0-9] \|\n)"), "| T |\n");
   };
   EXPECT_EQ(without_times(read(one / "report.md")), without_times(read(two / "report.md")));

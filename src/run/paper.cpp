@@ -76,7 +76,7 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
   ck.dir_for = folders.dir_for;
   ck.every = out.checkpoint_every;
   ck.resume = out.resume;
-  return run_series(model, initial, xs, out.log, out.progress, hooks, &ck, out.jobs);
+  return run_series(model, initial, xs, out.log, out.progress, hooks, &ck, out.jobs, out.pool, out.pool_priority);
 }
 
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
@@ -190,61 +190,77 @@ PaperResult run_paper(const PaperOptions& opt) {
     State s;
     initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
   }
-  // the cells side by side, opt.jobs at a time, each on its share of the threads (the results are
-  // the same for any split: run/concurrent.hpp); they are stored and reported in Table 3's order
+  // The four series and the alternative readings are items of one pool of opt.jobs workers, each
+  // on its share of the threads (the results are the same for any split: run/concurrent.hpp). A
+  // cell's item runs its fresh state and then adds its dried states to the pool, so that the
+  // second worker does not idle while the longest cell finishes. Items start in the order: the
+  // cells' fresh states, the dried states, the alternatives (short coarse runs that fill the end).
+  // With jobs = 1 everything runs one after the other on all threads: the cells, then the
+  // alternatives. The cells are stored and reported in Table 3's order.
+  constexpr int kCellPriority = 2, kDriedPriority = 1, kAlternativePriority = 0;
   const int jobs = std::max(1, opt.jobs);
   const int threads = omp_get_max_threads();
   const bool concurrent = jobs > 1;
-  if (opt.log && concurrent) {
-    const auto teams = team_sizes(std::min<int>(jobs, static_cast<int>(t3.size())), threads);
-    opt.log(fmt::format("paper: up to {} cells at a time (and up to {} alternative runs), {} OpenMP threads shared as "
-                        "{} per cell; every line is marked with its cell",
-                        teams.size(), jobs, threads, fmt::join(teams, "/")));
-  }
-  std::vector<SeriesResult> series(t3.size());
-  for_each_concurrently(static_cast<int>(t3.size()), jobs, threads, [&](int c) {
-    const auto& row = t3[static_cast<std::size_t>(c)];
-    const ItemOutput io = item_output(opt, concurrent, row.cell);
-    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), io.log, io.progress, {}, opt.dump_every,
-                    opt.checkpoint_every, opt.resume};
-    series[static_cast<std::size_t>(c)] = write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so);
-  });
-  for (std::size_t c = 0; c < t3.size(); ++c) {
-    res.cells.emplace_back(t3[c].cell, std::move(series[c]));
-    res.all_ok = res.all_ok && res.cells.back().second.all_ok();
-  }
-  const double series_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (opt.log && concurrent)
+    opt.log(fmt::format("paper: up to {} states at a time, {} OpenMP threads shared as {} per state; every line is "
+                        "marked with its cell",
+                        jobs, threads, fmt::join(team_sizes(jobs, threads), "/")));
+  const std::unique_ptr<TaskPool> pool = concurrent ? std::make_unique<TaskPool>(jobs, threads) : nullptr;
 
   // alternative readings: fresh + X/X0 = 0.1 of every cell
   struct AltRow { std::string cell, label; Ratios q; double wall_time = 0; std::string stop; };
-  std::vector<AltRow> alt_rows;
-  if (opt.alternatives) {
-    struct AltItem { const Alternative* alt; const char* cell; };
-    std::vector<AltItem> items;
+  struct AltItem { const Alternative* alt; const char* cell; };
+  std::vector<AltItem> alt_items;
+  if (opt.alternatives)
     for (const auto& alt : paper_alternatives())
       for (const auto& row : t3)
         if (opt.alternative_cells.empty() ||
             std::find(opt.alternative_cells.begin(), opt.alternative_cells.end(), row.cell) != opt.alternative_cells.end())
-          items.push_back({&alt, row.cell});
-    alt_rows.resize(items.size());
-    for_each_concurrently(static_cast<int>(items.size()), jobs, threads, [&](int k) {
-      const auto& [alt, cell] = items[static_cast<std::size_t>(k)];
-      // marked with the cell and the reading's short name (its label before the --set values)
-      const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, {}", cell, alt->label.substr(0, alt->label.find(" ("))));
-      auto sets = opt.sets;
-      sets.insert(sets.end(), alt->sets.begin(), alt->sets.end());
-      Model m;
-      State s;
-      initialise(load_params(cell, sets), opt.alternatives_resolution, m, s);
-      const auto ta = std::chrono::steady_clock::now();
-      if (io.log) io.log(fmt::format("alternative reading '{}', {}:", alt->label, cell));
-      const auto pr = run_procedure(m, s, 0.1, io.log, io.progress);
-      AltRow ar{cell, alt->label, {}, 0, pr.target().outcome.stop_reason};
-      if (pr.dried) ar.q = ratios(pr.fresh, *pr.dried);
-      ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
-      alt_rows[static_cast<std::size_t>(k)] = ar;
-    });
+          alt_items.push_back({&alt, row.cell});
+  std::vector<AltRow> alt_rows(alt_items.size());
+
+  const int n_cells = static_cast<int>(t3.size());
+  std::vector<SeriesResult> series(t3.size());
+  std::vector<double> series_done(t3.size(), 0.0);  // when each cell's last state finished [s]
+  const auto run_cell = [&](int c) {
+    const auto& row = t3[static_cast<std::size_t>(c)];
+    const ItemOutput io = item_output(opt, concurrent, row.cell);
+    SeriesOutput so{(fs::path(opt.out_dir) / row.cell).string(), io.log, io.progress, {}, opt.dump_every,
+                    opt.checkpoint_every, opt.resume};
+    so.pool = pool.get();
+    so.pool_priority = kDriedPriority;
+    series[static_cast<std::size_t>(c)] = write_series(load_params(row.cell, opt.sets), opt.resolution, opt.states, so);
+    series_done[static_cast<std::size_t>(c)] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const auto run_alternative = [&](int k) {
+    const auto& [alt, cell] = alt_items[static_cast<std::size_t>(k)];
+    // marked with the cell and the reading's short name (its label before the --set values)
+    const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, {}", cell, alt->label.substr(0, alt->label.find(" ("))));
+    auto sets = opt.sets;
+    sets.insert(sets.end(), alt->sets.begin(), alt->sets.end());
+    Model m;
+    State s;
+    initialise(load_params(cell, sets), opt.alternatives_resolution, m, s);
+    const auto ta = std::chrono::steady_clock::now();
+    if (io.log) io.log(fmt::format("alternative reading '{}', {}:", alt->label, cell));
+    const auto pr = run_procedure(m, s, 0.1, io.log, io.progress);
+    AltRow ar{cell, alt->label, {}, 0, pr.target().outcome.stop_reason};
+    if (pr.dried) ar.q = ratios(pr.fresh, *pr.dried);
+    ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+    alt_rows[static_cast<std::size_t>(k)] = ar;
+  };
+  const int n_items = n_cells + static_cast<int>(alt_items.size());
+  const auto run_item = [&](int i) { i < n_cells ? run_cell(i) : run_alternative(i - n_cells); };
+  if (pool) {
+    pool->for_each(n_items, run_item, [&](int i) { return i < n_cells ? kCellPriority : kAlternativePriority; });
+  } else {
+    for (int i = 0; i < n_items; ++i) run_item(i);
   }
+  for (std::size_t c = 0; c < t3.size(); ++c) {
+    res.cells.emplace_back(t3[c].cell, std::move(series[c]));
+    res.all_ok = res.all_ok && res.cells.back().second.all_ok();
+  }
+  const double series_time = *std::max_element(series_done.begin(), series_done.end());
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // table3.csv
@@ -291,7 +307,7 @@ PaperResult run_paper(const PaperOptions& opt) {
     const Params apple = load_params("apple", opt.sets);
     const auto oo = outline_options(apple);
     rep += fmt::format(
-        "Resolution: {}. Wall time: {:.1f} s in all ({:.1f} s for the four series). Ratios are normalised by the "
+        "Resolution: {}. Wall time: {:.1f} s in all (the four series done after {:.1f} s). Ratios are normalised by the "
         "fresh state. Shape metrics: the cell's orthographic projection along x, y and z ({} outline, pixel = R0/{:g}, "
         "{:.3g} um for apple), averaged over the three views; ± is half the spread (max - min) over the views.\n\n",
         to_string(opt.resolution), res.wall_time, series_time, oo.method, apple.pixels_per_radius, oo.pixel * 1e6);

@@ -20,6 +20,8 @@ struct SeriesOutput {
   std::int64_t checkpoint_every = 50000;  // steps between checkpoints of a running state (0: none)
   bool resume = true;  // skip states finished in DIR earlier and continue an interrupted one
   int jobs = 1;  // dried states run at once, sharing the threads (run_series)
+  TaskPool* pool = nullptr;  // or: the dried states as items of this pool (run_series; `jobs` unused)
+  int pool_priority = 0;
 };
 
 /// Where each state of a series keeps its files, and which states write a trajectory.
@@ -63,9 +65,9 @@ struct PaperOptions {
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
   bool link_figures = true;  // report.md links the figures that `celldry plot` draws
-  /// Cells (and alternative runs) run at once, sharing omp_get_max_threads() threads
-  /// (run/concurrent.hpp: team_sizes); 1: one after the other on all threads. The results are the same for any
-  /// value; only the log's order and the wall times differ.
+  /// States (of any cell, and alternative runs) run at once, sharing omp_get_max_threads() threads
+  /// (run/concurrent.hpp: TaskPool, team_sizes); 1: one after the other on all threads. The results are the same
+  /// for any value; only the log's order and the wall times differ.
   int jobs = 1;
   LogFn log;
   ProgressFn progress;

@@ -81,7 +81,8 @@ StateResult run_checkpointed(Simulation& sim, double x, const std::string& label
 }  // namespace
 
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& xs, const LogFn& log,
-                        const ProgressFn& progress, const SeriesHooks& hooks, const CheckpointOptions* ck, int jobs) {
+                        const ProgressFn& progress, const SeriesHooks& hooks, const CheckpointOptions* ck, int jobs,
+                        TaskPool* pool, int pool_priority) {
   const auto t0 = std::chrono::steady_clock::now();
   SeriesResult r;
   r.n_fluid = initial.n_fluid();
@@ -110,7 +111,7 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     }
   }
   const int n_dried = static_cast<int>(dried.size());
-  for_each_concurrently(n_dried, jobs, omp_get_max_threads(), [&](int item) {
+  const auto run_dried = [&](int item) {
     const std::size_t k = dried[static_cast<std::size_t>(item)];
     const double x = xs[k];
     Simulation sim = base;
@@ -118,7 +119,12 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     if (hooks.before_state) hooks.before_state(sim, x);
     r.states[k] = run_checkpointed(sim, x, fmt::format("state X/X0={:g}", x), log, progress, ck);
     if (hooks.after_state) hooks.after_state(sim, r.states[k]);
-  });
+  };
+  if (pool) {
+    pool->for_each(n_dried, run_dried, [pool_priority](int) { return pool_priority; });
+  } else {
+    for_each_concurrently(n_dried, jobs, omp_get_max_threads(), run_dried);
+  }
   r.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

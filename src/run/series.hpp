@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "run/concurrent.hpp"
 #include "run/procedure.hpp"
 
 namespace celldry {
@@ -39,11 +40,15 @@ struct CheckpointOptions {
 
 /// Runs the fresh state on the caller's threads, then the dried states, up to `jobs` at a time
 /// (run/concurrent.hpp), sharing omp_get_max_threads() threads: they are independent, each
-/// starting from the fresh steady state. The results are the same for any `jobs`. With jobs > 1
-/// the hooks, `log` and `progress` are called from worker threads, for different states at once.
+/// starting from the fresh steady state. With a `pool`, the dried states are instead items of
+/// pool->for_each with priority `pool_priority` (`jobs` is not used), run by the pool's workers
+/// alongside its other work. The results are the same for any `jobs` or pool. With jobs > 1 or a
+/// pool the hooks, `log` and `progress` are called from worker threads, for different states at
+/// once.
 SeriesResult run_series(const Model& model, const State& initial, const std::vector<double>& states,
                         const LogFn& log = {}, const ProgressFn& progress = {}, const SeriesHooks& hooks = {},
-                        const CheckpointOptions* checkpoints = nullptr, int jobs = 1);
+                        const CheckpointOptions* checkpoints = nullptr, int jobs = 1, TaskPool* pool = nullptr,
+                        int pool_priority = 0);
 
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const Params& p);
