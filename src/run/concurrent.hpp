@@ -2,9 +2,10 @@
 //
 // A state of about 5,000 particles gains only 1.4-1.8x from a second thread (the per-step
 // synchronisation, docs/performance.md), while two independent states on one thread each gain
-// the full 2x. `paper` therefore runs its four cells (and its alternative readings) as work items
-// of for_each_concurrently. Results do not depend on it: every state is identical for any thread
-// count, so an item gives the same bits on one thread as on all of them.
+// the full 2x. `paper` therefore runs every state of its four cells (and its alternative readings)
+// as work items of one TaskPool, and `series --jobs` its dried states with for_each_concurrently.
+// Results do not depend on it: every state is identical for any thread count, so an item gives the
+// same bits on one thread as on all of them.
 #pragma once
 #include <condition_variable>
 #include <cstdint>
