@@ -69,6 +69,19 @@ void BM_StepPreset(benchmark::State& st) {
 }
 BENCHMARK(BM_StepPreset)->ArgsProduct({{0, 1, 2, 3}, {1, 2}})->ArgNames({"cell", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The same with the SPH pair forces in single precision (numerics.sph_precision = single).
+void BM_StepPresetSingleSph(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(1)));
+  auto sim = prepared(load_params(kCells[st.range(0)], {"numerics.sph_precision=single"}), Resolution::Paper, 2000);
+  st.SetLabel(kCells[st.range(0)]);
+  steps(st, *sim);
+}
+BENCHMARK(BM_StepPresetSingleSph)
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->ArgNames({"cell", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 /// Full step of the apple preset at the paper's resolution in its dried steady state at X/X0 = 0.1
 /// (Table 3's state), reached as `celldry run --moisture 0.1` does (the fresh steady state first):
 /// the contracted wall presses the fluid against it, and the wall-fluid pairs are about ten times

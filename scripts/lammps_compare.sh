@@ -3,7 +3,8 @@
 # package, built with its SPH package) and celldry on the same SPH-only workload, apple's fluid
 # inside apple's fixed wall particles (bench/bench_step.cpp: write_lammps_case and
 # BM_SphOnlyLammpsCase). Prints particle-steps/s of both and their ratio, for 1 and 2 cores, and
-# the same for one full celldry step of the apple preset (BM_StepPreset), issue 5's target.
+# the same for one full celldry step of the apple preset (BM_StepPreset), issue 5's target, in the
+# default double precision and with the SPH pair forces in single (BM_StepPresetSingleSph).
 #
 #   bash scripts/lammps_compare.sh            # STEPS=2000 REPETITIONS=3 by default
 #
@@ -73,27 +74,34 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 echo "LAMMPS $("$lmp" -h | sed -n 's/^Large-scale[^-]*- //p' | head -1 | sed 's/^ *//') at $lmp (MPI: $lammps_mpi)"
 # Two celldry figures: the same SPH-only workload, and one full celldry step of the apple preset
 # (every force field, mass transfer, integration), which is what issue 5's target compares.
-printf '%-6s %-12s %-14s %-8s %-16s %s\n' cores LAMMPS "celldry SPH" ratio "celldry full" ratio
+# The full step twice: the default (SPH pair forces in double) and numerics.sph_precision = single.
+printf '%-6s %-12s %-14s %-8s %-16s %-8s %-18s %s\n' cores LAMMPS "celldry SPH" ratio "celldry full" ratio \
+  "full, single SPH" ratio
 for cores in 1 2; do
   if [ "$cores" -gt 1 ] && [ "$lammps_mpi" = no ]; then
     echo "$cores      (LAMMPS was built without MPI: no $cores-core LAMMPS run; see the header of this script)"
     continue
   fi
-  l=(); c=(); f=()
+  l=(); c=(); f=(); g=()
   for _ in $(seq "$reps"); do
     l+=("$(lammps_rate "$cores")")
     c+=("$(celldry_rate BM_SphOnlyLammpsCase "$cores")")
     f+=("$(celldry_rate "BM_StepPreset/cell:0" "$cores")")
+    g+=("$(celldry_rate "BM_StepPresetSingleSph/cell:0" "$cores")")
   done
   lm="$(printf '%s\n' "${l[@]}" | median)"
   cm="$(printf '%s\n' "${c[@]}" | median)"
   fm="$(printf '%s\n' "${f[@]}" | median)"
-  printf '%-6s %-12s %-14s %-8.2f %-16s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
-    "$(python3 -c "print($cm / $lm)")" "$(printf '%.3g' "$fm")" "$(python3 -c "print($fm / $lm)")"
+  gm="$(printf '%s\n' "${g[@]}" | median)"
+  printf '%-6s %-12s %-14s %-8.2f %-16s %-8.2f %-18s %.2f\n' "$cores" "$(printf '%.3g' "$lm")" "$(printf '%.3g' "$cm")" \
+    "$(python3 -c "print($cm / $lm)")" "$(printf '%.3g' "$fm")" "$(python3 -c "print($fm / $lm)")" \
+    "$(printf '%.3g' "$gm")" "$(python3 -c "print($gm / $lm)")"
   echo "       each repetition: LAMMPS ${l[*]}"
   echo "         celldry SPH-only ${c[*]}; ratio $(ratios c)"
   echo "         celldry full step ${f[*]}; ratio $(ratios f)"
+  echo "         celldry full step, single-precision SPH ${g[*]}; ratio $(ratios g)"
 done
 echo "(particle-steps/s, medians of $reps repetitions; LAMMPS and celldry SPH-only: $steps steps each;"
-echo " celldry full step: the apple preset at the paper's resolution, BM_StepPreset; each repetition"
-echo " runs LAMMPS, then celldry's two cases)"
+echo " celldry full step: the apple preset at the paper's resolution, BM_StepPreset, and with"
+echo " numerics.sph_precision = single, BM_StepPresetSingleSph; each repetition runs LAMMPS, then"
+echo " celldry's three cases)"

@@ -22,6 +22,7 @@ celldry_test(test_membrane validation)
 celldry_test(test_cell long)
 celldry_test(test_series long)
 celldry_test(test_relaxation long)
+celldry_test(test_precision long)
 
 add_test(NAME cli_refuses_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)

@@ -111,87 +111,94 @@ TEST(Forces, WallFluidCouplingObeysNewtonsThirdLaw) {
 }
 
 TEST(Forces, IdenticalForOneTwoAndThreeThreads) {
-  Model m;
-  State s;
-  initialise(load_params("apple"), Resolution::Coarse, m, s);
-  auto run = [&](int threads, bool damped) {
-    omp_set_num_threads(threads);
-    State start = s;
-    start.damped = damped;  // the relaxation stage: velocity damping and the capped faster mass transfer
-    Simulation sim(m, start);
-    for (int k = 0; k < 300; ++k) sim.step();
-    return sim.state();
-  };
-  const int before = omp_get_max_threads();
-  for (const bool damped : {false, true}) {
-    SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
-    const State a = run(1, damped);
-    for (const int threads : {2, 3}) {
-      SCOPED_TRACE(threads);
-      const State b = run(threads, damped);
-      for (int i = 0; i < a.n_fluid(); ++i) {
-        EXPECT_EQ(a.xf[i].x, b.xf[i].x);
-        EXPECT_EQ(a.xf[i].y, b.xf[i].y);
-        EXPECT_EQ(a.xf[i].z, b.xf[i].z);
-        EXPECT_EQ(a.vf[i].x, b.vf[i].x);
-        EXPECT_EQ(a.rho[i], b.rho[i]);
-        EXPECT_EQ(a.mass[i], b.mass[i]);
-      }
-      for (int i = 0; i < a.n_wall(); ++i) {
-        EXPECT_EQ(a.xw[i].x, b.xw[i].x);
-        EXPECT_EQ(a.vw[i].z, b.vw[i].z);
+  for (const char* precision : {"double", "single"}) {  // numerics.sph_precision
+    SCOPED_TRACE(std::string("SPH in ") + precision);
+    Model m;
+    State s;
+    initialise(load_params("apple", {std::string("numerics.sph_precision=") + precision}), Resolution::Coarse, m, s);
+    auto run = [&](int threads, bool damped) {
+      omp_set_num_threads(threads);
+      State start = s;
+      start.damped = damped;  // the relaxation stage: velocity damping and the capped faster mass transfer
+      Simulation sim(m, start);
+      for (int k = 0; k < 300; ++k) sim.step();
+      return sim.state();
+    };
+    const int before = omp_get_max_threads();
+    for (const bool damped : {false, true}) {
+      SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
+      const State a = run(1, damped);
+      for (const int threads : {2, 3}) {
+        SCOPED_TRACE(threads);
+        const State b = run(threads, damped);
+        for (int i = 0; i < a.n_fluid(); ++i) {
+          EXPECT_EQ(a.xf[i].x, b.xf[i].x);
+          EXPECT_EQ(a.xf[i].y, b.xf[i].y);
+          EXPECT_EQ(a.xf[i].z, b.xf[i].z);
+          EXPECT_EQ(a.vf[i].x, b.vf[i].x);
+          EXPECT_EQ(a.rho[i], b.rho[i]);
+          EXPECT_EQ(a.mass[i], b.mass[i]);
+        }
+        for (int i = 0; i < a.n_wall(); ++i) {
+          EXPECT_EQ(a.xw[i].x, b.xw[i].x);
+          EXPECT_EQ(a.vw[i].z, b.vw[i].z);
+        }
       }
     }
+    omp_set_num_threads(before);
   }
-  omp_set_num_threads(before);
 }
 
 // The force kernels exist as baseline x86-64, AVX2 and AVX-512 code (core/isa.hpp); the CPU
 // picks one. All must give the same bits: 300 steps of a perturbed coarse apple, undamped and in the
-// relaxation stage (damping, the capped faster mass transfer), on 1 and 2 threads.
+// relaxation stage (damping, the capped faster mass transfer), on 1 and 2 threads, with the SPH
+// pair forces in double and in single precision.
 TEST(Forces, IdenticalForEveryKernelInstructionSet) {
   const auto isas = supported_isas();
   if (isas.size() < 2) GTEST_SKIP() << "this CPU runs only the baseline kernels (no AVX2)";
-  Model m;
-  State s;
-  initialise(load_params("apple"), Resolution::Coarse, m, s);
-  perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
-  const KernelIsa before_isa = kernel_isa();
-  const int before_threads = omp_get_max_threads();
-  auto run = [&](KernelIsa isa, int threads, bool damped) {
-    set_kernel_isa(isa);
-    omp_set_num_threads(threads);
-    State start = s;
-    start.damped = damped;
-    Simulation sim(m, start);
-    for (int k = 0; k < 300; ++k) sim.step();
-    return sim.state();
-  };
-  // index of the first entry whose bits differ, or -1
-  auto first_difference = [](const auto& a, const auto& b) {
-    for (std::size_t i = 0; i < a.size(); ++i)
-      if (std::memcmp(&a[i], &b[i], sizeof(a[i])) != 0) return static_cast<long>(i);
-    return -1L;
-  };
-  for (const bool damped : {false, true}) {
-    SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
-    const State a = run(KernelIsa::baseline, 1, damped);
-    for (const KernelIsa isa : isas) {
-      for (const int threads : {1, 2}) {
-        if (isa == KernelIsa::baseline && threads == 1) continue;
-        SCOPED_TRACE(std::string(isa_name(isa)) + ", " + std::to_string(threads) + " threads");
-        const State b = run(isa, threads, damped);
-        EXPECT_EQ(first_difference(a.xf, b.xf), -1);
-        EXPECT_EQ(first_difference(a.vf, b.vf), -1);
-        EXPECT_EQ(first_difference(a.rho, b.rho), -1);
-        EXPECT_EQ(first_difference(a.mass, b.mass), -1);
-        EXPECT_EQ(first_difference(a.xw, b.xw), -1);
-        EXPECT_EQ(first_difference(a.vw, b.vw), -1);
+  for (const char* precision : {"double", "single"}) {  // numerics.sph_precision
+    SCOPED_TRACE(std::string("SPH in ") + precision);
+    Model m;
+    State s;
+    initialise(load_params("apple", {std::string("numerics.sph_precision=") + precision}), Resolution::Coarse, m, s);
+    perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
+    const KernelIsa before_isa = kernel_isa();
+    const int before_threads = omp_get_max_threads();
+    auto run = [&](KernelIsa isa, int threads, bool damped) {
+      set_kernel_isa(isa);
+      omp_set_num_threads(threads);
+      State start = s;
+      start.damped = damped;
+      Simulation sim(m, start);
+      for (int k = 0; k < 300; ++k) sim.step();
+      return sim.state();
+    };
+    // index of the first entry whose bits differ, or -1
+    auto first_difference = [](const auto& a, const auto& b) {
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (std::memcmp(&a[i], &b[i], sizeof(a[i])) != 0) return static_cast<long>(i);
+      return -1L;
+    };
+    for (const bool damped : {false, true}) {
+      SCOPED_TRACE(damped ? "relaxation stage" : "undamped");
+      const State a = run(KernelIsa::baseline, 1, damped);
+      for (const KernelIsa isa : isas) {
+        for (const int threads : {1, 2}) {
+          if (isa == KernelIsa::baseline && threads == 1) continue;
+          SCOPED_TRACE(std::string(isa_name(isa)) + ", " + std::to_string(threads) + " threads");
+          const State b = run(isa, threads, damped);
+          EXPECT_EQ(first_difference(a.xf, b.xf), -1);
+          EXPECT_EQ(first_difference(a.vf, b.vf), -1);
+          EXPECT_EQ(first_difference(a.rho, b.rho), -1);
+          EXPECT_EQ(first_difference(a.mass, b.mass), -1);
+          EXPECT_EQ(first_difference(a.xw, b.xw), -1);
+          EXPECT_EQ(first_difference(a.vw, b.vw), -1);
+        }
       }
     }
+    set_kernel_isa(before_isa);
+    omp_set_num_threads(before_threads);
   }
-  set_kernel_isa(before_isa);
-  omp_set_num_threads(before_threads);
 }
 
 // No kernel forms an invalid operation (0/0, sqrt of a negative, inf - inf) or a division by zero
@@ -206,17 +213,20 @@ TEST(Forces, NoKernelRaisesAnInvalidOperationOrADivisionByZero) {
   State s;
   initialise(load_params("apple"), Resolution::Coarse, m, s);
   perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
-  for (const KernelIsa isa : supported_isas()) {
-    SCOPED_TRACE(isa_name(isa));
-    set_kernel_isa(isa);
-    Workspace w;
-    compute_forces(m, s, w);  // builds the lists (outside the flags' window: std::sort etc.)
-    std::feclearexcept(FE_ALL_EXCEPT);
-    compute_forces(m, s, w);
-    const int raised = std::fetestexcept(FE_INVALID | FE_DIVBYZERO);
-    EXPECT_EQ(raised & FE_INVALID, 0) << "invalid operation";
-    EXPECT_EQ(raised & FE_DIVBYZERO, 0) << "division by zero";
-  }
+  Model single = m;  // numerics.sph_precision = single: its own kernels
+  single.p.sph_precision = "single";
+  for (const Model* model : {&m, &single})
+    for (const KernelIsa isa : supported_isas()) {
+      SCOPED_TRACE(std::string(isa_name(isa)) + ", SPH in " + model->p.sph_precision);
+      set_kernel_isa(isa);
+      Workspace w;
+      compute_forces(*model, s, w);  // builds the lists (outside the flags' window: std::sort etc.)
+      std::feclearexcept(FE_ALL_EXCEPT);
+      compute_forces(*model, s, w);
+      const int raised = std::fetestexcept(FE_INVALID | FE_DIVBYZERO);
+      EXPECT_EQ(raised & FE_INVALID, 0) << "invalid operation";
+      EXPECT_EQ(raised & FE_DIVBYZERO, 0) << "division by zero";
+    }
   set_kernel_isa(before_isa);
   omp_set_num_threads(before_threads);
 }

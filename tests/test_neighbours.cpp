@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "core/error.hpp"
 #include "neighbours/cell_list.hpp"
@@ -121,52 +123,57 @@ TEST(VerletLists, ReusedListsGiveTheSameForcesAsFreshOnes) {
 // The SPH kernel's slots (NeighbourLists::ff_slot_j): the k-th pair of row i sits in slot
 // ff_group_offset[i / G] + k G + i % G, every pair has exactly one slot, padding repeats the row's
 // own particle, and the transpose lists for each j the slots of its pairs in increasing first
-// particle. Checked on a coarse apple whose fluid count is not a multiple of G.
+// particle. Checked on a coarse apple whose fluid count is not a multiple of G, with G = 8 (the
+// SPH pair forces in double) and 16 (numerics.sph_precision = single).
 TEST(VerletLists, EveryFluidPairHasOneSlotAndTheTransposeListsItsSlots) {
-  Model m;
-  State s;
-  initialise(load_params("apple"), Resolution::Coarse, m, s);
-  Workspace w;
-  compute_forces(m, s, w);
-  const auto& L = w.lists;
-  constexpr int G = NeighbourLists::kLanes;
-  const int n = s.n_fluid(), n_groups = (n + G - 1) / G;
-  ASSERT_NE(n % G, 0) << "the test wants a partly filled last group";
-  ASSERT_EQ(static_cast<int>(L.ff_group_offset.size()), n_groups + 1);
-  ASSERT_EQ(L.ff_slot_j.size(), static_cast<std::size_t>(L.ff_group_offset[n_groups]));
-  std::vector<int> first_of_slot(L.ff_slot_j.size(), -1);  // the row whose pair a slot holds
-  long pairs = 0;
-  for (int g = 0; g < n_groups; ++g) {
-    const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
-    ASSERT_EQ((L.ff_group_offset[g + 1] - base) % G, 0);
-    int longest_row = 0;
-    for (int lane = 0; lane < G; ++lane) {
-      const int i = g * G + lane;
-      const int length = i < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
-      longest_row = std::max(longest_row, length);
-      for (int k = 0; k < longest; ++k) {
-        const int slot = base + k * G + lane;
-        if (k < length) {
-          EXPECT_EQ(L.ff_slot_j[slot], L.ff[L.ff_offset[i] + k]);
-          first_of_slot[slot] = i;
-          ++pairs;
-        } else {
-          EXPECT_EQ(L.ff_slot_j[slot], std::min(i, n - 1));  // padding
+  for (const auto& [precision, G] :
+       {std::pair{"double", NeighbourLists::kLanes}, std::pair{"single", NeighbourLists::kLanesSingle}}) {
+    SCOPED_TRACE(precision);
+    Model m;
+    State s;
+    initialise(load_params("apple", {std::string("numerics.sph_precision=") + precision}), Resolution::Coarse, m, s);
+    Workspace w;
+    compute_forces(m, s, w);
+    const auto& L = w.lists;
+    ASSERT_EQ(L.lanes, G);
+    const int n = s.n_fluid(), n_groups = (n + G - 1) / G;
+    ASSERT_NE(n % G, 0) << "the test wants a partly filled last group";
+    ASSERT_EQ(static_cast<int>(L.ff_group_offset.size()), n_groups + 1);
+    ASSERT_EQ(L.ff_slot_j.size(), static_cast<std::size_t>(L.ff_group_offset[n_groups]));
+    std::vector<int> first_of_slot(L.ff_slot_j.size(), -1);  // the row whose pair a slot holds
+    long pairs = 0;
+    for (int g = 0; g < n_groups; ++g) {
+      const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
+      ASSERT_EQ((L.ff_group_offset[g + 1] - base) % G, 0);
+      int longest_row = 0;
+      for (int lane = 0; lane < G; ++lane) {
+        const int i = g * G + lane;
+        const int length = i < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
+        longest_row = std::max(longest_row, length);
+        for (int k = 0; k < longest; ++k) {
+          const int slot = base + k * G + lane;
+          if (k < length) {
+            EXPECT_EQ(L.ff_slot_j[slot], L.ff[L.ff_offset[i] + k]);
+            first_of_slot[slot] = i;
+            ++pairs;
+          } else {
+            EXPECT_EQ(L.ff_slot_j[slot], std::min(i, n - 1));  // padding
+          }
         }
       }
+      EXPECT_EQ(longest, longest_row);  // no group wider than its longest row
     }
-    EXPECT_EQ(longest, longest_row);  // no group wider than its longest row
-  }
-  EXPECT_EQ(pairs, static_cast<long>(L.ff.size()));
-  ASSERT_EQ(L.ff_second_pair.size(), L.ff.size());
-  for (int j = 0; j < n; ++j) {
-    int previous_first = -1;
-    for (int e = L.ff_second_offset[j]; e < L.ff_second_offset[j + 1]; ++e) {
-      const int slot = L.ff_second_pair[e];
-      ASSERT_GE(first_of_slot[slot], 0) << "the transpose of " << j << " names a padding slot";
-      EXPECT_EQ(L.ff_slot_j[slot], j);
-      EXPECT_GT(first_of_slot[slot], previous_first);  // in increasing first particle
-      previous_first = first_of_slot[slot];
+    EXPECT_EQ(pairs, static_cast<long>(L.ff.size()));
+    ASSERT_EQ(L.ff_second_pair.size(), L.ff.size());
+    for (int j = 0; j < n; ++j) {
+      int previous_first = -1;
+      for (int e = L.ff_second_offset[j]; e < L.ff_second_offset[j + 1]; ++e) {
+        const int slot = L.ff_second_pair[e];
+        ASSERT_GE(first_of_slot[slot], 0) << "the transpose of " << j << " names a padding slot";
+        EXPECT_EQ(L.ff_slot_j[slot], j);
+        EXPECT_GT(first_of_slot[slot], previous_first);  // in increasing first particle
+        previous_first = first_of_slot[slot];
+      }
     }
   }
 }

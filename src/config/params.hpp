@@ -65,6 +65,7 @@ struct Params {
   double time_step = 1e-9;            // dt [s]
   int coarse_n_wall = 600;            // wall particles of the coarse resolution
   double neighbour_skin = 0.3;        // Verlet-list skin as a fraction of h at the last rebuild [-]
+  std::string sph_precision = "double";  // double | single: arithmetic of the SPH pair forces
   long max_steps = 600000;            // step budget per state
   int check_interval = 500;           // steps between health / steady-state checks
   double steady_window = 5e-6;        // window over which drifts are measured [s]

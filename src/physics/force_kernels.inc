@@ -20,12 +20,19 @@
 /// per-particle factors of the SPH sums, P/rho^2 and 1/rho.
 void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_offset, bool sph, const Team& team) {
   const int n = s.n_fluid();
+  const bool single = sph && m.p.sph_precision == "single";
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
     const double P =
         law::tait_pressure(s.rho[i], m.p.density, m.p.compression_modulus, m.p.eos_exponent, s.turgor) - gauge_offset;
     w.pressure[i] = P;
-    if (sph) {
+    if (single) {  // rounded to float from the double values
+      const double ir = 1.0 / s.rho[i];
+      const auto f = [](double x) { return static_cast<float>(x); };
+      w.fluid_record_single[i] = {{f(s.xf[i].x), f(s.xf[i].y), f(s.xf[i].z), f(P * ir * ir), f(s.vf[i].x), f(s.vf[i].y),
+                                   f(s.vf[i].z), f(ir)}};
+      w.mass_single[i] = f(s.mass[i]);
+    } else if (sph) {
       const double ir = 1.0 / s.rho[i];
 #ifdef CELLDRY_KERNEL_AVX512
       w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, P * ir * ir, s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
@@ -157,7 +164,198 @@ inline void load_eight_vec3(const Vec3* v, const int* index, int stride, __m512d
 }
 #endif
 
+/// The block of row groups [first, second) of this thread: consecutive groups holding an equal
+/// share of the slots (the pair values do not depend on who computes them).
+std::pair<int, int> my_row_groups(const NeighbourLists& L, int n_groups, const Team& team) {
+  const auto group_at = [&](int k) {
+    const long target = static_cast<long>(L.ff_group_offset[n_groups]) * k / team.size;
+    return static_cast<int>(std::lower_bound(L.ff_group_offset.begin(), L.ff_group_offset.begin() + n_groups, target) -
+                            L.ff_group_offset.begin());
+  };
+  return {group_at(team.rank), team.rank + 1 == team.size ? n_groups : group_at(team.rank + 1)};
+}
+
+/// The cubic spline's (dW/dr)/r and the viscosity factor in float (numerics.sph_precision = single).
+struct SingleSph {
+  float inv_h, coef, support2, two_mu;
+};
+
+#ifdef CELLDRY_KERNEL_AVX512
+/// fluid_fluid_group in float, sixteen rows side by side (NeighbourLists::kLanesSingle): each lane
+/// does, in the same order, the IEEE float operations of the scalar code in fluid_fluid_single.
+/// The sixteen second particles' records (FluidRecordSingle, 32 bytes) are loaded in pairs into
+/// one vector each and transposed as two 8 x 8 blocks side by side.
+void fluid_fluid_group_single(int g, int n, const SingleSph& k, Workspace& w) {
+  constexpr int G = NeighbourLists::kLanesSingle;
+  static_assert(G == 16, "one AVX-512 vector of floats per group");
+  const auto& L = w.lists;
+  const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
+  const float* rec = w.fluid_record_single[0].v;
+  const float* M = w.mass_single.data();
+  alignas(64) float xi[3][G], vi[3][G], pi_rho2[G], visc_i[G], mi[G];
+  alignas(64) int length[G];
+  for (int lane = 0; lane < G; ++lane) {
+    const int i = std::min(g * G + lane, n - 1);  // lanes past the last row repeat it, with no pairs
+    const float* r = rec + 8 * static_cast<std::ptrdiff_t>(i);
+    for (int c = 0; c < 3; ++c) xi[c][lane] = r[c], vi[c][lane] = r[4 + c];
+    pi_rho2[lane] = r[3];
+    visc_i[lane] = k.two_mu * r[7];
+    mi[lane] = M[i];
+    length[lane] = g * G + lane < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
+  }
+  const __m512 xix = _mm512_load_ps(xi[0]), xiy = _mm512_load_ps(xi[1]), xiz = _mm512_load_ps(xi[2]);
+  const __m512 vix = _mm512_load_ps(vi[0]), viy = _mm512_load_ps(vi[1]), viz = _mm512_load_ps(vi[2]);
+  const __m512 pi = _mm512_load_ps(pi_rho2), visc = _mm512_load_ps(visc_i), m_i = _mm512_load_ps(mi);
+  const __m512i len = _mm512_load_si512(length);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f), two = _mm512_set1_ps(2.0f),
+               half = _mm512_set1_ps(0.5f), inv_h = _mm512_set1_ps(k.inv_h), coef = _mm512_set1_ps(k.coef),
+               support2 = _mm512_set1_ps(k.support2);
+  __m512 ax = zero, ay = zero, az = zero, drho = zero;
+  // the last step of the transposes: 128-bit quarters (u0 q0, u4 q0, u0 q2, u4 q2) and (q1, q3)
+  const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+  const __m512i hi = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+  for (int step = 0; step < longest; ++step) {
+    const int s0 = base + step * G;
+    const __mmask16 pair = _mm512_cmpgt_epi32_mask(len, _mm512_set1_epi32(step));
+    const int* js = &L.ff_slot_j[s0];
+    // r[l]: lane l's record in the low half, lane l + 8's in the high half
+    __m512 r[8], t[8], u[8];
+    for (int l = 0; l < 8; ++l)
+      r[l] = _mm512_insertf32x8(_mm512_castps256_ps512(_mm256_load_ps(rec + 8 * static_cast<std::ptrdiff_t>(js[l]))),
+                                _mm256_load_ps(rec + 8 * static_cast<std::ptrdiff_t>(js[l + 8])), 1);
+    for (int p = 0; p < 8; p += 2) t[p] = _mm512_unpacklo_ps(r[p], r[p + 1]), t[p + 1] = _mm512_unpackhi_ps(r[p], r[p + 1]);
+    for (int p = 0; p < 8; p += 4) {
+      u[p] = _mm512_shuffle_ps(t[p], t[p + 2], 0x44);
+      u[p + 1] = _mm512_shuffle_ps(t[p], t[p + 2], 0xEE);
+      u[p + 2] = _mm512_shuffle_ps(t[p + 1], t[p + 3], 0x44);
+      u[p + 3] = _mm512_shuffle_ps(t[p + 1], t[p + 3], 0xEE);
+    }
+    // u[p] (p < 4, of lanes 0-3 and 8-11; p + 4: lanes 4-7 and 12-15) holds fields p and p + 4
+    const __m512 xj = _mm512_permutex2var_ps(u[0], lo, u[4]), vxj = _mm512_permutex2var_ps(u[0], hi, u[4]);
+    const __m512 yj = _mm512_permutex2var_ps(u[1], lo, u[5]), vyj = _mm512_permutex2var_ps(u[1], hi, u[5]);
+    const __m512 zj = _mm512_permutex2var_ps(u[2], lo, u[6]), vzj = _mm512_permutex2var_ps(u[2], hi, u[6]);
+    const __m512 pr2j = _mm512_permutex2var_ps(u[3], lo, u[7]), irj = _mm512_permutex2var_ps(u[3], hi, u[7]);
+    const __m512 dx = _mm512_sub_ps(xix, xj), dy = _mm512_sub_ps(xiy, yj), dz = _mm512_sub_ps(xiz, zj);
+    // padding lanes take r^2 = (2h)^2: F = 0, and no 0/0
+    const __m512 r2 = _mm512_mask_mov_ps(
+        support2, pair, _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz)));
+    const __m512 rr = _mm512_sqrt_ps(r2);
+    const __m512 q = _mm512_mul_ps(rr, inv_h);
+    const __m512 tq = _mm512_max_ps(_mm512_sub_ps(two, q), zero), uq = _mm512_max_ps(_mm512_sub_ps(one, q), zero);
+    const __m512 f = _mm512_div_ps(
+        _mm512_mul_ps(coef, _mm512_sub_ps(_mm512_mul_ps(_mm512_mul_ps(two, uq), uq), _mm512_mul_ps(_mm512_mul_ps(half, tq), tq))),
+        rr);
+    const __m512 F = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(r2, support2, _CMP_LT_OQ), f);
+    const __m512 gx = _mm512_mul_ps(dx, F), gy = _mm512_mul_ps(dy, F), gz = _mm512_mul_ps(dz, F);
+    const __m512 vx = _mm512_sub_ps(vix, vxj), vy = _mm512_sub_ps(viy, vyj), vz = _mm512_sub_ps(viz, vzj);
+    const __m512 a = _mm512_mul_ps(_mm512_mul_ps(visc, irj), F);
+    const __m512 b = _mm512_add_ps(pi, pr2j);
+    const __m512 cx = _mm512_sub_ps(_mm512_mul_ps(vx, a), _mm512_mul_ps(gx, b));
+    const __m512 cy = _mm512_sub_ps(_mm512_mul_ps(vy, a), _mm512_mul_ps(gy, b));
+    const __m512 cz = _mm512_sub_ps(_mm512_mul_ps(vz, a), _mm512_mul_ps(gz, b));
+    const __m512 sv = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(vx, gx), _mm512_mul_ps(vy, gy)), _mm512_mul_ps(vz, gz));
+    const __m512 mj = _mm512_setr_ps(M[js[0]], M[js[1]], M[js[2]], M[js[3]], M[js[4]], M[js[5]], M[js[6]], M[js[7]],
+                                     M[js[8]], M[js[9]], M[js[10]], M[js[11]], M[js[12]], M[js[13]], M[js[14]], M[js[15]]);
+    ax = _mm512_mask_add_ps(ax, pair, ax, _mm512_mul_ps(cx, mj));
+    ay = _mm512_mask_add_ps(ay, pair, ay, _mm512_mul_ps(cy, mj));
+    az = _mm512_mask_add_ps(az, pair, az, _mm512_mul_ps(cz, mj));
+    drho = _mm512_mask_add_ps(drho, pair, drho, _mm512_mul_ps(sv, mj));
+    _mm512_storeu_ps(&w.ff_second_single[0][s0], _mm512_mul_ps(cx, m_i));
+    _mm512_storeu_ps(&w.ff_second_single[1][s0], _mm512_mul_ps(cy, m_i));
+    _mm512_storeu_ps(&w.ff_second_single[2][s0], _mm512_mul_ps(cz, m_i));
+    _mm512_storeu_ps(&w.ff_second_single[3][s0], _mm512_mul_ps(sv, m_i));
+  }
+  alignas(64) float out[4][G];
+  _mm512_store_ps(out[0], ax);
+  _mm512_store_ps(out[1], ay);
+  _mm512_store_ps(out[2], az);
+  _mm512_store_ps(out[3], drho);
+  for (int lane = 0; lane < G && g * G + lane < n; ++lane) {
+    w.af[g * G + lane] = Vec3{out[0][lane], out[1][lane], out[2][lane]};
+    w.drho[g * G + lane] = out[3][lane];
+  }
+}
+#endif
+
+/// fluid_fluid for numerics.sph_precision = single: the same pair terms, each computed in float
+/// from the particles' values rounded to float (FluidRecordSingle), and added up in float over a
+/// row's pairs in list order; the rows' sums and the second particles' gather are then added in
+/// double. The slot layout has 16 lanes for every instruction set, and every copy does the same
+/// float operations in the same order, so the results are the same bits for each (and any
+/// thread count).
+void fluid_fluid_single(const Model& m, const State& s, Workspace& w, const Team& team) {
+  const int n = s.n_fluid();
+  const auto& L = w.lists;
+  const law::CubicSpline::Derivative dW{s.h};
+  const SingleSph k{static_cast<float>(dW.inv_h), static_cast<float>(dW.c), static_cast<float>(dW.support2),
+                    static_cast<float>(2.0 * m.p.viscosity)};
+  const int G = L.lanes;
+  const int n_groups = (n + G - 1) / G;
+  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
+  // per slot: mi C (x, y, z), mi S
+  float* const C[4] = {w.ff_second_single[0].data(), w.ff_second_single[1].data(), w.ff_second_single[2].data(),
+                       w.ff_second_single[3].data()};
+#ifdef CELLDRY_KERNEL_AVX512
+  for (int g = g_lo; g < g_hi; ++g) fluid_fluid_group_single(g, n, k, w);
+#else
+  const FluidRecordSingle* rec = w.fluid_record_single.data();
+  const float* M = w.mass_single.data();
+  const int row_lo = std::min(n, g_lo * G), row_hi = std::min(n, g_hi * G);
+  for (int i = row_lo; i < row_hi; ++i) {
+    const float* ri = rec[i].v;
+    const float pi = ri[3], visc = k.two_mu * ri[7], mi = M[i];
+    float ax = 0, ay = 0, az = 0, drho = 0;
+    const int lane = i % G, slot0 = L.ff_group_offset[i / G] + lane;  // the row's k-th pair: slot0 + k G
+    for (int e = L.ff_offset[i], slot = slot0; e < L.ff_offset[i + 1]; ++e, slot += G) {
+      const int j = L.ff[e];
+      const float* rj = rec[j].v;
+      const float dx = ri[0] - rj[0], dy = ri[1] - rj[1], dz = ri[2] - rj[2];
+      const float r2 = dx * dx + dy * dy + dz * dz;
+      // F = (dW/dr)/r, as law::CubicSpline::Derivative::over_r
+      const float r = std::sqrt(r2);
+      const float q = r * k.inv_h;
+      const float t = std::max(0.0f, 2.0f - q), u = std::max(0.0f, 1.0f - q);
+      const float f = k.coef * (2.0f * u * u - 0.5f * t * t) / r;
+      const float F = r2 < k.support2 ? f : 0.0f;
+      const float gx = dx * F, gy = dy * F, gz = dz * F;
+      const float vx = ri[4] - rj[4], vy = ri[5] - rj[5], vz = ri[6] - rj[6];
+      const float a = visc * rj[7] * F;
+      const float b = pi + rj[3];
+      const float cx = vx * a - gx * b, cy = vy * a - gy * b, cz = vz * a - gz * b;
+      const float sv = vx * gx + vy * gy + vz * gz;
+      const float mj = M[j];
+      ax += cx * mj;
+      ay += cy * mj;
+      az += cz * mj;
+      drho += sv * mj;
+      C[0][slot] = cx * mi;
+      C[1][slot] = cy * mi;
+      C[2][slot] = cz * mi;
+      C[3][slot] = sv * mi;
+    }
+    w.af[i] = Vec3{ax, ay, az};
+    w.drho[i] = drho;
+  }
+#endif
+  team.sync();
+  // then those in which i is second, in list order, in double
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    Vec3 acc = w.af[i];
+    double drho = w.drho[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
+      const int p = L.ff_second_pair[e];
+      acc -= Vec3{C[0][p], C[1][p], C[2][p]};
+      drho += C[3][p];
+    }
+    w.af[i] = acc;
+    w.drho[i] = drho;
+  }
+  team.sync();
+}
+
 void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
+  if (m.p.sph_precision == "single") return fluid_fluid_single(m, s, w, team);
   const int n = s.n_fluid();
   const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
@@ -173,13 +371,7 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team)
   // not depend on who computes them.
   constexpr int G = NeighbourLists::kLanes;
   const int n_groups = (n + G - 1) / G;
-  const int nt = team.size, t = team.rank;
-  const auto group_at = [&](int k) {
-    const long target = static_cast<long>(L.ff_group_offset[n_groups]) * k / nt;
-    return static_cast<int>(std::lower_bound(L.ff_group_offset.begin(), L.ff_group_offset.begin() + n_groups, target) -
-                            L.ff_group_offset.begin());
-  };
-  const int g_lo = group_at(t), g_hi = t + 1 == nt ? n_groups : group_at(t + 1);
+  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
 #ifdef CELLDRY_KERNEL_AVX512
   for (int g = g_lo; g < g_hi; ++g) fluid_fluid_group(g, n, dW, two_mu, s, w);
 #else

@@ -107,7 +107,7 @@ void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& 
 /// The fluid-fluid pairs' slots (NeighbourLists::ff_group_offset, ff_slot_j), from the rows; the
 /// transpose's entries become slots.
 void slot_pairs(int nf, NeighbourLists& L) {
-  constexpr int G = NeighbourLists::kLanes;
+  const int G = L.lanes;
   const int ng = (nf + G - 1) / G;
   const auto row_length = [&](int i) { return L.ff_offset[i + 1] - L.ff_offset[i]; };
   L.ff_group_offset.assign(static_cast<std::size_t>(ng) + 1, 0);
@@ -165,6 +165,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
   };
   flatten_rows(rows, L.ff_offset, L.ff);
   transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair);
+  L.lanes = m.p.sph_precision == "single" ? NeighbourLists::kLanesSingle : NeighbourLists::kLanes;
   slot_pairs(nf, L);
   // fluid -> site, site -> fluid
   if (coupling) {
@@ -254,7 +255,11 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.drho.resize(nf);
     w.dmass.resize(nf);
     w.pressure.resize(nf);
-    if (sph) {
+    if (sph && m.p.sph_precision == "single") {
+      w.fluid_record_single.resize(nf);
+      w.mass_single.resize(nf);
+      for (auto& c : w.ff_second_single) c.resize(L.ff_slot_j.size());
+    } else if (sph) {
       for (auto& c : w.ff_second_acc) c.resize(L.ff_slot_j.size());
       w.ff_second_drho.resize(L.ff_slot_j.size());
       // the scratch of one kernel or the other (kernel_isa() may change between calls)

@@ -28,13 +28,16 @@ inline PhaseTimes operator-(const PhaseTimes& a, const PhaseTimes& b) {
 struct NeighbourLists {
   // fluid-fluid half list: row i holds the j > i within 2h + skin; pair p is the entry ff[p]
   std::vector<int> ff_offset, ff;
-  // The same pairs in slots, for the SPH kernel, which runs kLanes rows side by side (one per
-  // vector lane): the rows form groups of kLanes (group g: rows g kLanes + lane), and the k-th pair
-  // of row i = g kLanes + lane takes slot ff_group_offset[g] + k kLanes + lane, so that the k-th
-  // pairs of a group's rows are adjacent. A group has kLanes times its longest row's slots; those
+  // The same pairs in slots, for the SPH kernel, which runs `lanes` rows side by side (one per
+  // vector lane): the rows form groups of `lanes` (group g: rows g lanes + lane), and the k-th pair
+  // of row i = g lanes + lane takes slot ff_group_offset[g] + k lanes + lane, so that the k-th
+  // pairs of a group's rows are adjacent. A group has `lanes` times its longest row's slots; those
   // past a row's end are padding. ff_slot_j is each slot's second particle (padding: the row's own
-  // particle, a valid index whose values are never used).
-  static constexpr int kLanes = 8;
+  // particle, a valid index whose values are never used). `lanes` is 8 (an AVX-512 vector of
+  // doubles) for numerics.sph_precision = double and 16 (of floats) for single, whatever the
+  // instruction set: the slots, and so the results, do not depend on it.
+  static constexpr int kLanes = 8, kLanesSingle = 16;
+  int lanes = kLanes;
   std::vector<int> ff_group_offset, ff_slot_j;
   // the transpose: row j holds the slots (ff_second_pair[e]) of the pairs in which j is second, in
   // increasing order of the first particle
@@ -56,6 +59,10 @@ struct NeighbourLists {
 struct alignas(64) FluidRecord {
   double v[8];
 };
+/// The same values in float, for numerics.sph_precision = single (every instruction set).
+struct alignas(32) FluidRecordSingle {
+  float v[8];
+};
 
 /// Scalars the threads of the force region share (scratch; see compute_forces_in_team).
 struct TeamShared {
@@ -74,6 +81,11 @@ struct Workspace {
   // drho/dt of j (scratch; C and S as in fluid_fluid)
   std::vector<double> ff_second_acc[3];
   std::vector<double> ff_second_drho;
+  // numerics.sph_precision = single: the FluidRecords and masses in float, and per slot mi C and
+  // mi S in float (x, y, z of C, then S) instead of the arrays above (scratch)
+  std::vector<FluidRecordSingle> fluid_record_single;
+  std::vector<float> mass_single;
+  std::vector<float> ff_second_single[4];
   std::vector<double> ff_pair_scratch;  // per fluid-fluid pair: r^2, then (dW/dr)/r (scratch of the non-AVX-512 kernels)
   std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
