@@ -161,9 +161,10 @@ std::vector<ParamSpec> build_table() {
                    "Verlet-list skin as a fraction of the smoothing length h at the last rebuild (lists are rebuilt when "
                    "particles have moved half of it)"));
   t.push_back(text("numerics.sph_precision", {"double", "single"}, false, FIELD(sph_precision),
-                   "arithmetic of the SPH fluid-fluid pair forces: 'double', or 'single' (each pair's force and its sums "
-                   "over a particle's pairs in float, 16 particles side by side: about 20% faster per step; positions, "
-                   "velocities, densities, masses and every other force stay double; docs/model-choices.md)"));
+                   "arithmetic of the SPH fluid-fluid pair forces: 'double', or 'single' (each pair's force and rates "
+                   "in float, and their sums over a particle's own pairs: steps about 17% faster, the paper run's "
+                   "reported numbers unchanged; positions, velocities, densities, masses and every other force stay "
+                   "double; docs/model-choices.md)"));
   t.push_back(integer("numerics.max_steps", 1, 1e12, false, &Params::max_steps, "step budget per state"));
   t.push_back(integer("numerics.check_interval", 1, 1e9, false, &Params::check_interval,
                       "steps between health and steady-state checks"));
