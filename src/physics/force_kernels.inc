@@ -3,10 +3,9 @@
 // set (core/isa.hpp), inside a namespace of that name: baseline, then under
 // `#pragma GCC target("avx2")`, then under an AVX-512 target. It therefore includes no headers; it
 // sees those of forces.cpp. In the AVX-512 copy CELLDRY_KERNEL_AVX512 is defined, and the parts
-// under it (the SPH kernel's eight rows side by side, the triangles' area vectors eight at a time,
-// the wall's gather and edge-force stores)
-// replace plain loops with intrinsics. All copies give the same result bits (test
-// Forces.IdenticalForEveryKernelInstructionSet).
+// under it (the SPH kernel's eight rows side by side, sixteen in single precision, the triangles'
+// area vectors eight at a time, the wall's gather and edge-force stores) replace plain loops with
+// intrinsics. All copies give the same result bits (test Forces.IdenticalForEveryKernelInstructionSet).
 
 // The phases below are orphaned worksharing loops (`omp for` without `parallel`): force_phases (at
 // the end) opens one parallel region and every thread calls each phase in turn, so a step pays for
