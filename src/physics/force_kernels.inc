@@ -174,6 +174,26 @@ std::pair<int, int> my_row_groups(const NeighbourLists& L, int n_groups, const T
   return {group_at(team.rank), team.rank + 1 == team.size ? n_groups : group_at(team.rank + 1)};
 }
 
+/// The second half of the SPH sums: each particle adds, in list order and in double, the rates
+/// its pairs left in their slots for it as the second particle (per slot: mi C as x, y, z, and
+/// mi S; double or float, by the kernel's precision).
+template <class T>
+void add_second_particle_rates(const NeighbourLists& L, int n, const T* cx, const T* cy, const T* cz, const T* s,
+                               Workspace& w) {
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    Vec3 acc = w.af[i];
+    double drho = w.drho[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
+      const int p = L.ff_second_pair[e];
+      acc -= Vec3{cx[p], cy[p], cz[p]};
+      drho += s[p];
+    }
+    w.af[i] = acc;
+    w.drho[i] = drho;
+  }
+}
+
 /// The cubic spline's (dW/dr)/r and the viscosity factor in float (numerics.sph_precision = single).
 struct SingleSph {
   float inv_h, coef, support2, two_mu;
@@ -337,19 +357,8 @@ void fluid_fluid_single(const Model& m, const State& s, Workspace& w, const Team
   }
 #endif
   team.sync();
-  // then those in which i is second, in list order, in double
-#pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i) {
-    Vec3 acc = w.af[i];
-    double drho = w.drho[i];
-    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
-      const int p = L.ff_second_pair[e];
-      acc -= Vec3{C[0][p], C[1][p], C[2][p]};
-      drho += C[3][p];
-    }
-    w.af[i] = acc;
-    w.drho[i] = drho;
-  }
+  // then those in which i is second
+  add_second_particle_rates(L, n, C[0], C[1], C[2], C[3], w);
   team.sync();
 }
 
@@ -421,19 +430,8 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team)
   }
 #endif
   team.sync();
-  // then those in which i is second, in list order
-#pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i) {
-    Vec3 acc = w.af[i];
-    double drho = w.drho[i];
-    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
-      const int p = L.ff_second_pair[e];
-      acc -= Vec3{C[0][p], C[1][p], C[2][p]};
-      drho += S[p];
-    }
-    w.af[i] = acc;
-    w.drho[i] = drho;
-  }
+  // then those in which i is second
+  add_second_particle_rates(L, n, C[0].data(), C[1].data(), C[2].data(), S.data(), w);
   team.sync();
 }
 
