@@ -55,8 +55,10 @@ endif()
 add_library(celldry_lib
   src/config/params.cpp
   src/core/isa.cpp
+  src/core/memory.cpp
   src/geometry/initial.cpp
   src/state/model.cpp
+  src/state/size.cpp
   src/neighbours/cell_list.cpp
   src/neighbours/nearest_direction.cpp
   src/physics/forces.cpp

@@ -18,6 +18,7 @@
 #include "config/params.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
+#include "core/memory.hpp"
 #include "io/checkpoint.hpp"
 #include "io/summary.hpp"
 #include "run/procedure.hpp"
@@ -34,6 +35,7 @@ struct OutputOptions {
   std::int64_t dump_every = 0;
   std::int64_t checkpoint_every = 50000;
   bool no_resume = false;
+  bool no_memory_check = false;
 };
 
 struct CommonOptions {
@@ -64,6 +66,8 @@ void add_output_options(CLI::App* sub, OutputOptions& o) {
   sub->add_flag("--no-resume", o.no_resume,
                 "start from scratch even if the output folder holds checkpoints of an earlier run (by default finished "
                 "states are loaded and an interrupted state continues, bit for bit)");
+  sub->add_flag("--no-memory-check", o.no_memory_check,
+                "run even when the estimated memory ('celldry check' prints it) exceeds what this machine has available");
   sub->add_option("--dump-every", o.dump_every,
                   "also write a trajectory frame every N steps (trajectory.xyz, trajectory.pvd + trajectory/*.vtp); "
                   "the final state of every state is always written as final.xyz, final.data, final.vtp")
@@ -129,38 +133,48 @@ void print_derived(const Model& m) {
              m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, time_step_line(m));
 }
 
-/// `check`: the derived quantities in full, to stdout.
+/// "7.31 MB", "24.9 GB"
+std::string bytes_text(double b) { return b < 1e9 ? fmt::format("{:.3g} MB", b / 1e6) : fmt::format("{:.3g} GB", b / 1e9); }
+
+/// `check`, first part: what the configuration alone gives (no geometry is built).
+void print_size(const Params& p, Resolution res, const SizeEstimate& e) {
+  fmt::print("cell {} at {} resolution (celldry {})\n", p.cell_name, to_string(res), version_string());
+  fmt::print("  particles: {} fluid + {} wall ({} bonds, {} triangles, {} virtual sites)\n", e.counts.n_fluid,
+             e.counts.n_wall, e.n_bonds, e.n_triangles, e.n_virtual_sites);
+  const auto available = available_memory_bytes();
+  fmt::print("  estimated memory {} per running state (about {:.3g} fluid pairs; a dried run holds 2 states, "
+             "series --jobs N 1 + N){}\n",
+             bytes_text(e.bytes_per_state), e.fluid_pairs,
+             available ? fmt::format("; {} available", bytes_text(*available)) : std::string());
+}
+
+/// `check`, second part: the derived quantities of the built model, to stdout.
 void print_check(const Model& m) {
   const auto& L = m.limits;
-  const double nb = static_cast<double>(m.top.bonds.size());
-  // resident memory estimate: particle arrays, the wall topology, Verlet lists (~40 fluid
-  // neighbours and ~12 sites per fluid particle) and the workspace
-  const double n_sites = m.n_wall + (m.virtual_sites ? nb : 0.0);
-  const double bytes = m.n_fluid * (6 * 24.0 + 4 * 8.0 + 52 * 4.0) + m.n_wall * (5 * 24.0) +
-                       nb * (2 * 4.0 + 3 * 8.0 + 4 * 4.0 + 24.0 + 4 * 24.0 + 8.0) + n_sites * (2 * 24.0 + 4.0);
-  fmt::print("cell {} at {} resolution (celldry {})\n", m.p.cell_name, to_string(m.resolution), version_string());
-  fmt::print("  particles: {} fluid + {} wall ({} bonds, {} triangles, {} virtual sites)\n", m.n_fluid, m.n_wall,
-             m.top.bonds.size(), m.top.triangles.size(), m.virtual_sites ? m.top.bonds.size() : 0);
   fmt::print("  lengths: R0 = {:.4g} um, h0 = {:.4g} um, fluid spacing = {:.4g} um, wall-fluid gap r0 = {:.4g} um, "
              "r_cut = {:.4g} um\n",
              m.R0 * 1e6, m.h0 * 1e6, m.fluid_spacing * 1e6, m.r0 * 1e6, m.rcut * 1e6);
   fmt::print("  masses: fluid particle {:.4g} kg, wall particle {:.4g} kg; f0_rep = {:.4g} N m, f0_att = {:.4g} N m\n",
              m.fluid_mass0, m.p.wall_density * m.p.wall_thickness * m.site_area, m.f0_rep, m.f0_att);
-  fmt::print("  sound speed c0 = {:.4g} m/s; limit pressure 1.24 G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n",
-             L.sound_speed, 1.24 * m.p.shear_modulus * m.p.wall_thickness / m.R0 / 1e3, m.p.turgor / 1e3);
+  fmt::print("  sound speed c0 = {:.4g} m/s; limit pressure (12/7) 7^(-1/6) G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n",
+             L.sound_speed, limit_pressure(m.p) / 1e3, m.p.turgor / 1e3);
   fmt::print("  {}\n", time_step_line(m));
-  fmt::print("  step budget {} steps ({:.3g} s simulated) per state; estimated memory {:.1f} MB\n", m.p.max_steps,
-             static_cast<double>(m.p.max_steps) * m.dt, bytes / 1e6);
+  fmt::print("  step budget {} steps ({:.3g} s simulated) per state\n", m.p.max_steps,
+             static_cast<double>(m.p.max_steps) * m.dt);
   fmt::print("  force kernels: {} instructions (CELLDRY_ISA: auto, baseline, avx2 or avx512; the same results with each)\n",
              isa_name(kernel_isa()));
+}
+
+/// Refuses a command whose states cannot fit in memory (unless --no-memory-check).
+void require_memory_unless(const OutputOptions& o, const Params& p, Resolution res, int states, const std::string& what) {
+  if (!o.no_memory_check) require_memory(estimate_size(p, res), states, what);
 }
 
 void log_line(const std::string& s) { fmt::print(stderr, "{}\n", s); }
 
 int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const std::string& restart) {
   set_threads(o.threads);
-  if (!(moisture > 0 && moisture <= 1))
-    throw InputError(fmt::format("--moisture = {} is not allowed; allowed: 0 < X/X0 <= 1", moisture));
+  check_moisture(moisture);
   Params p = load_params(o.cell, o.sets);
   check_checkpoint_interval(o.out, p);
   namespace fs = std::filesystem;
@@ -180,6 +194,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
     if (o.out.no_resume) throw InputError("--restart and --no-resume contradict each other; allowed: one of them");
     out_dir = run_dir.string();
   }
+  require_memory_unless(o.out, p, parse_resolution(o.resolution), moisture < 1.0 ? 2 : 1, "this run");
   Model model;
   State init;
   initialise(p, parse_resolution(o.resolution), model, init);
@@ -227,6 +242,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
 SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir,
                              const OutputOptions& oo, int jobs) {
   check_checkpoint_interval(oo, p);
+  require_memory_unless(oo, p, res, 1 + jobs, "this series");
   {
     Model model;
     State init;
@@ -296,7 +312,12 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.dump_every = oo.dump_every;
   opt.checkpoint_every = oo.checkpoint_every;
   opt.resume = !oo.no_resume;
-  for (const auto& row : paper_table3()) check_checkpoint_interval(oo, load_params(row.cell, sets));
+  for (const auto& row : paper_table3()) {
+    const Params p = load_params(row.cell, sets);
+    check_checkpoint_interval(oo, p);
+    // every cell's fresh state stays while its dried states run, up to --jobs at once
+    require_memory_unless(oo, p, opt.resolution, static_cast<int>(paper_table3().size()) + opt.jobs, "the paper run");
+  }
   opt.log = log_line;
   opt.progress = print_progress;
   const PaperResult r = run_paper(opt);
@@ -315,10 +336,23 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
 }
 
 int cmd_check(const CommonOptions& o) {
-  Params p = load_params(o.cell, o.sets);
+  const Params p = load_params(o.cell, o.sets);
+  const Resolution res = parse_resolution(o.resolution);
+  const SizeEstimate size = estimate_size(p, res);
+  print_size(p, res, size);
+  // the derived quantities need the geometry (the wall's stability limits come from its mesh);
+  // a system that cannot be held in memory is not built
+  const auto available = available_memory_bytes();
+  if (available && size.bytes_per_state > *available) {
+    fmt::print("  not built: one running state needs {} and this machine has {} available, so 'run' refuses it "
+               "(--no-memory-check overrides); the time-step limits need the built wall and are not checked\n",
+               bytes_text(size.bytes_per_state), bytes_text(*available));
+    fmt::print("{}: valid, but too large for this machine\n", o.cell);
+    return kExitOk;
+  }
   Model model;
   State init;
-  initialise(p, parse_resolution(o.resolution), model, init);
+  initialise(p, res, model, init);
   print_check(model);
   fmt::print("{}: valid\n", o.cell);
   return kExitOk;

@@ -30,8 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // what was accepted must satisfy the declared bounds
     for (const auto& s : celldry::parameter_table()) {
       if (s.kind != celldry::ParamSpec::Kind::Real) continue;
-      celldry::Params copy = p;
-      const double v = s.real(copy) / s.to_si;
+      const double v = s.get_real(p);
       if (!(v >= s.min && v <= s.max)) std::abort();
     }
   } catch (const celldry::InputError& e) {

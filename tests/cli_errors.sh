@@ -33,9 +33,9 @@ expect 2 "damped contracted wall" -- run carrot --set numerics.time_step_s=1e-9
 CELLDRY_ISA=sse9 expect 2 "CELLDRY_ISA=sse9: unknown instruction set; allowed: auto, baseline, avx2, avx512" -- run apple
 # in a file: the file, the key, the value and what is allowed
 printf '[cell]\nname = "x"\nradius_um = "big"\n' > "$tmp/type.toml"
-expect 2 "type.toml: cell.radius_um has the wrong type" -- run "$tmp/type.toml"
+expect 2 "type.toml:3: cell.radius_um has the wrong type" -- run "$tmp/type.toml"
 sed 's/^turgor_kpa/turgr_kpa/' "$(dirname "$0")/../presets/apple.toml" > "$tmp/typo.toml"
-expect 2 "typo.toml: unknown key 'cell.turgr_kpa'" -- run "$tmp/typo.toml"
+expect 2 "typo.toml:12: unknown key 'cell.turgr_kpa'" -- run "$tmp/typo.toml"
 printf '[cell\nradius_um = 5\n' > "$tmp/syntax.toml"
 expect 2 "syntax.toml:1:" -- run "$tmp/syntax.toml"
 sed '/^radius_um/d' "$(dirname "$0")/../presets/apple.toml" > "$tmp/missing.toml"
@@ -52,5 +52,13 @@ grep -q "time step 1e-09 s (numerics.time_step_s, steady.method = dynamic)" <<<"
   { echo "FAIL: --paper-faithful does not select the dynamic method at the paper's step: $out"; fail=1; }
 expect 2 "steady.method" -- run apple --set steady.method=fast
 expect 2 "relaxation.time_step_safety" -- run apple --set relaxation.time_step_safety=1.5
+# a system too large for the machine: check counts it without building it, run refuses it
+huge=(--set cell.n_fluid=100000000 --set cell.n_wall=100000000)
+out=$("$exe" check apple "${huge[@]}" 2>&1) || { echo "FAIL: check of a huge apple: $out"; fail=1; }
+for want in "100000000 fluid + 100000000 wall (299999994 bonds" "not built" "too large for this machine"; do
+  grep -q "$want" <<<"$out" || { echo "FAIL: check of a huge apple lacks '$want': $out"; fail=1; }
+done
+expect 2 "needs about .* GB of memory" -- run apple "${huge[@]}"
+expect 2 "--no-memory-check" -- series apple "${huge[@]}"
 [ $fail -eq 0 ] && echo "cli_errors: all refusals as expected"
 exit $fail

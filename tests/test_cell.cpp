@@ -108,7 +108,7 @@ TEST(Cell, WallOscillationAboveTheDampedLimitIsDetected) {
   fresh.record_fresh_reference();
   // bypass the input check on purpose: 1.3 times the damped-wall limit
   Model fast = m;
-  fast.p.steady_method = "dynamic";
+  fast.p.steady_method = SteadyMethod::dynamic;
   fast.p.time_step = 1.3 * m.limits.wall_damped;
   fast.dt = fast.p.time_step;
   Simulation sim(fast, fresh.state());

@@ -85,7 +85,7 @@ TEST(Presets, PaperResolutionReachesThePapersParticleCounts) {
 TEST(Config, OverridesApplyWithUnits) {
   const Params p = load_params("apple", {"cell.turgor_kpa=150", "cell.osmotic_potential_kpa=-150", "wall.contraction_mode=two_sided", "fluid.mass_transfer=false"});
   EXPECT_DOUBLE_EQ(p.turgor, 150e3);
-  EXPECT_EQ(p.contraction_mode, "two_sided");
+  EXPECT_EQ(p.contraction_mode, ContractionMode::two_sided);
   EXPECT_FALSE(p.mass_transfer);
 }
 
@@ -111,7 +111,7 @@ TEST(Config, RefusesContradictoryTurgorAndOsmoticPotential) {
 }
 
 TEST(Config, RefusesTurgorAboveWallLimitPressure) {
-  // apple: 1.24 G t0 / R0 = 1.24 * 18e6 * 6e-6 / 75e-6 = 1785.6 kPa
+  // apple: (12/7) 7^(-1/6) G t0 / R0 = 1.2394 * 18e6 * 6e-6 / 75e-6 = 1784.7 kPa
   const std::string msg = refusal([] { load_params("apple", {"cell.turgor_kpa=1800", "cell.osmotic_potential_kpa=-1800"}); });
   EXPECT_NE(msg.find("cell.turgor_kpa"), std::string::npos) << msg;
   EXPECT_NE(msg.find("1800"), std::string::npos) << msg;
@@ -161,4 +161,68 @@ TEST(Config, SchemaListsEveryKeyWithUnitAndDefault) {
   }
   // the echo of resolved values uses the same table
   EXPECT_EQ(params_to_json(load_params("carrot")).size(), parameter_table().size());
+}
+
+TEST(Config, EveryOptionNameParsesBackToItsValue) {
+  // each option-valued key: the schema's allowed names are the enum's, and each name round-trips
+  for (const auto& s : parameter_table()) {
+    if (s.kind != ParamSpec::Kind::Option) continue;
+    ASSERT_FALSE(s.choices.empty()) << s.key;
+    for (const auto& name : s.choices) {
+      Params p = load_params("apple", {s.key + "=" + name});
+      EXPECT_EQ(s.get_text(p), name) << s.key;
+      EXPECT_EQ(params_to_json(p)[s.key], name) << s.key;
+    }
+    EXPECT_NE(refusal([&] { load_params("apple", {s.key + "=no_such_choice"}); }).find("allowed: one of"),
+              std::string::npos)
+        << s.key;
+  }
+  EXPECT_EQ(parse_option<SphPrecision>("single"), SphPrecision::single_precision);
+  EXPECT_EQ(option_name(MceRadius::automatic), "auto");
+  EXPECT_FALSE(parse_option<ContractionMode>("one-sided").has_value());
+}
+
+TEST(Config, DefaultsComeFromTheOneDeclaration) {
+  // a default-constructed Params holds the schema's defaults, converted to SI
+  const Params d;
+  const nlohmann::json echoed = params_to_json(d);
+  for (const auto& e : schema_json()) {
+    if (!e.contains("default")) continue;
+    EXPECT_EQ(echoed[e["key"].get<std::string>()], e["default"]) << e["key"];
+  }
+  EXPECT_DOUBLE_EQ(d.compression_modulus, 20e6);  // 20 MPa
+  EXPECT_EQ(d.contraction_mode, ContractionMode::one_sided);
+  EXPECT_EQ(d.max_steps, 600000);
+}
+
+TEST(Config, LimitPressureIsTheMaximumOfTheMembraneLaw) {
+  // P(lambda) = 2 G t0 (1 - lambda^-6) / (lambda R0), scanned finely around its maximum
+  const Params p = load_params("apple");
+  double best = 0;
+  for (double lam = 1.0; lam < 2.0; lam += 1e-6)
+    best = std::max(best, 2 * p.shear_modulus * p.wall_thickness * (1 - std::pow(lam, -6)) / (lam * p.radius));
+  EXPECT_NEAR(limit_pressure(p) / best, 1.0, 1e-10);
+  EXPECT_NEAR(limit_pressure(p) * p.radius / (p.shear_modulus * p.wall_thickness), 1.2394, 1e-4);
+}
+
+TEST(Config, RunValuesAreCheckedLikeConfigurationValues) {
+  EXPECT_DOUBLE_EQ(parse_moisture("0.5"), 0.5);
+  EXPECT_DOUBLE_EQ(parse_moisture("1"), 1.0);
+  for (const char* bad : {"0", "1.5", "-0.1", "abc", "0.5x", "", "nan"}) {
+    const std::string msg = refusal([&] { parse_moisture(bad); });
+    EXPECT_NE(msg.find("--moisture"), std::string::npos) << bad << ": " << msg;
+    EXPECT_NE(msg.find("allowed: a number > 0 and <= 1"), std::string::npos) << bad << ": " << msg;
+  }
+  EXPECT_EQ(parse_states("1,0.5,0.1"), (std::vector<double>{1.0, 0.5, 0.1}));
+  for (const char* bad : {"1,abc", "1,,0.5", "1,2", "0"}) {
+    const std::string msg = refusal([&] { parse_states(bad); });
+    EXPECT_NE(msg.find("--states: '"), std::string::npos) << bad << ": " << msg;
+    EXPECT_NE(msg.find("each a number > 0 and <= 1"), std::string::npos) << bad << ": " << msg;
+  }
+}
+
+TEST(Config, FileErrorsNameTheLine) {
+  const auto path = write_temp("line.toml", apple_with("radius_um = \"big\"", "radius_um = 75"));
+  const std::string msg = refusal([&] { load_params(path); });
+  EXPECT_NE(msg.find("line.toml:7: cell.radius_um has the wrong type"), std::string::npos) << msg;
 }

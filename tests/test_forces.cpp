@@ -50,13 +50,13 @@ Totals totals(const State& s, const Workspace& w) {
 }
 
 Params with_contraction(Params p) {
-  p.contraction_mode = "two_sided";  // every bond active
+  p.contraction_mode = ContractionMode::two_sided;  // every bond active
   return p;
 }
 }  // namespace
 
 TEST(Forces, IsolatedCellHasZeroNetForce) {
-  for (const std::string load : {"wall_traction", "fluid_particles"}) {
+  for (const TurgorLoad load : {TurgorLoad::wall_traction, TurgorLoad::fluid_particles}) {
     Model m;
     State s;
     Params p = load_params("apple");
@@ -69,7 +69,7 @@ TEST(Forces, IsolatedCellHasZeroNetForce) {
     Workspace w;
     compute_forces(m, s, w);
     const Totals t = totals(s, w);
-    EXPECT_LT(norm(t.force), 1e-10 * t.scale) << load;
+    EXPECT_LT(norm(t.force), 1e-10 * t.scale) << option_name(load);
   }
 }
 
@@ -214,10 +214,10 @@ TEST(Forces, NoKernelRaisesAnInvalidOperationOrADivisionByZero) {
   initialise(load_params("apple"), Resolution::Coarse, m, s);
   perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
   Model single = m;  // numerics.sph_precision = single: its own kernels
-  single.p.sph_precision = "single";
+  single.p.sph_precision = SphPrecision::single_precision;
   for (const Model* model : {&m, &single})
     for (const KernelIsa isa : supported_isas()) {
-      SCOPED_TRACE(std::string(isa_name(isa)) + ", SPH in " + model->p.sph_precision);
+      SCOPED_TRACE(std::string(isa_name(isa)) + ", SPH in " + std::string(option_name(model->p.sph_precision)));
       set_kernel_isa(isa);
       Workspace w;
       compute_forces(*model, s, w);  // builds the lists (outside the flags' window: std::sort etc.)

@@ -58,7 +58,7 @@ TEST(Wall, EveryHingeStartsWithItsBondAndEveryVertexSlotPointsBack) {
 }
 
 TEST(Fluid, LatticeIsStoredInSlabOrder) {
-  auto lat = fluid_lattice(3082, 75e-6, 0.5, "cubic");
+  auto lat = fluid_lattice(3082, 75e-6, 0.5, LatticeKind::cubic);
   for (std::size_t i = 1; i < lat.points.size(); ++i) {
     const Vec3 &p = lat.points[i - 1], &q = lat.points[i];
     EXPECT_TRUE(p.z < q.z || (p.z == q.z && (p.y < q.y || (p.y == q.y && p.x < q.x)))) << i;
@@ -76,16 +76,16 @@ TEST(Wall, BondAreasAddUpToTheSurface) {
 }
 
 TEST(Fluid, LatticeHasExactCountInsideTheGap) {
-  for (const std::string kind : {"cubic", "fcc"}) {
+  for (const LatticeKind kind : {LatticeKind::cubic, LatticeKind::fcc}) {
     const double R = 75e-6;
     auto lat = fluid_lattice(3082, R, 0.5, kind);
     ASSERT_EQ(lat.points.size(), 3082u);
     double rmax = 0;
     for (const auto& p : lat.points) rmax = std::max(rmax, norm(p));
-    EXPECT_LE(rmax, R - 0.5 * lat.spacing + 1e-15) << kind;
+    EXPECT_LE(rmax, R - 0.5 * lat.spacing + 1e-15) << option_name(kind);
     // the lattice fills most of that sphere: spacing close to the filling spacing
     const double fill = std::cbrt(4.0 / 3.0 * std::numbers::pi * std::pow(R - 0.5 * lat.spacing, 3) / 3082);
-    EXPECT_NEAR(lat.spacing / fill, 1.0, 0.08) << kind;
+    EXPECT_NEAR(lat.spacing / fill, 1.0, 0.08) << option_name(kind);
     std::set<std::tuple<double, double, double>> unique;
     for (const auto& p : lat.points) unique.insert({p.x, p.y, p.z});
     EXPECT_EQ(unique.size(), 3082u);

@@ -41,7 +41,7 @@ double inflate(double P) {
 
 TEST(Membrane, InflationFollowsTheNeoHookeanLaplaceLaw) {
   const Params p = load_params("apple");
-  const double pmax = 1.24 * p.shear_modulus * p.wall_thickness / p.radius;
+  const double pmax = limit_pressure(p);
   for (double frac : {0.1, 0.4, 0.8}) {
     const double P = frac * pmax;
     const double lam = inflate(P);

@@ -33,7 +33,7 @@ Mesh ellipsoid(double a, double b, double c, int n = 2000) {
 
 OutlineOptions raster(double pixels_per_radius = 200) {
   OutlineOptions o;
-  o.method = "raster";
+  o.method = OutlineMethod::raster;
   o.pixel = kR / pixels_per_radius;
   return o;
 }
@@ -120,7 +120,7 @@ TEST(Metrics, PerimeterDoesNotGrowWithParticleNoise) {
   for (auto& p : m.x) p = p * (1.0 + n(rng));
   const auto noisy = projected_metrics(m.x, m.tris, raster());
   OutlineOptions hull;
-  hull.method = "convex_hull";
+  hull.method = OutlineMethod::convex_hull;
   const auto noisy_hull = projected_metrics(m.x, m.tris, hull);
   EXPECT_NEAR(noisy.mean.perimeter / noisy_hull.mean.perimeter, 1.0, 1e-3);
   EXPECT_NEAR(noisy.mean.perimeter / clean.mean.perimeter, 1.0, 3e-3);
@@ -139,7 +139,7 @@ TEST(Metrics, RasterSeesNonConvexOutlinesTheConvexHullDoesNot) {
   EXPECT_NEAR(r.area / (2 * kPi * kR * kR), 1.0, 1e-2);
   EXPECT_NEAR(r.perimeter / (4 * kPi * kR), 1.0, 1e-2);
   OutlineOptions hull;
-  hull.method = "convex_hull";
+  hull.method = OutlineMethod::convex_hull;
   const auto h = projected_outline(two.x, two.tris, 0, hull);
   EXPECT_GT(h.area, 1.4 * r.area);  // hull: pi R^2 + 6 R^2 against the discs' 2 pi R^2
 }

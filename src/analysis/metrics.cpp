@@ -166,7 +166,7 @@ Outline projected_outline(const std::vector<Vec3>& x, const std::vector<std::arr
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
   std::vector<P2> p(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) p[i] = {x[i][u], x[i][v]};
-  if (opt.method == "convex_hull") return convex_hull_outline(std::move(p));
+  if (opt.method == OutlineMethod::convex_hull) return convex_hull_outline(std::move(p));
   return raster_outline(p, triangles, opt.pixel, opt.supersample);
 }
 
@@ -265,8 +265,8 @@ Consistency model_consistency(const Model& m, const State& s) {
   const auto f = fluid_summary(m, s);
   const auto& top = m.top;
   const bool contraction = !s.bond_ref.empty() && s.contraction_factor != 1.0;
-  const bool one_sided = m.p.contraction_mode == "one_sided";
-  const bool axial = m.p.damping_mode == "axial";
+  const bool one_sided = m.p.contraction_mode == ContractionMode::one_sided;
+  const bool axial = m.p.damping_mode == DampingMode::axial;
   const auto normals = plane_normals(m.p.mce_planes);
   double sum = 0;
   for (const auto& nrm : normals) {
@@ -289,7 +289,7 @@ Consistency model_consistency(const Model& m, const State& s) {
     }
     // bending hinges straddling the plane transmit force across it too
     if (m.p.mce_include_bending && m.p.bending_stiffness > 0) {
-      const bool metric = m.p.bending_length == "metric";
+      const bool metric = m.p.bending_length == BendingLength::metric;
       for (std::size_t k = 0; k < top.hinges.size(); ++k) {
         const auto& hg = top.hinges[k];
         int above = 0;
@@ -306,11 +306,12 @@ Consistency model_consistency(const Model& m, const State& s) {
   }
   c.model_hoop = sum / static_cast<double>(normals.size());
   c.pressure = f.mean_pressure;
-  std::string mode = m.p.mce_radius;
-  if (mode == "auto") mode = m.p.turgor_load == "wall_traction" ? "wall" : "fluid_volume";
+  MceRadius mode = m.p.mce_radius;
+  if (mode == MceRadius::automatic)
+    mode = m.p.turgor_load == TurgorLoad::wall_traction ? MceRadius::wall : MceRadius::fluid_volume;
   const double wall_volume_radius = std::cbrt(3.0 * g.volume / (4.0 * std::numbers::pi));
-  if (mode == "wall") c.radius = wall_volume_radius;
-  else if (mode == "wall_minus_gap") c.radius = wall_volume_radius - m.r0;
+  if (mode == MceRadius::wall) c.radius = wall_volume_radius;
+  else if (mode == MceRadius::wall_minus_gap) c.radius = wall_volume_radius - m.r0;
   else c.radius = f.radius;
   c.theory_hoop = c.pressure * std::numbers::pi * c.radius * c.radius;
   c.mce = (c.model_hoop - c.theory_hoop) / c.theory_hoop;

@@ -24,7 +24,7 @@ struct OutlineOptions {
   /// iso-contour of the coverage image (marching squares with linear interpolation). Works for
   /// non-convex outlines and does not grow with particle noise.
   /// "convex_hull": the 2-D convex hull of the projected wall particles.
-  std::string method = "raster";
+  OutlineMethod method = OutlineMethod::raster;
   double pixel = 0;     // pixel size [m]; required for "raster"
   int supersample = 4;  // sub-samples per pixel along each axis
 };

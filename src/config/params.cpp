@@ -4,7 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -20,216 +22,97 @@ namespace {
 
 using Kind = ParamSpec::Kind;
 
-ParamSpec real(std::string key, std::string unit, double to_si, double mn, double mx, bool required,
-               std::function<double&(Params&)> f, std::string desc, bool min_exclusive = true) {
+ParamSpec real_spec(const char* key, const char* unit, double to_si, bool required, bool min_exclusive, double mn,
+                    double mx, double Params::*field, const char* desc) {
   ParamSpec s;
-  s.key = std::move(key);
+  s.key = key;
   s.kind = Kind::Real;
-  s.unit = std::move(unit);
+  s.unit = unit;
   s.to_si = to_si;
+  s.required = required;
   s.min = mn;
   s.max = mx;
   s.min_exclusive = min_exclusive;
-  s.required = required;
-  s.real = std::move(f);
-  s.description = std::move(desc);
+  s.get_real = [field, to_si](const Params& p) { return p.*field / to_si; };
+  s.set_real = [field, to_si](Params& p, double file_value) { p.*field = file_value * to_si; };
+  s.description = desc;
   return s;
 }
 
 template <class T>
-ParamSpec integer(std::string key, double mn, double mx, bool required, T Params::*field, std::string desc) {
+ParamSpec integer_spec(const char* key, bool required, double mn, double mx, T Params::*field, const char* desc) {
   ParamSpec s;
-  s.key = std::move(key);
+  s.key = key;
   s.kind = Kind::Integer;
-  s.unit = "-";
+  s.required = required;
   s.min = mn;
   s.max = mx;
-  s.min_exclusive = false;
-  s.required = required;
   s.get_int = [field](const Params& p) { return static_cast<long>(p.*field); };
   s.set_int = [field](Params& p, long v) { p.*field = static_cast<T>(v); };
-  s.description = std::move(desc);
+  s.description = desc;
   return s;
 }
 
-ParamSpec text(std::string key, std::vector<std::string> choices, bool required,
-               std::function<std::string&(Params&)> f, std::string desc) {
+ParamSpec text_spec(const char* key, bool required, std::string Params::*field, const char* desc) {
   ParamSpec s;
-  s.key = std::move(key);
+  s.key = key;
   s.kind = Kind::Text;
-  s.unit = "-";
-  s.choices = std::move(choices);
   s.required = required;
-  s.text = std::move(f);
-  s.description = std::move(desc);
+  s.get_text = [field](const Params& p) { return p.*field; };
+  s.set_text = [field](Params& p, const std::string& v) { p.*field = v; };
+  s.description = desc;
   return s;
 }
 
-ParamSpec boolean(std::string key, std::function<bool&(Params&)> f, std::string desc) {
+ParamSpec boolean_spec(const char* key, bool Params::*field, const char* desc) {
   ParamSpec s;
-  s.key = std::move(key);
+  s.key = key;
   s.kind = Kind::Boolean;
-  s.unit = "-";
-  s.boolean = std::move(f);
-  s.description = std::move(desc);
+  s.get_bool = [field](const Params& p) { return p.*field; };
+  s.set_bool = [field](Params& p, bool v) { p.*field = v; };
+  s.description = desc;
   return s;
 }
 
-#define FIELD(name) [](Params& p) -> auto& { return p.name; }
+template <class E>
+ParamSpec option_spec(const char* key, E Params::*field, const char* desc) {
+  ParamSpec s;
+  s.key = key;
+  s.kind = Kind::Option;
+  for (std::string_view n : Option<E>::names) s.choices.emplace_back(n);
+  s.get_text = [field](const Params& p) { return std::string(option_name(p.*field)); };
+  s.set_text = [field](Params& p, const std::string& v) { p.*field = *parse_option<E>(v); };
+  s.description = desc;
+  return s;
+}
+
+template <class T>
+constexpr bool is_required(const T&) { return false; }
+constexpr bool is_required(const Required&) { return true; }
 
 std::vector<ParamSpec> build_table() {
-  constexpr double inf = 1e300;
   std::vector<ParamSpec> t;
-  // cell (paper Table 1)
-  t.push_back(text("cell.name", {}, true, FIELD(cell_name), "label of the cell type, used in output"));
-  t.push_back(real("cell.radius_um", "um", 1e-6, 0, 1e4, true, FIELD(radius), "initial cell radius R0"));
-  t.push_back(real("cell.wall_thickness_um", "um", 1e-6, 0, 1e3, true, FIELD(wall_thickness),
-                   "initial wall thickness t0"));
-  t.push_back(real("cell.shear_modulus_mpa", "MPa", 1e6, 0, 1e5, true, FIELD(shear_modulus),
-                   "wall shear modulus G"));
-  t.push_back(real("cell.contraction_a", "-", 1, 0, 1, true, FIELD(contraction_a),
-                   "wall contraction factor a (target bond length L0'(1-(a/b)(1-X/X0)))", false));
-  t.push_back(real("cell.contraction_b", "-", 1, 0, 1, true, FIELD(contraction_b), "wall contraction factor b"));
-  t.push_back(real("cell.turgor_kpa", "kPa", 1e3, 0, 1e5, true, FIELD(turgor), "fresh turgor pressure P_T0"));
-  t.push_back(real("cell.osmotic_potential_kpa", "kPa", 1e3, -1e5, 0, true, FIELD(osmotic_potential),
-                   "fresh osmotic potential Pi0 (negative; -P_T0 in the paper)", false));
-  t.push_back(integer("cell.n_fluid", 8, 1e8, true, &Params::n_fluid, "fluid particles at paper resolution"));
-  t.push_back(integer("cell.n_wall", 12, 1e8, true, &Params::n_wall, "wall particles at paper resolution"));
-  t.push_back(real("cell.smoothing_length_um", "um", 1e-6, 0, 1e4, true, FIELD(smoothing_length),
-                   "SPH smoothing length h0 at paper resolution"));
-  // fluid (paper Table 2)
-  t.push_back(real("fluid.viscosity_pa_s", "Pa s", 1, 0, 1e6, false, FIELD(viscosity), "dynamic viscosity mu"));
-  t.push_back(real("fluid.density_kg_m3", "kg/m^3", 1, 0, 1e5, false, FIELD(density), "reference density rho0"));
-  t.push_back(real("fluid.compression_modulus_mpa", "MPa", 1e6, 0, 1e6, false, FIELD(compression_modulus),
-                   "compression modulus K of the Tait EOS P = P_T + K((rho/rho0)^n - 1)"));
-  t.push_back(real("fluid.eos_exponent", "-", 1, 0, 20, false, FIELD(eos_exponent), "Tait exponent n"));
-  t.push_back(real("fluid.permeability_m_per_pa_s", "m/(Pa s)", 1, 0, 1e3, false, FIELD(permeability),
-                   "wall permeability L_p of the mass transfer dm/dt = -(A L_p rho/n_f)(P + Pi)", false));
-  t.push_back(boolean("fluid.mass_transfer", FIELD(mass_transfer), "mass transfer across the wall on/off"));
-  t.push_back(boolean("fluid.smoothing_follows_diameter", FIELD(smoothing_follows_diameter),
-                      "smoothing length follows the cell diameter, h = (D/D0) h0"));
-  // wall
-  t.push_back(real("wall.damping_n_s_per_m", "N s/m", 1, 0, 1e3, false, FIELD(damping),
-                   "dashpot damping gamma per bond", false));
-  t.push_back(real("wall.bending_stiffness", "J", 1, 0, 1e3, false, FIELD(bending_stiffness),
-                   "bending stiffness k_b (J with relative L_n, N with metric L_n)", false));
-  t.push_back(real("wall.contraction_stiffness_n_per_m", "N/m", 1, 0, 1e9, false, FIELD(contraction_stiffness),
-                   "wall contraction coefficient k_wc", false));
-  t.push_back(real("wall.density_kg_m3", "kg/m^3", 1, 0, 1e6, false, FIELD(wall_density),
-                   "wall material density; wall particle mass = rho_w t0 4 pi R0^2 / n_w"));
-  t.push_back(text("wall.bond_coefficient", {"cotangent", "area_weighted", "paper"}, false, FIELD(bond_coefficient),
-                   "stiff-bond prefactor c in T = c (lambda - lambda^-5): 'paper' G l0 t0/sqrt(3); 'area_weighted' "
-                   "2 G t0 A_b/l0; 'cotangent' G t0 l0 (cot a + cot b)/2 (a, b the angles opposite the bond). All equal "
-                   "on an equilateral mesh; on the irregular sphere mesh only 'cotangent' keeps an equibiaxial stretch "
-                   "in equilibrium, so the wall follows the membrane law"));
-  t.push_back(text("wall.bending_length", {"relative", "metric"}, false, FIELD(bending_length),
-                   "L_n in the bending energy: edge length over its initial length, or edge length in m"));
-  t.push_back(text("wall.contraction_mode", {"one_sided", "two_sided"}, false, FIELD(contraction_mode),
-                   "contraction force acts only when a bond exceeds its target length, or both ways"));
-  t.push_back(text("wall.damping_mode", {"full", "axial"}, false, FIELD(damping_mode),
-                   "dashpot on the full relative velocity or on its bond-axis component"));
-  // coupling
-  t.push_back(real("coupling.gap_over_spacing", "-", 1, 0, 5, false, FIELD(gap_over_spacing),
-                   "wall-fluid gap r0 as a fraction of the initial fluid lattice spacing"));
-  t.push_back(real("coupling.repulsion_strength", "-", 1, 0, 1e6, false, FIELD(repulsion_strength),
-                   "f0_rep in units of P_T0 * (wall area per wall particle) * r0"));
-  t.push_back(real("coupling.attraction_ratio", "-", 1, 0, 10, false, FIELD(attraction_ratio),
-                   "f0_att / f0_rep (attraction for r0 < r < r_cut)", false));
-  t.push_back(real("coupling.cutoff_over_gap", "-", 1, 1, 10, false, FIELD(cutoff_over_gap),
-                   "r_cut / r0 of the wall-fluid attraction", false));
-  t.push_back(text("coupling.virtual_particles", {"edge_midpoints", "none"}, false, FIELD(virtual_particles),
-                   "virtual wall particles: one at each bond midpoint, or none"));
-  t.push_back(text("coupling.turgor_load", {"wall_traction", "fluid_particles"}, false, FIELD(turgor_load),
-                   "how the turgor P_T reaches the wall: 'wall_traction' applies P_T on the wall triangles and the "
-                   "SPH pressure force uses the gauge pressure P - P_T (the fluid transmits only deviations from "
-                   "turgor); 'fluid_particles' is the literal reading, the full SPH pressure pushes the wall "
-                   "through the wall-fluid forces (SPH's particle deficiency at the wall then lowers the load)"));
-  // procedure
-  t.push_back(text("procedure.dried_fluid_mass", {"fresh", "scaled"}, false, FIELD(dried_fluid_mass),
-                   "fluid particle mass at the start of a dried state: the fresh steady masses, or those "
-                   "scaled by the cube of the contraction target ratio (mass transfer then equilibrates)"));
-  t.push_back(text("procedure.fluid_lattice", {"cubic", "fcc"}, false, FIELD(fluid_lattice),
-                   "initial lattice of the fluid particles"));
-  t.push_back(real("procedure.ramp_time_s", "s", 1, 0, 1, false, FIELD(ramp_time),
-                   "a dried state's turgor, osmotic potential and contraction target move linearly from the fresh "
-                   "values to the state's values over this time (0: at once)", false));
-  // numerics
-  t.push_back(real("numerics.time_step_s", "s", 1, 0, 1e-3, false, FIELD(time_step), "time step dt"));
-  t.push_back(integer("numerics.coarse_n_wall", 60, 1e7, false, &Params::coarse_n_wall,
-                      "wall particles at coarse resolution (fluid count and h scaled to keep h/spacing)"));
-  t.push_back(real("numerics.neighbour_skin_over_h", "-", 1, 0, 2, false, FIELD(neighbour_skin),
-                   "Verlet-list skin as a fraction of the smoothing length h at the last rebuild (lists are rebuilt when "
-                   "particles have moved half of it)"));
-  t.push_back(text("numerics.sph_precision", {"double", "single"}, false, FIELD(sph_precision),
-                   "arithmetic of the SPH fluid-fluid pair forces: 'double', or 'single' (each pair's force and rates "
-                   "in float, and their sums over a particle's own pairs: steps about 17% faster, the paper run's "
-                   "reported numbers unchanged; positions, velocities, densities, masses and every other force stay "
-                   "double; docs/model-choices.md)"));
-  t.push_back(integer("numerics.max_steps", 1, 1e12, false, &Params::max_steps, "step budget per state"));
-  t.push_back(integer("numerics.check_interval", 1, 1e9, false, &Params::check_interval,
-                      "steps between health and steady-state checks"));
-  t.push_back(real("steady.window_s", "s", 1, 0, 1, false, FIELD(steady_window),
-                   "window over which the steady-state drifts are measured"));
-  t.push_back(real("steady.volume_tol", "-", 1, 0, 1, false, FIELD(steady_volume_tol),
-                   "max relative change of the cell volume over the window"));
-  t.push_back(real("steady.radius_tol", "-", 1, 0, 1, false, FIELD(steady_radius_tol),
-                   "max relative change of the mean wall radius over the window"));
-  t.push_back(real("steady.pressure_tol", "-", 1, 0, 10, false, FIELD(steady_pressure_tol),
-                   "max change of the mean fluid pressure over the window, relative to the turgor"));
-  t.push_back(real("steady.speed_tol_m_per_s", "m/s", 1, 0, 1e3, false, FIELD(steady_speed_tol),
-                   "max rms speed of the fluid particles and of the wall particles at the half step, both relative to their mean velocity"));
-  t.push_back(real("steady.min_time_s", "s", 1, 0, 1, false, FIELD(min_time),
-                   "no steady state is declared before this simulated time", false));
-  t.push_back(text("steady.method", {"relaxation", "dynamic"}, false, FIELD(steady_method),
-                   "how a state reaches its steady state: 'dynamic' integrates the model's equations with the "
-                   "fixed numerics.time_step_s until the steady criteria hold over steady.window_s (paper-faithful, "
-                   "with steady.min_time_s and procedure.ramp_time_s); 'relaxation' runs at relaxation.time_step_safety "
-                   "times the smallest stability limit, damps all velocities at relaxation.damping_rate_per_s and speeds up the "
-                   "mass transfer by relaxation.permeability_factor until the "
-                   "criteria hold over relaxation.window_s, then switches the damping off and declares the state "
-                   "steady only when the criteria hold again over a whole window of the undamped equations"));
-  t.push_back(real("relaxation.damping_rate_per_s", "1/s", 1, 0, 1e12, false, FIELD(relaxation_rate),
-                   "velocity damping rate of the relaxation stage (steady.method = relaxation): v <- v exp(-rate dt) "
-                   "every step"));
-  t.push_back(real("relaxation.ramp_time_s", "s", 1, 0, 1, false, FIELD(relaxation_ramp_time),
-                   "dried-state ramp of turgor, osmotic potential and contraction target under steady.method = "
-                   "relaxation (procedure.ramp_time_s is the ramp of the dynamic method)", false));
-  t.push_back(real("relaxation.window_s", "s", 1, 0, 1, false, FIELD(relaxation_window),
-                   "window of the steady criteria under steady.method = relaxation, for the damped stage and for "
-                   "the undamped verification that follows it"));
-  t.push_back(real("relaxation.permeability_factor", "-", 1, 1, 1e4, false, FIELD(relaxation_permeability_factor),
-                   "the damped stage multiplies the permeability L_p by this factor, so the fluid mass reaches its "
-                   "equilibrium (P + Pi = 0, which does not depend on L_p) sooner; the verification uses L_p itself",
-                   false));
-  t.push_back(real("relaxation.time_step_safety", "-", 1, 0, 1, false, FIELD(relaxation_dt_safety),
-                   "time step under steady.method = relaxation as a fraction of the smallest stability limit "
-                   "('celldry check' prints them); numerics.time_step_s is the dynamic method's"));
-  t.push_back(real("health.density_band", "-", 1, 0, 1, false, FIELD(density_band),
-                   "a fluid density outside rho0 (1 +- band) is a numerical failure"));
-  // analysis
-  t.push_back(text("analysis.mce_radius", {"auto", "fluid_volume", "wall", "wall_minus_gap"}, false, FIELD(mce_radius),
-                   "radius R in the theoretical hoop force P pi R^2: 'wall' the volume-equivalent radius of the "
-                   "wall polyhedron, 'fluid_volume' that of the fluid (sum m/rho), 'wall_minus_gap' wall minus r0; "
-                   "'auto' = the surface the turgor acts on: 'wall' with wall_traction, 'fluid_volume' with fluid_particles"));
-  t.push_back(integer("analysis.mce_planes", 1, 1000, false, &Params::mce_planes,
-                      "planes through the cell centre averaged in the model consistency error"));
-  t.push_back(boolean("analysis.mce_include_bending", FIELD(mce_include_bending),
-                      "count the bending forces of hinges straddling the plane in the model hoop force (the wall's "
-                      "full internal force across the cut); false: bond forces only, as the paper words it"));
-  t.push_back(text("analysis.outline", {"raster", "convex_hull"}, false, FIELD(outline_method),
-                   "projected outline of the cell (shape metrics): 'raster' rasterises the projected wall triangles "
-                   "and traces the 0.5 contour of the coverage image, like a microscope image in ImageJ; "
-                   "'convex_hull' the 2-D convex hull of the projected wall particles"));
-  t.push_back(real("analysis.pixels_per_radius", "-", 1, 10, 5000, false, FIELD(pixels_per_radius),
-                   "raster outline: pixel size = R0 / pixels_per_radius (200: 0.375 um for apple)"));
-  t.push_back(integer("analysis.outline_supersample", 1, 16, false, &Params::outline_supersample,
-                      "raster outline: sub-samples per pixel along each axis (coverage image)"));
-  t.push_back(integer("seed", 0, 9.2e18, false, &Params::seed,
-                      "seed of the random orientation of the wall lattice relative to the fluid lattice"));
-  (void)inf;
+#define REQUIRED Required{}
+#define EXCLUSIVE true
+#define INCLUSIVE false
+#define CELLDRY_REAL(field, key, unit, to_si, def, bound, min, max, desc) \
+  t.push_back(real_spec(key, unit, to_si, is_required(def), bound, min, max, &Params::field, desc));
+#define CELLDRY_INTEGER(field, type, key, def, min, max, desc) \
+  t.push_back(integer_spec(key, is_required(def), min, max, &Params::field, desc));
+#define CELLDRY_TEXT(field, key, def, desc) t.push_back(text_spec(key, is_required(def), &Params::field, desc));
+#define CELLDRY_BOOLEAN(field, key, def, desc) t.push_back(boolean_spec(key, &Params::field, desc));
+#define CELLDRY_OPTION(field, Enum, key, def, desc) t.push_back(option_spec(key, &Params::field, desc));
+#include "config/params.def"
+#undef CELLDRY_REAL
+#undef CELLDRY_INTEGER
+#undef CELLDRY_TEXT
+#undef CELLDRY_BOOLEAN
+#undef CELLDRY_OPTION
+#undef REQUIRED
+#undef EXCLUSIVE
+#undef INCLUSIVE
   return t;
 }
-#undef FIELD
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
@@ -264,32 +147,39 @@ std::string allowed_text(const ParamSpec& s) {
       return fmt::format("a number {} {} and <= {} [{}]", s.min_exclusive ? ">" : ">=", s.min, s.max, s.unit);
     case Kind::Integer: return fmt::format("an integer >= {} and <= {:.0f}", s.min, s.max);
     case Kind::Boolean: return "true or false";
-    case Kind::Text:
-      if (s.choices.empty()) return "a non-empty string";
-      {
-        std::string c;
-        for (const auto& x : s.choices) c += (c.empty() ? "" : ", ") + ("'" + x + "'");
-        return "one of " + c;
-      }
+    case Kind::Text: return "a non-empty string";
+    case Kind::Option: {
+      std::string c;
+      for (const auto& x : s.choices) c += (c.empty() ? "" : ", ") + ("'" + x + "'");
+      return "one of " + c;
+    }
   }
   return "";
 }
 
+/// "SOURCE: KEY = VALUE is not allowed (WHY); allowed: ..." (without "SOURCE: " when it is empty).
 [[noreturn]] void refuse(const std::string& source, const ParamSpec& s, const std::string& value,
                          const std::string& why = "") {
-  throw InputError(fmt::format("{}: {} = {} is not allowed{}; allowed: {}", source, s.key, value,
-                               why.empty() ? "" : " (" + why + ")", allowed_text(s)));
+  throw InputError(fmt::format("{}{} = {} is not allowed{}; allowed: {}", source.empty() ? "" : source + ": ", s.key,
+                               value, why.empty() ? "" : " (" + why + ")", allowed_text(s)));
+}
+
+/// Why a file value is outside the spec's bounds, or "" when it is inside.
+std::string out_of_bounds(const ParamSpec& s, double v) {
+  if (!std::isfinite(v)) return "not a finite number";
+  const bool low = s.min_exclusive ? v <= s.min : v < s.min;
+  return low || v > s.max ? "out of range" : "";
 }
 
 void check_real(const std::string& source, const ParamSpec& s, double v) {
-  if (!std::isfinite(v)) refuse(source, s, fmt::format("{}", v), "not a finite number");
-  bool low = s.min_exclusive ? v <= s.min : v < s.min;
-  if (low || v > s.max) refuse(source, s, fmt::format("{}", v));
+  const std::string why = out_of_bounds(s, v);
+  if (why == "not a finite number") refuse(source, s, fmt::format("{}", v), why);
+  if (!why.empty()) refuse(source, s, fmt::format("{}", v));
 }
 
 void set_real(Params& p, const std::string& source, const ParamSpec& s, double file_value) {
   check_real(source, s, file_value);
-  s.real(p) = file_value * s.to_si;
+  s.set_real(p, file_value);
 }
 
 void set_integer(Params& p, const std::string& source, const ParamSpec& s, long v) {
@@ -298,9 +188,25 @@ void set_integer(Params& p, const std::string& source, const ParamSpec& s, long 
 }
 
 void set_text(Params& p, const std::string& source, const ParamSpec& s, const std::string& v) {
-  if (s.choices.empty() ? v.empty() : std::find(s.choices.begin(), s.choices.end(), v) == s.choices.end())
-    refuse(source, s, "'" + v + "'");
-  s.text(p) = v;
+  const bool allowed = s.kind == Kind::Option ? std::find(s.choices.begin(), s.choices.end(), v) != s.choices.end()
+                                              : !v.empty();
+  if (!allowed) refuse(source, s, "'" + v + "'");
+  s.set_text(p, v);
+}
+
+/// A whole-string number, or nothing ("1.5x", "" and "abc" are not numbers).
+template <class T>
+std::optional<T> parse_number(const std::string& text) {
+  std::size_t used = 0;
+  T v{};
+  try {
+    if constexpr (std::is_floating_point_v<T>) v = std::stod(text, &used);
+    else v = std::stol(text, &used);
+  } catch (...) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size()) return std::nullopt;
+  return v;
 }
 
 void flatten(const toml::table& tbl, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
@@ -311,7 +217,20 @@ void flatten(const toml::table& tbl, const std::string& prefix, std::vector<std:
   }
 }
 
-Params defaults_with_required_unset() { return Params{}; }
+/// The one declaration of a dryness state X/X0 (run --moisture, each of --states).
+const ParamSpec& moisture_spec() {
+  static const ParamSpec spec = [] {
+    ParamSpec s;
+    s.key = "--moisture";
+    s.kind = Kind::Real;
+    s.min = 0;
+    s.max = 1;
+    s.min_exclusive = true;
+    s.description = "dryness state X/X0 (dry-basis moisture over its fresh value)";
+    return s;
+  }();
+  return spec;
+}
 
 }  // namespace
 
@@ -358,7 +277,7 @@ Params parse_params(const std::string& toml_text, const std::string& path, const
     const auto& b = e.source().begin;
     throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, b.line, b.column, e.description()));
   }
-  Params p = defaults_with_required_unset();
+  Params p;  // the declared defaults
   std::vector<std::pair<std::string, const toml::node*>> items;
   flatten(tbl, "", items);
   std::vector<std::string> given;
@@ -366,25 +285,27 @@ Params parse_params(const std::string& toml_text, const std::string& path, const
     const std::string& key = item.first;  // not a structured binding: clang 14 cannot capture those
     const toml::node* node = item.second;
     const ParamSpec* s = find_spec(key);
-    if (!s) throw InputError(fmt::format("{}: unknown key '{}'{}", path, key, suggestion(key)));
+    const std::string where = fmt::format("{}:{}", path, node->source().begin.line);
+    if (!s) throw InputError(fmt::format("{}: unknown key '{}'{}", where, key, suggestion(key)));
     auto type_error = [&](const char* got) {
-      throw InputError(fmt::format("{}: {} has the wrong type ({}); allowed: {}", path, key, got, allowed_text(*s)));
+      throw InputError(fmt::format("{}: {} has the wrong type ({}); allowed: {}", where, key, got, allowed_text(*s)));
     };
     switch (s->kind) {
       case Kind::Real:
-        if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) set_real(p, path, *s, *v);
+        if (auto v = node->value<double>(); v && (node->is_floating_point() || node->is_integer())) set_real(p, where, *s, *v);
         else type_error("not a number");
         break;
       case Kind::Integer:
-        if (auto v = node->as_integer()) set_integer(p, path, *s, static_cast<long>(v->get()));
+        if (auto v = node->as_integer()) set_integer(p, where, *s, static_cast<long>(v->get()));
         else type_error("not an integer");
         break;
       case Kind::Text:
-        if (auto v = node->as_string()) set_text(p, path, *s, v->get());
+      case Kind::Option:
+        if (auto v = node->as_string()) set_text(p, where, *s, v->get());
         else type_error("not a string");
         break;
       case Kind::Boolean:
-        if (auto v = node->as_boolean()) s->boolean(p) = v->get();
+        if (auto v = node->as_boolean()) s->set_bool(p, v->get());
         else type_error("not a boolean");
         break;
     }
@@ -412,38 +333,39 @@ void apply_override(Params& p, const std::string& assignment) {
   if (!s) throw InputError(fmt::format("--set: unknown key '{}'{}", key, suggestion(key)));
   switch (s->kind) {
     case Kind::Real: {
-      std::size_t used = 0;
-      double v = 0;
-      try { v = std::stod(value, &used); } catch (...) { used = 0; }
-      if (used == 0 || used != value.size()) refuse(source, *s, "'" + value + "'", "not a number");
-      set_real(p, source, *s, v);
+      const auto v = parse_number<double>(value);
+      if (!v) refuse(source, *s, "'" + value + "'", "not a number");
+      set_real(p, source, *s, *v);
       break;
     }
     case Kind::Integer: {
-      std::size_t used = 0;
-      long v = 0;
-      try { v = std::stol(value, &used); } catch (...) { used = 0; }
-      if (used == 0 || used != value.size()) refuse(source, *s, "'" + value + "'", "not an integer");
-      set_integer(p, source, *s, v);
+      const auto v = parse_number<long>(value);
+      if (!v) refuse(source, *s, "'" + value + "'", "not an integer");
+      set_integer(p, source, *s, *v);
       break;
     }
-    case Kind::Text: set_text(p, source, *s, value); break;
+    case Kind::Text:
+    case Kind::Option: set_text(p, source, *s, value); break;
     case Kind::Boolean:
-      if (value == "true") s->boolean(p) = true;
-      else if (value == "false") s->boolean(p) = false;
+      if (value == "true") s->set_bool(p, true);
+      else if (value == "false") s->set_bool(p, false);
       else refuse(source, *s, "'" + value + "'");
       break;
   }
 }
 
-double limit_pressure(const Params& p) { return 1.24 * p.shear_modulus * p.wall_thickness / p.radius; }
+double limit_pressure(const Params& p) {
+  // dP/dlambda = 0 of P(lambda) = 2 G t0 (1 - lambda^-6) / (lambda R0): lambda^6 = 7
+  const double lambda = std::pow(7.0, 1.0 / 6.0);
+  return 2.0 * p.shear_modulus * p.wall_thickness * (1.0 - 1.0 / 7.0) / (lambda * p.radius);
+}
 
 void validate(const Params& p, const std::string& source) {
   const double pmax = limit_pressure(p);
   if (p.turgor >= pmax)
     throw InputError(fmt::format(
         "{}: cell.turgor_kpa = {} is not allowed (no inflated equilibrium exists above the wall's limit pressure "
-        "1.24 G t0/R0 = {:.4g} kPa); allowed: a turgor below {:.4g} kPa",
+        "(12/7) 7^(-1/6) G t0/R0 = {:.4g} kPa); allowed: a turgor below {:.4g} kPa",
         source, p.turgor / 1e3, pmax / 1e3, pmax / 1e3));
   if (p.contraction_a > p.contraction_b)
     throw InputError(fmt::format("{}: cell.contraction_a = {} exceeds cell.contraction_b = {}; allowed: a <= b "
@@ -458,22 +380,28 @@ void validate(const Params& p, const std::string& source) {
                                  source, p.coarse_n_wall, p.n_wall));
 }
 
-nlohmann::json params_to_json(const Params& pc) {
-  Params p = pc;
-  nlohmann::json j = nlohmann::json::object();
-  for (const auto& s : parameter_table()) {
-    switch (s.kind) {
-      case Kind::Real: j[s.key] = s.real(p) / s.to_si; break;
-      case Kind::Integer: j[s.key] = s.get_int(p); break;
-      case Kind::Text: j[s.key] = s.text(p); break;
-      case Kind::Boolean: j[s.key] = s.boolean(p); break;
-    }
+namespace {
+/// The value of one key as it is written in files (file units).
+nlohmann::json file_value(const ParamSpec& s, const Params& p) {
+  switch (s.kind) {
+    case Kind::Real: return s.get_real(p);
+    case Kind::Integer: return s.get_int(p);
+    case Kind::Text:
+    case Kind::Option: return s.get_text(p);
+    case Kind::Boolean: return s.get_bool(p);
   }
+  return nullptr;
+}
+}  // namespace
+
+nlohmann::json params_to_json(const Params& p) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& s : parameter_table()) j[s.key] = file_value(s, p);
   return j;
 }
 
 nlohmann::json schema_json() {
-  Params d;
+  const Params defaults;
   nlohmann::json arr = nlohmann::json::array();
   for (const auto& s : parameter_table()) {
     nlohmann::json e;
@@ -482,14 +410,7 @@ nlohmann::json schema_json() {
     e["required"] = s.required;
     e["description"] = s.description;
     e["allowed"] = allowed_text(s);
-    if (!s.required) {
-      switch (s.kind) {
-        case Kind::Real: e["default"] = s.real(d) / s.to_si; break;
-        case Kind::Integer: e["default"] = s.get_int(d); break;
-        case Kind::Text: e["default"] = s.text(d); break;
-        case Kind::Boolean: e["default"] = s.boolean(d); break;
-      }
-    }
+    if (!s.required) e["default"] = file_value(s, defaults);
     arr.push_back(e);
   }
   return arr;
@@ -504,6 +425,40 @@ std::string schema_text() {
        << e["description"].get<std::string>() << "\n    allowed: " << e["allowed"].get<std::string>() << "\n";
   }
   return os.str();
+}
+
+void check_moisture(double x, const std::string& source) {
+  const ParamSpec& s = moisture_spec();
+  if (!out_of_bounds(s, x).empty())
+    throw InputError(fmt::format("{} = {} is not allowed; allowed: {} (X/X0, the dryness state)", source, x,
+                                 allowed_text(s)));
+}
+
+double parse_moisture(const std::string& text, const std::string& source) {
+  const auto v = parse_number<double>(text);
+  if (!v)
+    throw InputError(fmt::format("{} = '{}' is not allowed (not a number); allowed: {} (X/X0, the dryness state)",
+                                 source, text, allowed_text(moisture_spec())));
+  check_moisture(*v, source);
+  return *v;
+}
+
+std::vector<double> parse_states(const std::string& text, const std::string& source) {
+  std::vector<double> xs;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto x = parse_number<double>(item);
+    if (!x || !out_of_bounds(moisture_spec(), *x).empty())
+      throw InputError(fmt::format("{}: '{}' is not allowed; allowed: comma-separated X/X0 values, each {}, "
+                                   "e.g. 1,0.9,0.7,0.5,0.3,0.1",
+                                   source, item, allowed_text(moisture_spec())));
+    xs.push_back(*x);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return xs;
 }
 
 }  // namespace celldry

@@ -1,120 +1,74 @@
-// Every configuration value of celldry, in SI units, and the single table that declares them.
+// Every configuration value of celldry, in SI units, and the one table that declares them.
 //
-// The table (`parameter_table()`) gives each value its file key (with unit suffix), unit,
-// conversion to SI, default, bounds and description. The TOML reader, `--set`, validation,
-// `celldry schema` and the parameter echo in every result file all use this one table.
+// config/params.def declares each value once: its file key (with unit suffix), unit, conversion
+// to SI, default, bounds or allowed names, and description. That list makes the fields of
+// `Params` (below) and the table (`parameter_table()`) that the TOML reader, `--set`, validation,
+// `celldry schema` and the parameter echo in every result file all use.
 #pragma once
 #include <cstdint>
 #include <functional>
-#include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "config/options.hpp"
+
 namespace celldry {
 
+/// Marks a value in config/params.def that has no default: a preset or the user's file gives it.
+struct Required {};
+
+namespace detail {
+constexpr double default_si(double file_value, double to_si) { return file_value * to_si; }
+constexpr double default_si(Required, double) { return 0.0; }
+template <class T>
+constexpr T default_value(T v) { return v; }
+template <class T>
+constexpr T default_value(Required) { return T{}; }
+}  // namespace detail
+
+/// The resolved configuration: every value of config/params.def, SI inside, defaults set (the
+/// required values are zero or empty until a file gives them).
 struct Params {
-  // --- cell (paper Table 1); no defaults: a preset or the user's file gives them ---
-  std::string cell_name;       // label used in output
-  double radius = 0;           // R0, initial cell radius [m]
-  double wall_thickness = 0;   // t0, initial wall thickness [m]
-  double shear_modulus = 0;    // G, wall shear modulus [Pa]
-  double contraction_a = 0;    // a, wall contraction factor [-]
-  double contraction_b = 0;    // b, wall contraction factor [-]
-  double turgor = 0;           // P_T0, fresh turgor pressure [Pa]
-  double osmotic_potential = 0;  // Pi0, fresh osmotic potential [Pa]
-  int n_fluid = 0;             // fluid particles at paper resolution
-  int n_wall = 0;              // wall particles at paper resolution
-  double smoothing_length = 0;  // h0 at paper resolution [m]
+#define REQUIRED ::celldry::Required{}
+#define CELLDRY_REAL(field, key, unit, to_si, def, bound, min, max, desc) double field = detail::default_si(def, to_si);
+#define CELLDRY_INTEGER(field, type, key, def, min, max, desc) type field = detail::default_value<type>(def);
+#define CELLDRY_TEXT(field, key, def, desc) std::string field = detail::default_value<std::string>(def);
+#define CELLDRY_BOOLEAN(field, key, def, desc) bool field = def;
+#define CELLDRY_OPTION(field, Enum, key, def, desc) Enum field = def;
+#include "config/params.def"
+#undef CELLDRY_REAL
+#undef CELLDRY_INTEGER
+#undef CELLDRY_TEXT
+#undef CELLDRY_BOOLEAN
+#undef CELLDRY_OPTION
+#undef REQUIRED
 
-  // --- fluid (paper Table 2) ---
-  double viscosity = 0.1;              // mu [Pa s]
-  double density = 1000;               // rho0 [kg/m^3]
-  double compression_modulus = 20e6;   // K of the Tait EOS [Pa]
-  double eos_exponent = 7;             // Tait exponent [-]
-  double permeability = 2.5e-6;        // L_p [m Pa^-1 s^-1]
-  bool mass_transfer = true;           // mass transfer across the wall on/off
-  bool smoothing_follows_diameter = true;  // h = (D/D0) h0
-
-  // --- wall (paper Table 2 and MODEL section 9 choices) ---
-  double damping = 5e-6;               // gamma [N s/m]
-  double bending_stiffness = 1e-10;    // k_b [J] (relative L_n) or [N] (metric L_n)
-  double contraction_stiffness = 1e4;  // k_wc [N/m]
-  double wall_density = 1000;          // rho_w, sets wall particle mass [kg/m^3]
-  std::string bond_coefficient = "cotangent";  // cotangent | area_weighted | paper
-  std::string bending_length = "relative";         // relative | metric
-  std::string contraction_mode = "one_sided";      // one_sided | two_sided
-  std::string damping_mode = "full";               // full | axial
-
-  // --- wall-fluid coupling (MODEL section 5.3, open in the paper) ---
-  double gap_over_spacing = 0.5;   // r0 / initial fluid lattice spacing [-]
-  double repulsion_strength = 5.0;  // f0_rep / (P_T0 * wall area per wall particle * r0) [-]
-  double attraction_ratio = 0.0;   // f0_att / f0_rep [-] (see docs/model-choices.md)
-  double cutoff_over_gap = 1.5;    // r_cut / r0 [-]
-  std::string virtual_particles = "edge_midpoints";  // edge_midpoints | none
-  std::string turgor_load = "wall_traction";  // wall_traction | fluid_particles
-
-  // --- procedure ---
-  std::string dried_fluid_mass = "fresh";  // fresh | scaled: fluid mass at the start of a dried state
-  std::string fluid_lattice = "cubic";     // cubic | fcc
-  double ramp_time = 1e-5;                 // dried state: turgor and contraction target ramped over this time [s]
-
-  // --- numerics ---
-  double time_step = 1e-9;            // dt [s]
-  int coarse_n_wall = 600;            // wall particles of the coarse resolution
-  double neighbour_skin = 0.3;        // Verlet-list skin as a fraction of h at the last rebuild [-]
-  std::string sph_precision = "double";  // double | single: arithmetic of the SPH pair forces
-  long max_steps = 600000;            // step budget per state
-  int check_interval = 500;           // steps between health / steady-state checks
-  double steady_window = 5e-6;        // window over which drifts are measured [s]
-  double steady_volume_tol = 5e-5;    // max relative drift of cell volume over the window [-]
-  double steady_radius_tol = 2e-5;    // max relative drift of mean wall radius over the window [-]
-  double steady_speed_tol = 2e-3;     // max rms fluid speed [m/s]
-  double steady_pressure_tol = 5e-3;  // max relative drift of mean fluid pressure over the window [-]
-  double min_time = 2e-5;             // no steady state is declared before this simulated time [s]
-  // How a state reaches its steady state (docs/model-choices.md, "Reaching the steady state"):
-  // "dynamic" integrates the paper's equations with the fixed numerics.time_step_s until the
-  // steady criteria hold (paper-faithful); "relaxation" adds a velocity damping stage at the
-  // largest stable time step and then verifies the steady state with the undamped equations.
-  std::string steady_method = "relaxation";  // relaxation | dynamic
-  double relaxation_rate = 2e6;       // velocity damping rate of the relaxation stage [1/s]
-  double relaxation_ramp_time = 2e-6;  // dried-state ramp under the relaxation method [s]
-  double relaxation_window = 1e-6;    // steady window under the relaxation method [s]
-  double relaxation_permeability_factor = 10;  // L_p multiplier of the damped stage [-]
-  double relaxation_dt_safety = 0.95;  // relaxation time step = this * the smallest stability limit [-]
-  double density_band = 0.2;          // health: |rho/rho0 - 1| must stay below this [-]
-
-  // --- analysis ---
-  std::string mce_radius = "auto";  // auto | fluid_volume | wall | wall_minus_gap
-  int mce_planes = 9;
-  bool mce_include_bending = true;  // count bending forces across the plane in the model hoop force
-  std::string outline_method = "raster";  // raster | convex_hull: how the projected outline is measured
-  double pixels_per_radius = 200;          // raster pixel size = R0 / this [-]
-  int outline_supersample = 4;             // raster sub-samples per pixel along each axis
-
-  std::uint64_t seed = 1;  // orientation of the wall lattice relative to the fluid lattice
+  bool relaxation() const { return steady_method == SteadyMethod::relaxation; }
 };
 
-/// One declared configuration value.
+/// One declared configuration value (an entry of config/params.def).
 struct ParamSpec {
-  enum class Kind { Real, Integer, Text, Boolean };
+  enum class Kind { Real, Integer, Text, Boolean, Option };
   std::string key;          // file key, e.g. "cell.radius_um"
-  Kind kind;
-  std::string unit;         // unit of the file value, e.g. "um"; "-" if dimensionless
+  Kind kind = Kind::Real;
+  std::string unit = "-";   // unit of the file value, e.g. "um"; "-" if dimensionless
   double to_si = 1.0;       // SI value = file value * to_si
   bool required = false;    // must be given (no default)
   double min = 0, max = 0;  // bounds on the file value (Real, Integer)
   bool min_exclusive = false;
-  std::vector<std::string> choices;  // allowed values (Text)
+  std::vector<std::string> choices;  // allowed names (Option)
   std::string description;
-  // Access to the field (SI for Real).
-  std::function<double&(Params&)> real;
+  // Access to the field. Real: the file value (SI / to_si); Text and Option: the file spelling.
+  std::function<double(const Params&)> get_real;
+  std::function<void(Params&, double)> set_real;
   std::function<long(const Params&)> get_int;
   std::function<void(Params&, long)> set_int;
-  std::function<std::string&(Params&)> text;
-  std::function<bool&(Params&)> boolean;
+  std::function<std::string(const Params&)> get_text;
+  std::function<void(Params&, const std::string&)> set_text;  // Option: a name in `choices`
+  std::function<bool(const Params&)> get_bool;
+  std::function<void(Params&, bool)> set_bool;
 };
 
 const std::vector<ParamSpec>& parameter_table();
@@ -134,9 +88,14 @@ Params parse_params(const std::string& toml_text, const std::string& source, con
 /// Applies one `key=value` override.
 void apply_override(Params& p, const std::string& assignment);
 
-/// Checks bounds, required values and physical consistency (turgor below the wall's limit
-/// pressure, time step below the stability limits). Throws InputError.
+/// Checks the values against each other and against physics (turgor below the wall's limit
+/// pressure, a <= b, Pi = -P_T). Throws InputError.
 void validate(const Params& p, const std::string& source);
+
+/// The largest pressure an inflated wall of this cell can hold [Pa]: the limit point of the
+/// neo-Hookean membrane law P = 2 G t0 (1 - lambda^-6) / (lambda R0), at lambda = 7^(1/6),
+/// P_max = (12/7) 7^(-1/6) G t0 / R0, about 1.24 G t0 / R0.
+double limit_pressure(const Params& p);
 
 /// Every value with its unit, as written in result files.
 nlohmann::json params_to_json(const Params& p);
@@ -144,5 +103,16 @@ nlohmann::json params_to_json(const Params& p);
 /// Text for `celldry schema`.
 std::string schema_text();
 nlohmann::json schema_json();
+
+// ---------------------------------------------------------------------------------------------
+// Values of a run rather than of a configuration (command-line options), checked by the same
+// declarations and messages as the configuration keys.
+
+/// The dryness state X/X0 of `run --moisture`, in (0, 1]. `source` names the option in messages.
+double parse_moisture(const std::string& text, const std::string& source = "--moisture");
+/// The same check for a value already parsed.
+void check_moisture(double x_over_x0, const std::string& source = "--moisture");
+/// "1,0.9,0.5" (`--states`) into X/X0 values, each in (0, 1]; InputError naming the bad item.
+std::vector<double> parse_states(const std::string& text, const std::string& source = "--states");
 
 }  // namespace celldry

@@ -191,10 +191,10 @@ WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::a
 }
 
 namespace {
-std::vector<Vec3> lattice_points_within(double s, double rmax, const std::string& kind) {
+std::vector<Vec3> lattice_points_within(double s, double rmax, LatticeKind kind) {
   std::vector<Vec3> basis;
   double a;  // cubic cell edge
-  if (kind == "fcc") {
+  if (kind == LatticeKind::fcc) {
     a = s * std::cbrt(4.0);  // four particles per cell of volume a^3 = 4 s^3
     basis = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
   } else {
@@ -214,7 +214,7 @@ std::vector<Vec3> lattice_points_within(double s, double rmax, const std::string
 }
 }  // namespace
 
-FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, const std::string& kind) {
+FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind) {
   auto count = [&](double s) {
     double rmax = radius - gap_over_spacing * s;
     return rmax <= 0 ? std::size_t{0} : lattice_points_within(s, rmax, kind).size();

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "config/options.hpp"
 #include "core/vec3.hpp"
 #include "state/state.hpp"
 
@@ -25,8 +26,8 @@ struct FluidLattice {
   double volume_per_particle = 0;  // [m^3]
 };
 
-/// Exactly n lattice points ("cubic" or "fcc") closest to the origin, all inside radius
+/// Exactly n lattice points (LatticeKind) closest to the origin, all inside radius
 /// R - gap_over_spacing * s, with the largest spacing s for which that is possible.
-FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, const std::string& kind);
+FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind);
 
 }  // namespace celldry

@@ -125,7 +125,7 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   nlohmann::json derived;
   derived["smoothing_length_m"] = model.h0;
   derived["wall_fluid_gap_r0_m"] = model.r0;
-  derived["outline_method"] = model.p.outline_method;
+  derived["outline_method"] = std::string(option_name(model.p.outline_method));
   derived["outline_pixel_m"] = outline_options(model.p).pixel;
   derived["wall_fluid_cutoff_m"] = model.rcut;
   derived["repulsion_f0_n_m"] = model.f0_rep;

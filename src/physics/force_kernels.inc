@@ -19,7 +19,7 @@
 /// per-particle factors of the SPH sums, P/rho^2 and 1/rho.
 void fluid_pressure(const Model& m, const State& s, Workspace& w, double gauge_offset, bool sph, const Team& team) {
   const int n = s.n_fluid();
-  const bool single = sph && m.p.sph_precision == "single";
+  const bool single = sph && m.p.sph_precision == SphPrecision::single_precision;
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
     const double P =
@@ -363,7 +363,7 @@ void fluid_fluid_single(const Model& m, const State& s, Workspace& w, const Team
 }
 
 void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
-  if (m.p.sph_precision == "single") return fluid_fluid_single(m, s, w, team);
+  if (m.p.sph_precision == SphPrecision::single_precision) return fluid_fluid_single(m, s, w, team);
   const int n = s.n_fluid();
   const double two_mu = 2.0 * m.p.viscosity;
   const auto& L = w.lists;
@@ -513,11 +513,11 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   const auto& top = m.top;
   const int nb = static_cast<int>(top.bonds.size());
   const double gamma = m.p.damping;
-  const bool axial = m.p.damping_mode == "axial";
-  const bool one_sided = m.p.contraction_mode == "one_sided";
+  const bool axial = m.p.damping_mode == DampingMode::axial;
+  const bool one_sided = m.p.contraction_mode == ContractionMode::one_sided;
   const bool contraction = !s.bond_ref.empty() && s.contraction_factor != 1.0;
   const double kb = m.p.bending_stiffness;
-  const bool metric = m.p.bending_length == "metric";
+  const bool metric = m.p.bending_length == BendingLength::metric;
   // per bond k: its tension and damping, and the bending hinge on the same edge (hinges[k] starts
   // with bonds[k], so the hinge's slots 0 and 1 are the bond's ends), in one pass over the bonds.
   // It runs in chunks of B bonds: the chunk's edge vectors and velocities are gathered into small
@@ -655,7 +655,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
   // uniform pressure on the triangles: the turgor (wall_traction) and/or an imposed test load;
   // each triangle pushes its vertices with P * (area vector) / 3
   double traction = imposed.active ? imposed.pressure : 0.0;
-  if (m.p.turgor_load == "wall_traction" && s.n_fluid() > 0) traction += s.turgor;
+  if (m.p.turgor_load == TurgorLoad::wall_traction && s.n_fluid() > 0) traction += s.turgor;
   const double third = traction / 3.0;
   // per vertex, in the fixed order of its incidence lists (so the sums do not depend on the thread
   // count): its site's wall-fluid force, its slots in the bonds' edge forces, then its triangles'

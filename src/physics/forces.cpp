@@ -165,7 +165,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
   };
   flatten_rows(rows, L.ff_offset, L.ff);
   transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair);
-  L.lanes = m.p.sph_precision == "single" ? NeighbourLists::kLanesSingle : NeighbourLists::kLanes;
+  L.lanes = m.p.sph_precision == SphPrecision::single_precision ? NeighbourLists::kLanesSingle : NeighbourLists::kLanes;
   slot_pairs(nf, L);
   // fluid -> site, site -> fluid
   if (coupling) {
@@ -255,7 +255,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.drho.resize(nf);
     w.dmass.resize(nf);
     w.pressure.resize(nf);
-    if (sph && m.p.sph_precision == "single") {
+    if (sph && m.p.sph_precision == SphPrecision::single_precision) {
       w.fluid_record_single.resize(nf);
       w.mass_single.resize(nf);
       for (auto& c : w.ff_second_single) c.resize(L.ff_slot_j.size());
@@ -288,7 +288,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   }
   team.sync();
   // With the turgor applied as a wall traction, the SPH force uses the gauge pressure P - P_T.
-  const double gauge_offset = m.p.turgor_load == "wall_traction" ? s.turgor : 0.0;
+  const double gauge_offset = m.p.turgor_load == TurgorLoad::wall_traction ? s.turgor : 0.0;
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, gauge_offset};
 #ifdef CELLDRY_HAVE_X86_KERNELS
   const KernelIsa isa = kernel_isa();

@@ -21,25 +21,6 @@
 namespace celldry {
 namespace fs = std::filesystem;
 
-std::vector<double> parse_states(const std::string& text) {
-  std::vector<double> xs;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const auto comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    std::size_t used = 0;
-    double x = 0;
-    try { x = std::stod(item, &used); } catch (...) { used = 0; }
-    if (used == 0 || used != item.size() || !(x > 0 && x <= 1))
-      throw InputError(fmt::format("--states: '{}' is not allowed; allowed: comma-separated X/X0 values in (0, 1], "
-                                   "e.g. 1,0.9,0.7,0.5,0.3,0.1", item));
-    xs.push_back(x);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return xs;
-}
-
 std::string state_dir_name(double x) { return fmt::format("state_{:g}", x); }
 
 SeriesResult run_series_with_files(const Model& model, const State& initial, const std::vector<double>& xs,
@@ -310,7 +291,7 @@ PaperResult run_paper(const PaperOptions& opt) {
         "Resolution: {}. Wall time: {:.1f} s in all (the four series done after {:.1f} s). Ratios are normalised by the "
         "fresh state. Shape metrics: the cell's orthographic projection along x, y and z ({} outline, pixel = R0/{:g}, "
         "{:.3g} um for apple), averaged over the three views; ± is half the spread (max - min) over the views.\n\n",
-        to_string(opt.resolution), res.wall_time, series_time, oo.method, apple.pixels_per_radius, oo.pixel * 1e6);
+        to_string(opt.resolution), res.wall_time, series_time, option_name(oo.method), apple.pixels_per_radius, oo.pixel * 1e6);
   }
   rep += "## Table 3 (X/X0 = 0.1)\n\n" + table;
   rep += "\n## Every state\n\nV/V0 and S/S0 are the true 3-D volume and wall area of the wall polyhedron.\n\n"

@@ -40,8 +40,6 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
 /// history.csv, final.{xyz,data,vtp,pvd}, final.ckpt (and crash_* after a numerical failure).
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
 
-/// Parses "1,0.9,0.5" into X/X0 values in (0, 1]; InputError naming the bad item otherwise.
-std::vector<double> parse_states(const std::string& text);
 std::string state_dir_name(double x_over_x0);
 
 /// The paper's Table 3 at X/X0 = 0.1 (MODEL section 8).

@@ -181,8 +181,7 @@ void Simulation::record_fresh_reference() {
 }
 
 void Simulation::set_moisture(double X) {
-  if (!(X > 0 && X <= 1))
-    throw InputError(fmt::format("--moisture = {} is not allowed; allowed: 0 < X/X0 <= 1", X));
+  check_moisture(X, "X/X0");
   if (X < 1 && s_.bond_ref.empty())
     throw std::logic_error("a dried state needs the fresh steady state's bond lengths (record_fresh_reference)");
   const double old_factor = s_.contraction_factor;
@@ -199,7 +198,7 @@ void Simulation::set_moisture(double X) {
     s_.factor_from = s_.contraction_factor;
     s_.ramp_time = ramp;
   }
-  if (m_.p.dried_fluid_mass == "scaled") {
+  if (m_.p.dried_fluid_mass == DriedFluidMass::scaled) {
     const double r = s_.factor_to / old_factor;
     for (auto& mass : s_.mass) mass *= r * r * r;
   }

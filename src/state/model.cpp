@@ -11,14 +11,6 @@
 
 namespace celldry {
 
-Resolution parse_resolution(const std::string& s) {
-  if (s == "paper") return Resolution::Paper;
-  if (s == "coarse") return Resolution::Coarse;
-  throw InputError(fmt::format("--resolution = '{}' is not allowed; allowed: 'paper', 'coarse'", s));
-}
-
-std::string to_string(Resolution r) { return r == Resolution::Paper ? "paper" : "coarse"; }
-
 double TimeStepLimits::min() const { return std::min({cfl, viscous, wall_spring, wall_damped, coupling}); }
 
 namespace {
@@ -66,17 +58,10 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
   m.p = p;
   m.resolution = res;
   m.R0 = p.radius;
-  if (res == Resolution::Paper) {
-    m.n_wall = p.n_wall;
-    m.n_fluid = p.n_fluid;
-    m.h0 = p.smoothing_length;
-  } else {
-    // coarse: fewer wall particles; fluid spacing and h scaled like the wall spacing
-    m.n_wall = p.coarse_n_wall;
-    const double f = std::sqrt(static_cast<double>(p.n_wall) / p.coarse_n_wall);
-    m.n_fluid = std::max(8, static_cast<int>(std::lround(p.n_fluid / (f * f * f))));
-    m.h0 = p.smoothing_length * f;
-  }
+  const CellCounts counts = cell_counts(p, res);
+  m.n_wall = counts.n_wall;
+  m.n_fluid = counts.n_fluid;
+  m.h0 = counts.h0;
   // wall
   auto unit = sphere_points(m.n_wall, p.seed);
   s = State{};
@@ -91,9 +76,9 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
   for (std::size_t k = 0; k < nb; ++k) {
     const double l0 = m.top.bond_l0[k];
     const double Gt = p.shear_modulus * p.wall_thickness;
-    if (p.bond_coefficient == "paper") {
+    if (p.bond_coefficient == BondCoefficient::paper) {
       m.bond_coeff[k] = Gt * l0 / std::sqrt(3.0);
-    } else if (p.bond_coefficient == "area_weighted") {
+    } else if (p.bond_coefficient == BondCoefficient::area_weighted) {
       m.bond_coeff[k] = 2.0 * Gt * m.top.bond_area[k] / l0;
     } else {
       // cotangent weights: c = G t0 l0 (cot(alpha) + cot(beta)) / 2 with alpha, beta the angles
@@ -124,7 +109,7 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
   m.rcut = p.cutoff_over_gap * m.r0;
   m.f0_rep = p.repulsion_strength * p.turgor * m.site_area * m.r0;
   m.f0_att = p.attraction_ratio * m.f0_rep;
-  m.virtual_sites = p.virtual_particles == "edge_midpoints";
+  m.virtual_sites = p.virtual_particles == VirtualParticles::edge_midpoints;
 
   // time-step limits
   auto& L = m.limits;
@@ -144,7 +129,7 @@ void initialise(const Params& p, Resolution res, Model& m, State& s) {
     const double lambda_min = std::max(0.05, 1.0 - p.contraction_a / p.contraction_b);  // target as X/X0 -> 0
     const double w2_rest = wall_operator_max_eigenvalue(m, s, tangent(1.0, true), true) / s.wall_mass;
     const double w2 = std::max(w2_rest, wall_operator_max_eigenvalue(m, s, tangent(lambda_min, true), true) / s.wall_mass);
-    const double c = wall_operator_max_eigenvalue(m, s, std::vector<double>(nb, p.damping), p.damping_mode == "axial") /
+    const double c = wall_operator_max_eigenvalue(m, s, std::vector<double>(nb, p.damping), p.damping_mode == DampingMode::axial) /
                      s.wall_mass;
     // 5% margin for the power iteration (it approaches the largest eigenvalue from below)
     constexpr double margin = 0.95;

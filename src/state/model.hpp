@@ -5,13 +5,10 @@
 #include <vector>
 
 #include "config/params.hpp"
+#include "state/size.hpp"
 #include "state/state.hpp"
 
 namespace celldry {
-
-enum class Resolution { Paper, Coarse };
-Resolution parse_resolution(const std::string& s);  // "paper" | "coarse", InputError otherwise
-std::string to_string(Resolution r);
 
 struct TimeStepLimits {
   double sound_speed = 0;  // c0 = sqrt(n K / rho0) [m/s]
@@ -47,7 +44,7 @@ struct Model {
   /// The time step the integrator uses [s]: numerics.time_step_s under steady.method = dynamic,
   /// relaxation.time_step_safety * limits.min() under steady.method = relaxation.
   double dt = 0;
-  bool relaxation() const { return p.steady_method == "relaxation"; }
+  bool relaxation() const { return p.relaxation(); }
 };
 
 /// Builds the model and the initial particle configuration (MODEL section 3). Throws InputError
