@@ -56,21 +56,29 @@ add_library(celldry_lib
   src/config/params.cpp
   src/core/isa.cpp
   src/core/memory.cpp
-  src/geometry/initial.cpp
-  src/state/model.cpp
   src/state/size.cpp
+  src/geometry/initial.cpp
   src/neighbours/cell_list.cpp
   src/neighbours/nearest_direction.cpp
+  src/neighbours/verlet_lists.cpp
   src/physics/forces.cpp
+  src/physics/stability.cpp
+  src/physics/consistency.cpp
+  src/physics/reference.cpp
   src/analysis/metrics.cpp
+  src/io/files.cpp
+  src/io/dump.cpp
+  src/run/setup.cpp
+  src/run/integrator.cpp
+  src/run/health.cpp
+  src/run/steady.cpp
   src/run/simulation.cpp
   src/run/procedure.cpp
   src/run/series.cpp
   src/run/paper.cpp
   src/run/concurrent.cpp
-  src/io/summary.cpp
-  src/io/dump.cpp
-  src/io/checkpoint.cpp
+  src/run/summary.cpp
+  src/run/checkpoint.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
 target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})

@@ -19,11 +19,12 @@
 #include "core/error.hpp"
 #include "core/isa.hpp"
 #include "core/memory.hpp"
-#include "io/checkpoint.hpp"
-#include "io/summary.hpp"
+#include "run/checkpoint.hpp"
+#include "run/summary.hpp"
 #include "run/procedure.hpp"
 #include "run/paper.hpp"
 #include "run/series.hpp"
+#include "run/setup.hpp"
 #include "state/model.hpp"
 
 using namespace celldry;
@@ -126,11 +127,13 @@ std::string time_step_line(const Model& m) {
 }
 
 void print_derived(const Model& m) {
-  fmt::print(stderr,
-             "celldry {}: {} at {} resolution: {} fluid + {} wall particles ({} bonds), h0 = {:.4g} um, "
-             "r0 = {:.4g} um, fluid spacing {:.4g} um\n  {}\n",
-             version_string(), m.p.cell_name, to_string(m.resolution), m.n_fluid, m.n_wall, m.top.bonds.size(),
-             m.h0 * 1e6, m.r0 * 1e6, m.fluid_spacing * 1e6, time_step_line(m));
+  for (const auto& c : m.cells)
+    fmt::print(stderr,
+               "celldry {}: {} at {} resolution: {} fluid + {} wall particles ({} bonds), h0 = {:.4g} um, "
+               "r0 = {:.4g} um, fluid spacing {:.4g} um\n",
+               version_string(), c.p.cell_name, to_string(m.resolution), c.n_fluid(), c.n_wall(), c.bonds.size(),
+               c.h0 * 1e6, c.r0 * 1e6, c.fluid_spacing * 1e6);
+  fmt::print(stderr, "  {}\n", time_step_line(m));
 }
 
 /// "7.31 MB", "24.9 GB"
@@ -151,13 +154,16 @@ void print_size(const Params& p, Resolution res, const SizeEstimate& e) {
 /// `check`, second part: the derived quantities of the built model, to stdout.
 void print_check(const Model& m) {
   const auto& L = m.limits;
-  fmt::print("  lengths: R0 = {:.4g} um, h0 = {:.4g} um, fluid spacing = {:.4g} um, wall-fluid gap r0 = {:.4g} um, "
-             "r_cut = {:.4g} um\n",
-             m.R0 * 1e6, m.h0 * 1e6, m.fluid_spacing * 1e6, m.r0 * 1e6, m.rcut * 1e6);
-  fmt::print("  masses: fluid particle {:.4g} kg, wall particle {:.4g} kg; f0_rep = {:.4g} N m, f0_att = {:.4g} N m\n",
-             m.fluid_mass0, m.p.wall_density * m.p.wall_thickness * m.site_area, m.f0_rep, m.f0_att);
-  fmt::print("  sound speed c0 = {:.4g} m/s; limit pressure (12/7) 7^(-1/6) G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n",
-             L.sound_speed, limit_pressure(m.p) / 1e3, m.p.turgor / 1e3);
+  for (const auto& c : m.cells) {
+    fmt::print("  lengths: R0 = {:.4g} um, h0 = {:.4g} um, fluid spacing = {:.4g} um, wall-fluid gap r0 = {:.4g} um, "
+               "r_cut = {:.4g} um\n",
+               c.R0 * 1e6, c.h0 * 1e6, c.fluid_spacing * 1e6, c.r0 * 1e6, c.rcut * 1e6);
+    fmt::print("  masses: fluid particle {:.4g} kg, wall particle {:.4g} kg; f0_rep = {:.4g} N m, f0_att = {:.4g} N m\n",
+               c.fluid_mass0, c.wall_mass, c.f0_rep, c.f0_att);
+    fmt::print("  limit pressure (12/7) 7^(-1/6) G t0 / R0 = {:.4g} kPa (turgor {:.4g} kPa)\n", limit_pressure(c.p) / 1e3,
+               c.p.turgor / 1e3);
+  }
+  fmt::print("  sound speed c0 = {:.4g} m/s\n", L.sound_speed);
   fmt::print("  {}\n", time_step_line(m));
   fmt::print("  step budget {} steps ({:.3g} s simulated) per state\n", m.p.max_steps,
              static_cast<double>(m.p.max_steps) * m.dt);
@@ -186,7 +192,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
     const Checkpoint c = read_checkpoint(restart);
     const fs::path folder = fs::absolute(restart).parent_path();
     const fs::path run_dir = folder.filename() == "fresh" ? folder.parent_path() : folder;
-    const double x = c.state.x_over_x0;
+    const double x = c.state.cells.front().x_over_x0;
     if (x != moisture && !(folder.filename() == "fresh" && x == 1.0))
       throw InputError(fmt::format("--restart {}: the checkpoint is of X/X0 = {:g}, this run asks --moisture = {:g}; "
                                    "allowed: the same --moisture as the interrupted run",
@@ -222,11 +228,11 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
   fmt::print("cell {}  X/X0 = {:g}  steady = {}  ({})\n", model.p.cell_name, moisture, t.outcome.steady ? "yes" : "no",
              t.outcome.stop_reason);
   fmt::print("  MCE = {:+.3f} %   mean pressure = {:.4g} kPa   radius = {:.4g} um   volume = {:.4g} um^3\n",
-             100 * t.metrics.consistency.mce, t.metrics.fluid.mean_pressure / 1e3, t.metrics.wall.mean_radius * 1e6,
-             t.metrics.wall.volume * 1e18);
+             100 * t.metrics.one_cell().consistency.mce, t.metrics.one_cell().fluid.mean_pressure / 1e3, t.metrics.one_cell().wall.mean_radius * 1e6,
+             t.metrics.one_cell().wall.volume * 1e18);
   fmt::print("  projected: A = {:.5g} um^2  P = {:.5g} um  D = {:.5g} um  roundness = {:.4f}  leaked = {}\n",
-             t.metrics.projected.mean.area * 1e12, t.metrics.projected.mean.perimeter * 1e6,
-             t.metrics.projected.mean.diameter * 1e6, t.metrics.projected.mean.roundness, t.metrics.leaked_fluid);
+             t.metrics.one_cell().projected.mean.area * 1e12, t.metrics.one_cell().projected.mean.perimeter * 1e6,
+             t.metrics.one_cell().projected.mean.diameter * 1e6, t.metrics.one_cell().projected.mean.roundness, t.metrics.one_cell().leaked_fluid);
   if (r.dried)
     fmt::print("  ratios to fresh: A/A0 = {:.4f}  D/D0 = {:.4f}  P/P0 = {:.4f}  R/R0 = {:.4f}\n", j["area_ratio"].get<double>(),
                j["diameter_ratio"].get<double>(), j["perimeter_ratio"].get<double>(), j["roundness_ratio"].get<double>());
@@ -255,7 +261,7 @@ SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<
   fmt::print("{}: series of {} states in {:.1f} s -> {}/series.csv\n", p.cell_name, r.states.size(), r.wall_time, dir);
   for (const auto& st : r.states)
     fmt::print("  X/X0 = {:<4g} {:<22} MCE {:+.3f} %  D = {:.4g} um\n", st.x_over_x0, st.outcome.stop_reason,
-               100 * st.metrics.consistency.mce, st.metrics.projected.mean.diameter * 1e6);
+               100 * st.metrics.one_cell().consistency.mce, st.metrics.one_cell().projected.mean.diameter * 1e6);
   return r;
 }
 
@@ -325,8 +331,8 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   for (const auto& [cell, sr] : r.cells)
     for (const auto& st : sr.states)
       fmt::print("{:<8} {:<5g} {:<22} {:+8.3f}  {:.4f}\n", cell, st.x_over_x0, st.outcome.stop_reason,
-                 100 * st.metrics.consistency.mce,
-                 st.ok() && sr.fresh.ok() ? st.metrics.projected.mean.diameter / sr.fresh.metrics.projected.mean.diameter
+                 100 * st.metrics.one_cell().consistency.mce,
+                 st.ok() && sr.fresh.ok() ? st.metrics.one_cell().projected.mean.diameter / sr.fresh.metrics.one_cell().projected.mean.diameter
                                           : std::nan(""));
   fmt::print("wrote {}/table3.csv and {}/report.md ({:.1f} s)\n", out_dir, out_dir, r.wall_time);
   const int plot_rc = cmd_plot(out_dir, "", "png,svg", omp_get_max_threads());  // as many as the run's threads

@@ -16,8 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "run/setup.hpp"
 #include "core/isa.hpp"
-#include "io/summary.hpp"
+#include "run/summary.hpp"
 #include "run/simulation.hpp"
 
 using namespace celldry;
@@ -181,7 +182,7 @@ void write_lammps_case(const std::string& dir, long steps) {
   Model m;
   State s;
   initialise(load_params("apple", {"fluid.mass_transfer=false", "steady.method=dynamic"}), Resolution::Paper, m, s);
-  const double pad = 10 * m.h0;
+  const double pad = 10 * m.cells[0].h0;
   Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
   for (const auto* xs : {&s.xf, &s.xw})
     for (const auto& x : *xs) {
@@ -191,16 +192,16 @@ void write_lammps_case(const std::string& dir, long steps) {
   std::string data = fmt::format("celldry {} apple initial state for LAMMPS atom_style sph (SI units)\n\n{} atoms\n2 atom types\n\n",
                                  version_string(), s.n_fluid() + s.n_wall());
   data += fmt::format("{:.9e} {:.9e} xlo xhi\n{:.9e} {:.9e} ylo yhi\n{:.9e} {:.9e} zlo zhi\n\nMasses\n\n1 {:.9e}\n2 {:.9e}\n\nAtoms # sph\n\n",
-                      lo.x - pad, hi.x + pad, lo.y - pad, hi.y + pad, lo.z - pad, hi.z + pad, s.mass[0], s.wall_mass);
+                      lo.x - pad, hi.x + pad, lo.y - pad, hi.y + pad, lo.z - pad, hi.z + pad, s.mass[0], m.cells[0].wall_mass);
   int id = 1;
   for (int i = 0; i < s.n_fluid(); ++i)
     data += fmt::format("{} 1 {:.9e} 0 1 {:.9e} {:.9e} {:.9e}\n", id++, s.rho[i], s.xf[i].x, s.xf[i].y, s.xf[i].z);
   for (int i = 0; i < s.n_wall(); ++i)
     data += fmt::format("{} 2 {:.9e} 0 1 {:.9e} {:.9e} {:.9e}\n", id++, m.p.density, s.xw[i].x, s.xw[i].y, s.xw[i].z);
   // WCA: cut-off 2^(1/6) sigma = r0; epsilon gives a repulsion of the order of celldry's at 0.9 r0
-  const double sigma = m.r0 / std::pow(2.0, 1.0 / 6.0);
-  const double r = 0.9 * m.r0, q = m.r0 / r;
-  const double f_celldry = m.f0_rep * (std::pow(q, 8) - std::pow(q, 4)) / r;
+  const double sigma = m.cells[0].r0 / std::pow(2.0, 1.0 / 6.0);
+  const double r = 0.9 * m.cells[0].r0, q = m.cells[0].r0 / r;
+  const double f_celldry = m.cells[0].f0_rep * (std::pow(q, 8) - std::pow(q, 4)) / r;
   const double sr6 = std::pow(sigma / r, 6);
   const double eps = f_celldry * r / (24.0 * (2.0 * sr6 * sr6 - sr6));
   std::string in = fmt::format(
@@ -212,8 +213,8 @@ void write_lammps_case(const std::string& dir, long steps) {
       "pair_coeff 1 2 lj/cut {:.9e} {:.9e} {:.9e}\npair_coeff 2 2 none\n"
       "comm_modify vel yes\nneighbor {:.9e} bin\nneigh_modify every 1 delay 0 check yes\n"
       "fix integrate fluid sph\ntimestep {:.9e}\nthermo 1000\nrun {}\n",
-      version_string(), m.r0, m.p.density, m.limits.sound_speed, m.p.viscosity, 2.0 * m.h0, eps, sigma, m.r0,
-      m.p.neighbour_skin * m.h0, m.p.time_step, steps);
+      version_string(), m.cells[0].r0, m.p.density, m.limits.sound_speed, m.p.viscosity, 2.0 * m.cells[0].h0, eps, sigma, m.cells[0].r0,
+      m.p.neighbour_skin * m.cells[0].h0, m.p.time_step, steps);
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/data.apple") << data;
   std::ofstream(dir + "/in.apple") << in;

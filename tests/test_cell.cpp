@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "run/setup.hpp"
 #include "run/procedure.hpp"
 
 using namespace celldry;
@@ -19,19 +20,19 @@ ProcedureResult run(const std::string& cell, double x) {
 TEST(Cell, FreshAppleIsSteadyWithSmallConsistencyError) {
   const auto r = run("apple", 1.0);
   EXPECT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
-  EXPECT_LT(std::abs(r.fresh.metrics.consistency.mce), 0.01) << r.fresh.metrics.consistency.mce;
-  EXPECT_EQ(r.fresh.metrics.leaked_fluid, 0);
+  EXPECT_LT(std::abs(r.fresh.metrics.one_cell().consistency.mce), 0.01) << r.fresh.metrics.one_cell().consistency.mce;
+  EXPECT_EQ(r.fresh.metrics.one_cell().leaked_fluid, 0);
   // inflated slightly by the turgor, still round
-  EXPECT_GT(r.fresh.metrics.wall.mean_radius, load_params("apple").radius);
-  EXPECT_GT(r.fresh.metrics.projected.mean.roundness, 0.99);
-  EXPECT_NEAR(r.fresh.metrics.fluid.mean_pressure, 200e3, 0.01 * 200e3);
+  EXPECT_GT(r.fresh.metrics.one_cell().wall.mean_radius, load_params("apple").radius);
+  EXPECT_GT(r.fresh.metrics.one_cell().projected.mean.roundness, 0.99);
+  EXPECT_NEAR(r.fresh.metrics.one_cell().fluid.mean_pressure, 200e3, 0.01 * 200e3);
 }
 
 TEST(Cell, FreshCarrotIsSteadyWithSmallConsistencyError) {
   const auto r = run("carrot", 1.0);
   EXPECT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
-  EXPECT_LT(std::abs(r.fresh.metrics.consistency.mce), 0.01) << r.fresh.metrics.consistency.mce;
-  EXPECT_EQ(r.fresh.metrics.leaked_fluid, 0);
+  EXPECT_LT(std::abs(r.fresh.metrics.one_cell().consistency.mce), 0.01) << r.fresh.metrics.one_cell().consistency.mce;
+  EXPECT_EQ(r.fresh.metrics.one_cell().leaked_fluid, 0);
 }
 
 TEST(Cell, DriedAppleIsSmallerAndSteady) {
@@ -39,11 +40,11 @@ TEST(Cell, DriedAppleIsSmallerAndSteady) {
   ASSERT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
   ASSERT_TRUE(r.dried.has_value());
   EXPECT_TRUE(r.dried->ok()) << r.dried->outcome.message;
-  EXPECT_LT(r.dried->metrics.projected.mean.diameter, r.fresh.metrics.projected.mean.diameter);
-  EXPECT_LT(r.dried->metrics.wall.volume, r.fresh.metrics.wall.volume);
-  EXPECT_EQ(r.dried->metrics.leaked_fluid, 0);
-  EXPECT_LT(std::abs(r.dried->metrics.consistency.mce), 0.01) << r.dried->metrics.consistency.mce;
-  EXPECT_NEAR(r.dried->metrics.fluid.mean_pressure, 100e3, 0.01 * 100e3);
+  EXPECT_LT(r.dried->metrics.one_cell().projected.mean.diameter, r.fresh.metrics.one_cell().projected.mean.diameter);
+  EXPECT_LT(r.dried->metrics.one_cell().wall.volume, r.fresh.metrics.one_cell().wall.volume);
+  EXPECT_EQ(r.dried->metrics.one_cell().leaked_fluid, 0);
+  EXPECT_LT(std::abs(r.dried->metrics.one_cell().consistency.mce), 0.01) << r.dried->metrics.one_cell().consistency.mce;
+  EXPECT_NEAR(r.dried->metrics.one_cell().fluid.mean_pressure, 100e3, 0.01 * 100e3);
 }
 
 TEST(Cell, TooSmallStepBudgetIsReportedNotHidden) {
@@ -73,7 +74,7 @@ TEST(Cell, FluidOutsideTheWallIsDetectedAsLeak) {
   Model m;
   State s;
   initialise(load_params("apple"), Resolution::Coarse, m, s);
-  s.xf[3] = Vec3{1.2 * m.R0, 0, 0};
+  s.xf[3] = Vec3{1.2 * m.cells[0].R0, 0, 0};
   Simulation sim(m, s);
   const auto h = sim.check_health();
   EXPECT_FALSE(h.ok);
@@ -124,5 +125,5 @@ TEST(Cell, DriedCarrotAtItsPresetStepIsSteadyAndConsistent) {
   ASSERT_TRUE(r.fresh.ok()) << r.fresh.outcome.message;
   ASSERT_TRUE(r.dried.has_value());
   EXPECT_TRUE(r.dried->ok()) << r.dried->outcome.message;
-  EXPECT_LT(std::abs(r.dried->metrics.consistency.mce), 0.01) << r.dried->metrics.consistency.mce;
+  EXPECT_LT(std::abs(r.dried->metrics.one_cell().consistency.mce), 0.01) << r.dried->metrics.one_cell().consistency.mce;
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "run/setup.hpp"
 #include "config/params.hpp"
 #include "core/error.hpp"
 #include "state/model.hpp"

@@ -9,6 +9,8 @@
 #include <regex>
 #include <sstream>
 
+#include "physics/pressure.hpp"
+#include "run/setup.hpp"
 #include "io/dump.hpp"
 #include "run/simulation.hpp"
 
@@ -58,7 +60,7 @@ std::vector<double> vtk_array(const std::string& xml, const std::string& name) {
 
 TEST(Dump, ExtendedXyzReadsBack) {
   Fixture f;
-  const std::string text = xyz_frame(f.m, f.s);
+  const std::string text = xyz_frame(f.m, f.s, fluid_pressures(f.m, f.s));
   std::stringstream in(text);
   std::size_t n = 0;
   in >> n;
@@ -152,7 +154,7 @@ TEST(Dump, LammpsDataReadsBackWithTheWallBonds) {
 
 TEST(Dump, VtpAndPvdReadBack) {
   Fixture f;
-  const std::string xml = vtp_file(f.m, f.s);
+  const std::string xml = vtp_file(f.m, f.s, fluid_pressures(f.m, f.s));
   const std::size_t nf = f.s.xf.size(), nw = f.s.xw.size(), nt = f.m.top.triangles.size();
   EXPECT_NE(xml.find(fmt::format("NumberOfPoints=\"{}\"", nf + nw)), std::string::npos);
   EXPECT_NE(xml.find(fmt::format("NumberOfVerts=\"{}\"", nf)), std::string::npos);
@@ -184,14 +186,14 @@ TEST(Dump, SnapshotAndTrajectoryFilesAreWritten) {
   Fixture f;
   const fs::path dir = fs::temp_directory_path() / "celldry-test-dump";
   fs::remove_all(dir);
-  write_snapshot(f.m, f.s, dir.string());
+  write_snapshot(f.m, f.s, fluid_pressures(f.m, f.s), dir.string());
   for (const char* name : {"final.xyz", "final.data", "final.vtp", "final.pvd"}) EXPECT_TRUE(fs::exists(dir / name)) << name;
   // a short run with a frame every 5 steps: frames at steps 0, 5, 10
   TrajectoryWriter traj(dir.string());
   Model m2 = f.m;
   m2.p.max_steps = 10;
   Simulation shortsim(m2, f.s);
-  shortsim.set_observer(5, [&](const Simulation& s) { traj.write(s.model(), s.state()); });
+  shortsim.set_observer(5, [&](const Simulation& s) { traj.write(s.model(), s.state(), fluid_pressures(s.model(), s.state())); });
   shortsim.run_to_steady();
   EXPECT_EQ(traj.frames(), 3);
   const std::string xyz = slurp(dir / "trajectory.xyz");

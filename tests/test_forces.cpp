@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "run/setup.hpp"
 #include "core/isa.hpp"
 #include "physics/forces.hpp"
 #include "run/simulation.hpp"
@@ -63,9 +64,9 @@ TEST(Forces, IsolatedCellHasZeroNetForce) {
     p.turgor_load = load;
     p.attraction_ratio = 0.05;  // exercise the attraction branch as well
     initialise(with_contraction(p), Resolution::Coarse, m, s);
-    perturb(s, 0.02 * m.fluid_spacing, 0.05, 11);
+    perturb(s, 0.02 * m.cells[0].fluid_spacing, 0.05, 11);
     s.bond_ref = m.top.bond_l0;
-    s.contraction_factor = 0.9;
+    s.cells[0].contraction_factor = 0.9;
     Workspace w;
     compute_forces(m, s, w);
     const Totals t = totals(s, w);
@@ -81,20 +82,20 @@ TEST(Forces, IsolatedCellHasZeroNetTorqueAtRest) {
   Params p = load_params("apple");
   p.attraction_ratio = 0.05;
   initialise(with_contraction(p), Resolution::Coarse, m, s);
-  perturb(s, 0.02 * m.fluid_spacing, 0.0, 12);
+  perturb(s, 0.02 * m.cells[0].fluid_spacing, 0.0, 12);
   s.bond_ref = m.top.bond_l0;
-  s.contraction_factor = 0.9;
+  s.cells[0].contraction_factor = 0.9;
   Workspace w;
   compute_forces(m, s, w);
   const Totals t = totals(s, w);
-  EXPECT_LT(norm(t.torque), 1e-10 * t.scale * m.R0);
+  EXPECT_LT(norm(t.torque), 1e-10 * t.scale * m.cells[0].R0);
 }
 
 TEST(Forces, WallFluidCouplingObeysNewtonsThirdLaw) {
   Model m;
   State s;
   initialise(load_params("apple"), Resolution::Coarse, m, s);
-  perturb(s, 0.05 * m.fluid_spacing, 0.0, 13);
+  perturb(s, 0.05 * m.cells[0].fluid_spacing, 0.0, 13);
   // push the fluid outward so it overlaps the wall's repulsion range
   for (auto& x : s.xf) x *= 1.08;
   Workspace w;
@@ -161,7 +162,7 @@ TEST(Forces, IdenticalForEveryKernelInstructionSet) {
     Model m;
     State s;
     initialise(load_params("apple", {std::string("numerics.sph_precision=") + precision}), Resolution::Coarse, m, s);
-    perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
+    perturb(s, 0.02 * m.cells[0].fluid_spacing, 1e-4, 7);
     const KernelIsa before_isa = kernel_isa();
     const int before_threads = omp_get_max_threads();
     auto run = [&](KernelIsa isa, int threads, bool damped) {
@@ -212,7 +213,7 @@ TEST(Forces, NoKernelRaisesAnInvalidOperationOrADivisionByZero) {
   Model m;
   State s;
   initialise(load_params("apple"), Resolution::Coarse, m, s);
-  perturb(s, 0.02 * m.fluid_spacing, 1e-4, 7);
+  perturb(s, 0.02 * m.cells[0].fluid_spacing, 1e-4, 7);
   Model single = m;  // numerics.sph_precision = single: its own kernels
   single.p.sph_precision = SphPrecision::single_precision;
   for (const Model* model : {&m, &single})

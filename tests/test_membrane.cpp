@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "run/setup.hpp"
 #include "analysis/metrics.hpp"
 #include "run/simulation.hpp"
 
@@ -23,9 +24,9 @@ double inflate(double P) {
   Model m;
   State s;
   initialise(p, Resolution::Coarse, m, s);
-  s.xf.clear(); s.vf.clear(); s.rho.clear(); s.mass.clear();
+  remove_fluid(m, s);
   Simulation sim(m, s);
-  const double V0 = wall_geometry(sim.model(), sim.state()).volume;
+  const double V0 = wall_geometry(sim.model(), sim.state(), 0).volume;
   sim.set_imposed_pressure(P);
   double speed = 1;
   for (int k = 0; k < 400 && speed > 1e-7; ++k) {
@@ -34,7 +35,7 @@ double inflate(double P) {
     for (const auto& v : sim.state().vw) speed = std::max(speed, norm(v));
   }
   EXPECT_LT(speed, 1e-5) << "wall not at rest under P = " << P;
-  const double V = wall_geometry(sim.model(), sim.state()).volume;
+  const double V = wall_geometry(sim.model(), sim.state(), 0).volume;
   return std::cbrt(V / V0);
 }
 }  // namespace

@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "run/setup.hpp"
 #include "core/error.hpp"
 #include "neighbours/cell_list.hpp"
 #include "neighbours/nearest_direction.hpp"
@@ -107,7 +108,7 @@ TEST(VerletLists, ReusedListsGiveTheSameForcesAsFreshOnes) {
   compute_forces(m, s, w);
   const long builds = w.lists.builds;
   // move particles by less than half the skin: the lists are kept
-  const double step = 0.2 * m.p.neighbour_skin * m.h0;
+  const double step = 0.2 * m.p.neighbour_skin * m.cells[0].h0;
   for (auto& x : s.xf) x += Vec3{g(rng), g(rng), g(rng)} * (step / 3.0);
   compute_forces(m, s, w);
   EXPECT_EQ(w.lists.builds, builds);

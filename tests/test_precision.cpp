@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "run/setup.hpp"
 #include "run/procedure.hpp"
 
 using namespace celldry;
@@ -31,12 +32,12 @@ TEST(Precision, SingleSphReachesTheSteadyStatesOfDouble) {
     const auto f = run(cell, x, "single");
     ASSERT_TRUE(d.fresh.ok() && d.dried && d.dried->ok()) << d.target().outcome.message;
     ASSERT_TRUE(f.fresh.ok() && f.dried && f.dried->ok()) << f.target().outcome.message;
-    const double D0_d = d.fresh.metrics.projected.mean.diameter, D0_f = f.fresh.metrics.projected.mean.diameter;
+    const double D0_d = d.fresh.metrics.one_cell().projected.mean.diameter, D0_f = f.fresh.metrics.one_cell().projected.mean.diameter;
     EXPECT_NEAR(D0_f / D0_d, 1.0, 0.002);  // the fresh diameter itself
-    EXPECT_NEAR(f.dried->metrics.projected.mean.diameter / D0_f, d.dried->metrics.projected.mean.diameter / D0_d, 0.002);
-    EXPECT_NEAR(f.fresh.metrics.consistency.mce, d.fresh.metrics.consistency.mce, 0.002);
-    EXPECT_NEAR(f.dried->metrics.consistency.mce, d.dried->metrics.consistency.mce, 0.002);
+    EXPECT_NEAR(f.dried->metrics.one_cell().projected.mean.diameter / D0_f, d.dried->metrics.one_cell().projected.mean.diameter / D0_d, 0.002);
+    EXPECT_NEAR(f.fresh.metrics.one_cell().consistency.mce, d.fresh.metrics.one_cell().consistency.mce, 0.002);
+    EXPECT_NEAR(f.dried->metrics.one_cell().consistency.mce, d.dried->metrics.one_cell().consistency.mce, 0.002);
     // and the two are not the same run: single precision changes the bits
-    EXPECT_NE(f.dried->metrics.wall.volume, d.dried->metrics.wall.volume);
+    EXPECT_NE(f.dried->metrics.one_cell().wall.volume, d.dried->metrics.one_cell().wall.volume);
   }
 }

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "run/setup.hpp"
 #include "run/procedure.hpp"
 
 using namespace celldry;
@@ -50,11 +51,11 @@ TEST(Relaxation, SameSteadyStateAsTheDynamicMethodInFewerSteps) {
     const auto rel = run(cell, x, {"steady.method=relaxation"});
     ASSERT_TRUE(dyn.fresh.ok() && dyn.dried && dyn.dried->ok()) << dyn.target().outcome.message;
     ASSERT_TRUE(rel.fresh.ok() && rel.dried && rel.dried->ok()) << rel.target().outcome.message;
-    const auto d_dyn = dyn.dried->metrics.projected.mean.diameter / dyn.fresh.metrics.projected.mean.diameter;
-    const auto d_rel = rel.dried->metrics.projected.mean.diameter / rel.fresh.metrics.projected.mean.diameter;
+    const auto d_dyn = dyn.dried->metrics.one_cell().projected.mean.diameter / dyn.fresh.metrics.one_cell().projected.mean.diameter;
+    const auto d_rel = rel.dried->metrics.one_cell().projected.mean.diameter / rel.fresh.metrics.one_cell().projected.mean.diameter;
     EXPECT_NEAR(d_rel, d_dyn, 0.002);
-    EXPECT_NEAR(rel.fresh.metrics.consistency.mce, dyn.fresh.metrics.consistency.mce, 0.002);
-    EXPECT_NEAR(rel.dried->metrics.consistency.mce, dyn.dried->metrics.consistency.mce, 0.002);
+    EXPECT_NEAR(rel.fresh.metrics.one_cell().consistency.mce, dyn.fresh.metrics.one_cell().consistency.mce, 0.002);
+    EXPECT_NEAR(rel.dried->metrics.one_cell().consistency.mce, dyn.dried->metrics.one_cell().consistency.mce, 0.002);
     EXPECT_LT(rel.fresh.outcome.steps + rel.dried->outcome.steps, dyn.fresh.outcome.steps + dyn.dried->outcome.steps);
   }
 }
@@ -82,6 +83,6 @@ TEST(Relaxation, FasterMassTransferIsCappedAtItsStabilityMargin) {
   ASSERT_TRUE(rel.dried && rel.dried->ok()) << rel.target().outcome.message;
   const auto dyn = run("grape", 0.1, {"procedure.dried_fluid_mass=scaled", "steady.method=dynamic"});
   ASSERT_TRUE(dyn.dried && dyn.dried->ok()) << dyn.target().outcome.message;
-  EXPECT_NEAR(rel.dried->metrics.projected.mean.diameter / rel.fresh.metrics.projected.mean.diameter,
-              dyn.dried->metrics.projected.mean.diameter / dyn.fresh.metrics.projected.mean.diameter, 0.002);
+  EXPECT_NEAR(rel.dried->metrics.one_cell().projected.mean.diameter / rel.fresh.metrics.one_cell().projected.mean.diameter,
+              dyn.dried->metrics.one_cell().projected.mean.diameter / dyn.fresh.metrics.one_cell().projected.mean.diameter, 0.002);
 }

@@ -7,8 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "run/setup.hpp"
 #include "core/error.hpp"
-#include "io/checkpoint.hpp"
+#include "run/checkpoint.hpp"
 
 using namespace celldry;
 namespace fs = std::filesystem;

@@ -2,6 +2,7 @@
 // and its spacing and pair count are close to those of the built lattice and lists.
 #include <gtest/gtest.h>
 
+#include "run/setup.hpp"
 #include "physics/forces.hpp"
 #include "state/model.hpp"
 #include "state/size.hpp"
@@ -19,12 +20,12 @@ TEST(Size, CountsAreThoseOfTheBuiltModel) {
       initialise(p, res, m, s);
       EXPECT_EQ(e.counts.n_fluid, s.n_fluid());
       EXPECT_EQ(e.counts.n_wall, s.n_wall());
-      EXPECT_EQ(e.counts.h0, m.h0);
+      EXPECT_EQ(e.counts.h0, m.cells[0].h0);
       EXPECT_EQ(e.n_bonds, static_cast<long>(m.top.bonds.size()));
       EXPECT_EQ(e.n_triangles, static_cast<long>(m.top.triangles.size()));
       EXPECT_EQ(e.n_virtual_sites, static_cast<long>(m.top.bonds.size()));
       // the lattice spacing and the Verlet lists' pairs, estimated from the sphere's volume
-      EXPECT_NEAR(e.fluid_spacing / m.fluid_spacing, 1.0, 0.05);
+      EXPECT_NEAR(e.fluid_spacing / m.cells[0].fluid_spacing, 1.0, 0.05);
       Workspace w;
       compute_forces(m, s, w);
       // the continuum's count less the sphere's boundary: the lattice's discrete shells and the

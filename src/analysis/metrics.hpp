@@ -46,13 +46,22 @@ ProjectedMetrics projected_metrics(const std::vector<Vec3>& x, const std::vector
 /// The options the parameters ask for (analysis.outline, analysis.pixels_per_radius, ...).
 OutlineOptions outline_options(const Params& p);
 
+/// One cell's wall as a closed surface of its own: its wall particles' positions and its
+/// triangles numbered within them (for projected_metrics).
+struct CellSurface {
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 3>> triangles;
+};
+CellSurface cell_surface(const Model& m, const State& s, int cell);
+
 struct WallGeometry {
   Vec3 centroid;         // mean wall particle position [m]
   double mean_radius = 0;  // mean distance of wall particles from the centroid [m]
   double volume = 0;     // enclosed volume (divergence theorem over the triangles) [m^3]
   double area = 0;       // wall surface area [m^2]
 };
-WallGeometry wall_geometry(const Model& m, const State& s);
+/// The wall geometry of one cell.
+WallGeometry wall_geometry(const Model& m, const State& s, int cell);
 
 struct FluidSummary {
   double mean_pressure = 0;  // [Pa]
@@ -63,20 +72,8 @@ struct FluidSummary {
   double total_mass = 0;     // [kg]
   double min_density = 0, max_density = 0;
 };
-FluidSummary fluid_summary(const Model& m, const State& s);
-
-struct Consistency {
-  double model_hoop = 0;        // mean over planes of the bond force across the plane [N]
-  double theory_hoop = 0;       // P pi R^2 [N]
-  double radius = 0;            // R used [m]
-  double pressure = 0;          // P used [Pa]
-  double mce = 0;               // (model - theory) / theory [-]
-  double mce_wall_radius = 0;   // the same with R = volume-equivalent wall radius, for reference
-};
-/// Model consistency error; bond forces are stiff + contraction tension + damping.
-Consistency model_consistency(const Model& m, const State& s);
-
-/// Directions spread over a hemisphere (Fibonacci), the first three the coordinate axes.
-std::vector<Vec3> plane_normals(int n);
+/// The fluid of one cell; `pressure` holds every fluid particle's absolute pressure [Pa]
+/// (physics/pressure.hpp).
+FluidSummary fluid_summary(const Model& m, const State& s, int cell, const std::vector<double>& pressure);
 
 }  // namespace celldry

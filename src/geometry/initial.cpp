@@ -181,13 +181,16 @@ WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::a
       top.bond_area[edge_id.at({key.first, key.second})] += area / 3.0;
     }
   }
-  // CSR adjacency: vertex -> hinge slots, triangles
-  const int nv = top.n_vertices;
+  build_incidence(top);
+  return top;
+}
+
+void build_incidence(WallTopology& top) {
+  const int nv = top.n_vertices, nb = static_cast<int>(top.bonds.size());
   incidence(nv, nb, [&](int k, auto&& emit) { for (int s = 0; s < 4; ++s) emit(top.hinges[k][s], s * nb + k); },
             top.vertex_hinge_offset, top.vertex_hinge_slot);
   incidence(nv, static_cast<int>(top.triangles.size()), [&](int k, auto&& emit) { for (int v : top.triangles[k]) emit(v, k); },
             top.vertex_tri_offset, top.vertex_tri);
-  return top;
 }
 
 namespace {

@@ -20,6 +20,10 @@ std::vector<std::array<int, 3>> convex_hull_triangles(const std::vector<Vec3>& p
 /// Builds bonds, hinges and vertex adjacency from a closed outward-oriented triangle mesh.
 WallTopology build_topology(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles);
 
+/// (Re)computes the vertex incidence lists (WallTopology::vertex_hinge_*, vertex_tri_*) from the
+/// triangles and hinges: after meshes are joined into one system.
+void build_incidence(WallTopology& top);
+
 struct FluidLattice {
   std::vector<Vec3> points;
   double spacing = 0;            // lattice nearest-neighbour-equivalent spacing s = (volume per particle)^(1/3) [m]

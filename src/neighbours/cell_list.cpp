@@ -18,7 +18,7 @@ void CellList::cell_of(const Vec3& p, int c[3]) const {
   }
 }
 
-void CellList::build(const std::vector<Vec3>& x, double cell_size) {
+void CellList::build(std::span<const Vec3> x, double cell_size) {
   size_ = cell_size;
   inv_ = 1.0 / cell_size;
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};

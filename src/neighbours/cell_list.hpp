@@ -2,6 +2,7 @@
 // The order of candidates is deterministic (by cell, then by particle index), so sums over them do
 // not depend on the number of threads.
 #pragma once
+#include <span>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -11,12 +12,12 @@ namespace celldry {
 class CellList {
  public:
   /// Bins the points in cubic cells of edge >= cell_size.
-  void build(const std::vector<Vec3>& x, double cell_size);
+  void build(std::span<const Vec3> x, double cell_size);
 
   /// Calls f(j, r_vec, r2) for every point j with |p - x_j| < radius (radius <= cell size),
-  /// where r_vec = p - x_j.
+  /// where r_vec = p - x_j; x must be the points it was built from (j indexes them).
   template <class F>
-  void for_each_within(const Vec3& p, double radius, const std::vector<Vec3>& x, F&& f) const {
+  void for_each_within(const Vec3& p, double radius, std::span<const Vec3> x, F&& f) const {
     const double r2max = radius * radius;
     int c[3];
     cell_of(p, c);

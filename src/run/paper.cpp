@@ -15,7 +15,9 @@
 
 #include "core/error.hpp"
 #include "io/dump.hpp"
-#include "io/summary.hpp"
+#include "physics/pressure.hpp"
+#include "run/setup.hpp"
+#include "run/summary.hpp"
 #include "run/concurrent.hpp"
 
 namespace celldry {
@@ -38,7 +40,8 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
         const std::lock_guard<std::mutex> lock(traj_mutex);
         traj = (trajs[x] = std::make_unique<TrajectoryWriter>(folders.dir_for(x))).get();
       }
-      sim.set_observer(out.dump_every, [traj](const Simulation& s) { traj->write(s.model(), s.state()); });
+      sim.set_observer(out.dump_every,
+                       [traj](const Simulation& s) { traj->write(s.model(), s.state(), fluid_pressures(s.model(), s.state())); });
     }
   };
   hooks.after_state = [&](const Simulation& sim, const StateResult& st) {
@@ -48,9 +51,10 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
       trajs.erase(st.x_over_x0);
     }
     const std::string dir = folders.dir_for(st.x_over_x0);
-    write_snapshot(sim.model(), sim.state(), dir, "final");
+    write_snapshot(sim.model(), sim.state(), fluid_pressures(sim.model(), sim.state()), dir, "final");
     if (!st.outcome.health.ok)
-      write_crash_snapshot(sim.model(), sim.last_good_state(), sim.state(), st.outcome.health.id_kind,
+      write_crash_snapshot(sim.model(), sim.last_good_state(), fluid_pressures(sim.model(), sim.last_good_state()),
+                           sim.state(), fluid_pressures(sim.model(), sim.state()), st.outcome.health.id_kind,
                            st.outcome.health.particle_ids, dir);
   };
   CheckpointOptions ck;
@@ -121,9 +125,9 @@ Ratios ratios(const StateResult& fresh, const StateResult& st) {
   Ratios q;
   q.ok = fresh.ok() && st.ok();
   if (!q.ok) return q;
-  const auto& f = fresh.metrics.projected.mean;
-  const auto& m = st.metrics.projected.mean;
-  const auto& s = st.metrics.projected.spread;
+  const auto& f = fresh.metrics.one_cell().projected.mean;
+  const auto& m = st.metrics.one_cell().projected.mean;
+  const auto& s = st.metrics.one_cell().projected.spread;
   q.A = m.area / f.area;
   q.D = m.diameter / f.diameter;
   q.P = m.perimeter / f.perimeter;
@@ -132,9 +136,9 @@ Ratios ratios(const StateResult& fresh, const StateResult& st) {
   q.dD = s.diameter / f.diameter;
   q.dP = s.perimeter / f.perimeter;
   q.dR = s.roundness / f.roundness;
-  q.V = st.metrics.wall.volume / fresh.metrics.wall.volume;
-  q.S = st.metrics.wall.area / fresh.metrics.wall.area;
-  q.mce = st.metrics.consistency.mce;
+  q.V = st.metrics.one_cell().wall.volume / fresh.metrics.one_cell().wall.volume;
+  q.S = st.metrics.one_cell().wall.area / fresh.metrics.one_cell().wall.area;
+  q.mce = st.metrics.one_cell().consistency.mce;
   return q;
 }
 
@@ -312,7 +316,7 @@ PaperResult run_paper(const PaperOptions& opt) {
       if (q.ok) {
         monotone = monotone && q.D <= prev + 1e-9;
         prev = q.D;
-        round = round && st.metrics.projected.mean.roundness > 0.98;
+        round = round && st.metrics.one_cell().projected.mean.roundness > 0.98;
         mce_ok = mce_ok && std::abs(q.mce) < 0.01;
       }
     }

@@ -1,29 +1,48 @@
 #include "run/procedure.hpp"
 
+#include <stdexcept>
+
 #include <fmt/format.h>
 
+#include "physics/pressure.hpp"
+
 namespace celldry {
+
+const CellMeasurements& Measurements::one_cell() const {
+  static const CellMeasurements not_measured{};
+  if (cells.empty()) return not_measured;  // a state that was not run
+  if (cells.size() != 1)
+    throw std::logic_error(fmt::format("a single-cell result asked of a system of {} cells", cells.size()));
+  return cells.front();
+}
 
 Measurements measure(const Simulation& sim) {
   Measurements mm;
   const auto& m = sim.model();
   const auto& s = sim.state();
-  mm.consistency = model_consistency(m, s);
-  mm.fluid = fluid_summary(m, s);
-  mm.wall = wall_geometry(m, s);
-  mm.projected = projected_metrics(s.xw, m.top.triangles, outline_options(m.p));
-  mm.leaked_fluid = sim.check_health().leaked_fluid;
+  const auto pressure = fluid_pressures(m, s);
+  const HealthReport health = sim.check_health();
+  for (int c = 0; c < m.n_cells(); ++c) {
+    CellMeasurements cm;
+    cm.consistency = model_consistency(m, s, c);
+    cm.fluid = fluid_summary(m, s, c, pressure);
+    cm.wall = wall_geometry(m, s, c);
+    const CellSurface surface = cell_surface(m, s, c);
+    cm.projected = projected_metrics(surface.x, surface.triangles, outline_options(m.cells[c].p));
+    for (int i : health.particle_ids)
+      if (health.criterion == "fluid_leak" && m.cells[c].fluid.contains(i)) ++cm.leaked_fluid;
+    mm.cells.push_back(cm);
+  }
   return mm;
 }
 
 StateResult run_state(Simulation& sim, const std::string& label, const LogFn& log, const ProgressFn& progress,
                       const RunMonitor* resume) {
   StateResult r;
-  r.x_over_x0 = sim.state().x_over_x0;
-  r.turgor = sim.state().turgor_to;
+  r.x_over_x0 = sim.state().cells.front().x_over_x0;
+  r.turgor = sim.state().cells.front().turgor_to;
   if (log) log(fmt::format("{}: X/X0 = {:g}, turgor {:g} kPa, {} fluid + {} wall particles, dt = {:g} s", label,
-                           r.x_over_x0, sim.state().turgor_to / 1e3, sim.state().n_fluid(), sim.state().n_wall(),
-                           sim.model().dt));
+                           r.x_over_x0, r.turgor / 1e3, sim.state().n_fluid(), sim.state().n_wall(), sim.model().dt));
   r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); }, resume);
   r.metrics = measure(sim);
   if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,

@@ -1,21 +1,30 @@
-// The procedure for one dryness state (MODEL section 6): fresh state to steady state, record L0'
-// and the fresh metrics; for a dried state continue from the fresh steady state.
+// The procedure for one dryness state (docs/model.md, "The procedure"): fresh state to steady
+// state, record L0' and the fresh metrics; for a dried state continue from the fresh steady state.
 #pragma once
 #include <functional>
 #include <optional>
 #include <string>
 
 #include "analysis/metrics.hpp"
+#include "physics/consistency.hpp"
 #include "run/simulation.hpp"
 
 namespace celldry {
 
-struct Measurements {
+/// What is measured of one cell at the end of a state.
+struct CellMeasurements {
   Consistency consistency;
   FluidSummary fluid;
   WallGeometry wall;
   ProjectedMetrics projected;
   int leaked_fluid = 0;
+};
+
+struct Measurements {
+  std::vector<CellMeasurements> cells;  // in cell order
+  /// The cell of a single-cell system (the products of `run`, `series` and `paper`; zeros for a
+  /// state that was not run); throws std::logic_error for a system of several cells.
+  const CellMeasurements& one_cell() const;
 };
 
 Measurements measure(const Simulation& sim);

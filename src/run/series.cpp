@@ -10,8 +10,8 @@
 
 #include "core/error.hpp"
 
-#include "io/checkpoint.hpp"
-#include "io/summary.hpp"
+#include "run/checkpoint.hpp"
+#include "run/summary.hpp"
 #include "run/concurrent.hpp"
 
 namespace celldry {
@@ -41,7 +41,7 @@ StateResult run_checkpointed(Simulation& sim, double x, const std::string& label
     sim.restore(c.state, c.lists);
     StateResult r;
     r.x_over_x0 = x;
-    r.turgor = sim.state().turgor_to;
+    r.turgor = sim.state().cells.front().turgor_to;
     r.outcome = c.outcome;
     r.metrics = measure(sim);
     if (log) log(fmt::format("{}: finished earlier ({}), loaded from {}", label, r.outcome.stop_reason, final_path));
@@ -141,23 +141,23 @@ std::string series_csv(const SeriesResult& r, const Params& p) {
          "simulated_time_s,wall_time_s,area_ratio_spread,diameter_ratio_spread,perimeter_ratio_spread,"
          "roundness_ratio_spread,volume_ratio,wall_area_ratio,diameter_um,projected_area_um2,perimeter_um,volume_um3,"
          "wall_area_um2,mean_pressure_kpa,leaked_fluid_particles\n";
-  const auto& f = r.fresh.metrics.projected.mean;
-  const auto& fw = r.fresh.metrics.wall;
+  const auto& f = r.fresh.metrics.one_cell().projected.mean;
+  const auto& fw = r.fresh.metrics.one_cell().wall;
   for (const auto& s : r.states) {
-    const auto& m = s.metrics.projected.mean;
-    const auto& sp = s.metrics.projected.spread;
+    const auto& m = s.metrics.one_cell().projected.mean;
+    const auto& sp = s.metrics.one_cell().projected.spread;
     const bool have = s.ok() && r.fresh.ok();
     auto num = [&](double v, int digits = 6) { return have ? fmt::format("{:.{}f}", v, digits) : std::string("nan"); };
     out += fmt::format("{:g},{:g},{},{},{},{},{},{},{},{},{:.6e},{:.2f},", s.x_over_x0, s.turgor / 1e3,
                        num(m.area / f.area), num(m.diameter / f.diameter), num(m.perimeter / f.perimeter),
-                       num(m.roundness / f.roundness), num(s.metrics.consistency.mce), s.ok() ? "true" : "false",
+                       num(m.roundness / f.roundness), num(s.metrics.one_cell().consistency.mce), s.ok() ? "true" : "false",
                        s.outcome.stop_reason, s.outcome.steps, s.outcome.simulated_time, s.outcome.wall_time);
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", num(sp.area / f.area), num(sp.diameter / f.diameter),
                        num(sp.perimeter / f.perimeter), num(sp.roundness / f.roundness),
-                       num(s.metrics.wall.volume / fw.volume), num(s.metrics.wall.area / fw.area),
+                       num(s.metrics.one_cell().wall.volume / fw.volume), num(s.metrics.one_cell().wall.area / fw.area),
                        num(m.diameter * 1e6, 4), num(m.area * 1e12, 2), num(m.perimeter * 1e6, 3),
-                       num(s.metrics.wall.volume * 1e18, 1), num(s.metrics.wall.area * 1e12, 2),
-                       num(s.metrics.fluid.mean_pressure / 1e3, 3), s.metrics.leaked_fluid);
+                       num(s.metrics.one_cell().wall.volume * 1e18, 1), num(s.metrics.one_cell().wall.area * 1e12, 2),
+                       num(s.metrics.one_cell().fluid.mean_pressure / 1e3, 3), s.metrics.one_cell().leaked_fluid);
   }
   return out;
 }

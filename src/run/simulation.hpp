@@ -1,4 +1,5 @@
-// Time integration, health monitor and steady-state stop for one cell (MODEL section 6).
+// One state of a system run to its steady state (docs/model.md, "The procedure"): the
+// integrator, the health monitor and the steady-state stop together, and the drying state.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -6,28 +7,13 @@
 #include <vector>
 
 #include "physics/forces.hpp"
+#include "run/health.hpp"
+#include "run/integrator.hpp"
+#include "run/steady.hpp"
 #include "state/model.hpp"
 #include "state/state.hpp"
 
 namespace celldry {
-
-/// A numerical health problem found by `Simulation::check_health`.
-struct HealthReport {
-  bool ok = true;
-  std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
-                          // | particles_escaped (thrown by the neighbour search)
-                          // | wall_oscillation (found by run_to_steady)
-  std::string message;
-  std::vector<int> particle_ids;  // offending particles or triangles, 0-based, of kind id_kind
-  std::string id_kind;            // fluid | wall | triangle | (empty: none)
-  int leaked_fluid = 0;
-};
-
-/// One sample of the steady-state monitor.
-struct MonitorSample {
-  std::int64_t step = 0;
-  double time = 0, volume = 0, radius = 0, pressure = 0, rms_speed = 0, kinetic_energy = 0, mce = 0;
-};
 
 struct Progress {
   std::int64_t step = 0, max_steps = 0;
@@ -62,53 +48,39 @@ struct RunMonitor {
   double wall_time = 0;  // wall-clock seconds spent before this (re)start
 };
 
-/// What the integrator carries from one step to the next besides the State: the Verlet lists'
-/// reference (positions and h at their last rebuild) and the accelerations of the last force
-/// evaluation. Those were computed with the half-step velocities and the density before its
-/// update, so they cannot be recomputed from the State; a restart needs them for bit-for-bit.
-struct IntegratorState {
-  bool lists_valid = false;
-  std::vector<Vec3> xf_ref, xw_ref;
-  double h_ref = 0;
-  std::vector<Vec3> fluid_acceleration;  // [m/s^2]
-  std::vector<Vec3> wall_force;          // [N]
-};
-
 class Simulation {
  public:
   Simulation(Model model, State state);
 
-  /// One velocity-Verlet step of all particles, density and mass.
-  void step();
+  /// One step (Integrator::step).
+  void step() { integrator_.step(); }
   /// Runs until steady state, a health failure or the step budget; `resume` continues the monitor
   /// of an interrupted run (restored with `restore`).
   RunOutcome run_to_steady(const std::function<void(const Progress&)>& progress = {}, const RunMonitor* resume = nullptr);
 
-  /// Moisture state X/X0: turgor P_T0 X, Pi = Pi0 X, contraction target factor 1 - (a/b)(1 - X).
-  /// Requires the fresh reference (record_fresh_reference) for X < 1.
+  /// Moisture state X/X0 of every cell (law::DryingLaw): turgor P_T0 X, Pi = Pi0 X, contraction
+  /// target factor 1 - (a/b)(1 - X), reached over the method's ramp. Requires the fresh reference
+  /// (record_fresh_reference) for X < 1.
   void set_moisture(double x_over_x0);
   /// Records the current bond lengths as L0' (the fully turgid reference).
   void record_fresh_reference();
 
-  HealthReport check_health() const;
-  bool all_finite() const;
+  HealthReport check_health() const { return celldry::check_health(model(), state(), triangle_area0_); }
+  bool all_finite() const { return celldry::all_finite(state()); }
   MonitorSample sample() const;
-  /// rms speed of the wall particles, relative to their mean velocity, at the last half step
-  /// (v_{n+1/2}) and at the full step [m/s].
-  /// A wall oscillating at the time-step frequency (period-2 instability) has a large half-step
-  /// speed while the full-step speed stays small.
-  double wall_half_step_rms() const { return wall_half_step_rms_; }
-  double wall_rms_speed() const;
+  /// See Integrator::wall_half_step_rms; wall_rms_speed is the same at the full step [m/s].
+  double wall_half_step_rms() const { return integrator_.wall_half_step_rms(); }
+  double wall_rms_speed() const { return largest_cell_rms_speed(model(), state().vw); }
 
-  const Model& model() const { return m_; }
-  const State& state() const { return s_; }
-  State& mutable_state() { return s_; }
-  const Workspace& workspace() const { return w_; }
-  const PhaseTimes& phase_times() const { return w_.times; }
+  const Model& model() const { return integrator_.model(); }
+  const State& state() const { return integrator_.state(); }
+  State& mutable_state() { return integrator_.mutable_state(); }
+  const Workspace& workspace() const { return integrator_.workspace(); }
+  const PhaseTimes& phase_times() const { return integrator_.workspace().times; }
   /// Recomputes forces for the current state (after external changes to the state).
-  void refresh_forces();
+  void refresh_forces() { integrator_.refresh_forces(); }
   /// Extra uniform pressure on the wall triangles (validation of the membrane law).
-  void set_imposed_pressure(double pressure_pa);
+  void set_imposed_pressure(double pressure_pa) { integrator_.set_imposed_pressure(pressure_pa); }
   /// Calls `fn` with the monitor at every health check whose step is a multiple of `every`
   /// (and the run goes on); 0 switches it off.
   void set_checkpointer(std::int64_t every, std::function<void(const Simulation&, const RunMonitor&)> fn) {
@@ -116,8 +88,8 @@ class Simulation {
     checkpointer_ = std::move(fn);
   }
   /// Continues from a checkpointed state: the state and the integrator's carried data.
-  void restore(const State& state, const IntegratorState& carried);
-  IntegratorState integrator_state() const;
+  void restore(const State& state, const IntegratorState& carried) { integrator_.restore(state, carried); }
+  IntegratorState integrator_state() const { return integrator_.carried(); }
   /// The state at the last health check that passed (for crash snapshots).
   const State& last_good_state() const { return last_good_; }
   /// Calls `fn` from run_to_steady every `every` steps (and at the start); 0 switches it off.
@@ -127,20 +99,8 @@ class Simulation {
   }
 
  private:
-  /// s.h from the wall's current size (when it follows the diameter); every thread of the team
-  /// calls it.
-  void update_smoothing_length(const Team& team);
-  void update_drying();
-  Model m_;
-  State s_;
-  Workspace w_;
-  ImposedPressure imposed_;
-  std::vector<double> tri_area0_;
-  double wall_half_step_rms_ = 0;  // rms wall speed at the last half step [m/s]
-  struct {
-    Vec3 position;         // sum of the wall's positions [m]
-    double distance = 0;   // sum of their distances from the centroid [m]
-  } smoothing_sums_;       // update_smoothing_length's sums, shared by the team's threads
+  Integrator integrator_;
+  std::vector<double> triangle_area0_;
   std::int64_t observe_every_ = 0;
   std::function<void(const Simulation&)> observer_;
   std::int64_t checkpoint_every_ = 0;

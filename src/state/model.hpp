@@ -1,5 +1,7 @@
-// The model: resolved parameters, the resolution actually used, the wall topology and every
-// derived constant (wall-fluid gap, force prefactors, masses). Immutable during a run.
+// The model of a system of cells: every cell's configuration and where its particles are, the
+// walls' topology, every derived constant (masses, gaps, force prefactors) and the time step.
+// Built once (run/setup.hpp); immutable during a run. The force laws' parameter structs are
+// built from it by physics/terms.hpp.
 #pragma once
 #include <string>
 #include <vector>
@@ -10,6 +12,14 @@
 
 namespace celldry {
 
+/// A contiguous range [begin, end) of the system's arrays.
+struct Range {
+  int begin = 0, end = 0;
+  int size() const { return end - begin; }
+  bool contains(int i) const { return i >= begin && i < end; }
+};
+
+/// The time-step limits of a model (physics/stability.hpp).
 struct TimeStepLimits {
   double sound_speed = 0;  // c0 = sqrt(n K / rho0) [m/s]
   double cfl = 0;          // 0.25 h / c0 [s]
@@ -26,29 +36,46 @@ struct TimeStepLimits {
   double min() const;
 };
 
-struct Model {
-  Params p;
-  Resolution resolution = Resolution::Paper;
-  int n_fluid = 0, n_wall = 0;
+/// One cell of a system.
+struct CellModel {
+  Params p;               // this cell's configuration
+  Vec3 centre;            // centre of its initial sphere [m]
+  // its fluid particles, wall particles, bonds, triangles and wall sites in the system's arrays
+  Range fluid, wall, bonds, triangles, sites;
   double h0 = 0;              // smoothing length at this resolution [m]
   double R0 = 0;              // initial wall radius [m]
   double fluid_spacing = 0;   // initial fluid lattice spacing [m]
   double fluid_mass0 = 0;     // initial fluid particle mass [kg]
   double site_area = 0;       // wall area per wall particle 4 pi R0^2 / n_w [m^2]
+  double wall_mass = 0;       // mass of one wall particle [kg]
   double r0 = 0, rcut = 0;    // wall-fluid gap and attraction cut-off [m]
-  double f0_rep = 0, f0_att = 0;  // LJ prefactors [N m]
-  bool virtual_sites = true;
-  WallTopology top;
+  double f0_rep = 0, f0_att = 0;  // wall-fluid repulsion and attraction prefactors [N m]
+  int n_fluid() const { return fluid.size(); }
+  int n_wall() const { return wall.size(); }
+};
+
+struct Model {
+  /// The system's options (numerics, steady state, procedure, analysis, coupling.turgor_load,
+  /// coupling.virtual_particles): those of the first cell's configuration. A cell's physical
+  /// values are in its own CellModel::p.
+  Params p;
+  Resolution resolution = Resolution::Paper;
+  std::vector<CellModel> cells;
+  WallTopology top;                // every cell's wall mesh
   std::vector<double> bond_coeff;  // stiff-bond prefactor c per bond [N]
-  TimeStepLimits limits;
+  std::vector<int> fluid_cell, wall_cell;  // the cell of each fluid and wall particle
+  bool virtual_sites = true;       // a site at every bond midpoint (coupling.virtual_particles)
+  TimeStepLimits limits;           // the smallest over the cells
   /// The time step the integrator uses [s]: numerics.time_step_s under steady.method = dynamic,
   /// relaxation.time_step_safety * limits.min() under steady.method = relaxation.
   double dt = 0;
   bool relaxation() const { return p.relaxation(); }
+  int n_cells() const { return static_cast<int>(cells.size()); }
+  /// The number of wall sites: the wall particles, and a virtual site per bond when they are on.
+  int n_sites() const { return top.n_vertices + (virtual_sites ? static_cast<int>(top.bonds.size()) : 0); }
+  /// The cell a bond, or a triangle, belongs to.
+  int bond_cell(int k) const { return wall_cell[top.bonds[k][0]]; }
+  int triangle_cell(int k) const { return wall_cell[top.triangles[k][0]]; }
 };
-
-/// Builds the model and the initial particle configuration (MODEL section 3). Throws InputError
-/// if numerics.time_step_s (the dynamic method's step) exceeds a stability limit.
-void initialise(const Params& p, Resolution res, Model& model, State& state);
 
 }  // namespace celldry

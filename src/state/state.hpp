@@ -1,4 +1,8 @@
-// Particle state (structure of arrays) and the fixed topology of the wall mesh.
+// Particle state of a system of cells (structure of arrays) and the fixed topology of its walls.
+//
+// The particles of every cell are in the same arrays, cell after cell: cell c owns a contiguous
+// range of the fluid arrays, of the wall arrays, of the bonds and of the triangles (Model::cells
+// says which). A single cell is a system of one cell.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -8,7 +12,8 @@
 
 namespace celldry {
 
-/// Connectivity of the closed triangulated wall; fixed for the whole simulation.
+/// Connectivity of the closed triangulated walls, in the system's wall-particle indices; fixed for
+/// the whole simulation.
 struct WallTopology {
   int n_vertices = 0;
   std::vector<std::array<int, 3>> triangles;  // counter-clockwise seen from outside
@@ -24,28 +29,32 @@ struct WallTopology {
   std::vector<int> vertex_tri_offset, vertex_tri;
 };
 
-/// Everything that evolves in time, plus the per-state drying settings.
+/// One cell's drying state and smoothing length: what changes from one dryness state to the
+/// next, and during a state's ramp.
+struct CellState {
+  double x_over_x0 = 1.0;  // dryness state X/X0
+  double turgor = 0;       // P_T now [Pa]
+  double osmotic = 0;      // Pi now [Pa]
+  double contraction_factor = 1.0;  // contraction target = bond_ref * factor
+  // turgor, Pi and the contraction factor move linearly from their *_from to their *_to values
+  // over the state's first State::ramp_time
+  double turgor_from = 0, turgor_to = 0, osmotic_from = 0, osmotic_to = 0, factor_from = 1, factor_to = 1;
+  double h = 0;  // current smoothing length [m]
+};
+
+/// Everything that evolves in time.
 struct State {
-  // fluid particles
+  // fluid particles, every cell's in turn
   std::vector<Vec3> xf, vf;
   std::vector<double> rho, mass;
-  // wall particles
+  // wall particles, every cell's in turn
   std::vector<Vec3> xw, vw;
-  double wall_mass = 0;  // mass of one wall particle [kg]
   // contraction reference L0' per bond (fresh steady length); empty until the fresh state is done
   std::vector<double> bond_ref;
+  std::vector<CellState> cells;
 
-  double h = 0;     // current smoothing length [m]
   double time = 0;  // simulated time [s]
   std::int64_t step = 0;
-
-  // drying state; turgor, Pi and the contraction factor move linearly from their *_from to
-  // their *_to values over the first `ramp_time` of a state (relaxation stage, see docs)
-  double x_over_x0 = 1.0;
-  double turgor = 0;     // P_T now [Pa]
-  double osmotic = 0;    // Pi now [Pa]
-  double contraction_factor = 1.0;  // target length = bond_ref * factor
-  double turgor_from = 0, turgor_to = 0, osmotic_from = 0, osmotic_to = 0, factor_from = 1, factor_to = 1;
   double ramp_time = 0;  // [s]
 
   // steady.method = relaxation: the damped stage is on (velocities damped every step) until the
@@ -55,6 +64,7 @@ struct State {
 
   int n_fluid() const { return static_cast<int>(xf.size()); }
   int n_wall() const { return static_cast<int>(xw.size()); }
+  int n_cells() const { return static_cast<int>(cells.size()); }
 };
 
 }  // namespace celldry

@@ -1,10 +1,11 @@
-// Cubic-spline kernel: normalisation, lattice sums, gradient (MODEL section 4).
+// The SPH smoothing kernel (physics/sph_kernel.hpp, sph_pair.inc): normalisation, lattice sums,
+// gradient, and the branch-free (dW/dr)/r of the pair loop.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "physics/laws.hpp"
+#include "physics/sph_fluid.hpp"
 
 using celldry::law::CubicSpline;
 
@@ -67,7 +68,7 @@ TEST(Kernel, GradientIsAntisymmetric) {
 
 TEST(Kernel, BranchFreeDerivativeOverREqualsDWOverR) {
   for (const double h : {6.8e-6, 1.3e-5}) {
-    const CubicSpline::Derivative d{h};
+    const auto d = celldry::law::SplineDerivative<double>::of(h);
     for (int k = 1; k <= 260; ++k) {
       const double r = 0.01 * k * h;
       const double expected = CubicSpline::dW(r, h) / r;

@@ -1,41 +1,14 @@
-#include "io/summary.hpp"
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include "run/summary.hpp"
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 
-#ifndef CELLDRY_VERSION
-#define CELLDRY_VERSION "unknown"
-#endif
-
 namespace celldry {
-
-std::string version_string() { return CELLDRY_VERSION; }
-
-void write_file_atomic(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  std::error_code ec;
-  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-  const fs::path tmp = target.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError(fmt::format("cannot write '{}': cannot open '{}'", path, tmp.string()));
-    f << text;
-    f.flush();
-    if (!f) throw IoError(fmt::format("cannot write '{}': write to '{}' failed", path, tmp.string()));
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) throw IoError(fmt::format("cannot write '{}': rename failed: {}", path, ec.message()));
-}
 
 namespace {
 nlohmann::json state_json(const StateResult& r) {
-  const auto& mm = r.metrics;
+  const auto& mm = r.metrics.one_cell();
   nlohmann::json j;
   j["x_over_x0"] = r.x_over_x0;
   j["turgor_pa"] = r.turgor;
@@ -104,6 +77,7 @@ nlohmann::json state_json(const StateResult& r) {
 nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double total_wall_time_s) {
   const StateResult& t = r.target();
   nlohmann::json j = state_json(t);
+  const CellModel& cell = model.cells.front();  // run and series write the summary of one cell
   j["cell"] = model.p.cell_name;
   j["celldry_version"] = version_string();
   j["seed"] = model.p.seed;
@@ -113,8 +87,8 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   j["total_wall_time_s"] = total_wall_time_s;
   if (r.dried) {
     j["fresh_state"] = state_json(r.fresh);
-    const auto& f = r.fresh.metrics.projected.mean;
-    const auto& d = r.dried->metrics.projected.mean;
+    const auto& f = r.fresh.metrics.one_cell().projected.mean;
+    const auto& d = r.dried->metrics.one_cell().projected.mean;
     j["area_ratio"] = d.area / f.area;
     j["diameter_ratio"] = d.diameter / f.diameter;
     j["perimeter_ratio"] = d.perimeter / f.perimeter;
@@ -123,16 +97,16 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
     j["fresh_state"] = state_json(r.fresh);  // fresh state failed; the dried state was not run
   }
   nlohmann::json derived;
-  derived["smoothing_length_m"] = model.h0;
-  derived["wall_fluid_gap_r0_m"] = model.r0;
+  derived["smoothing_length_m"] = cell.h0;
+  derived["wall_fluid_gap_r0_m"] = cell.r0;
   derived["outline_method"] = std::string(option_name(model.p.outline_method));
   derived["outline_pixel_m"] = outline_options(model.p).pixel;
-  derived["wall_fluid_cutoff_m"] = model.rcut;
-  derived["repulsion_f0_n_m"] = model.f0_rep;
-  derived["attraction_f0_n_m"] = model.f0_att;
-  derived["fluid_spacing_m"] = model.fluid_spacing;
-  derived["fluid_particle_mass_kg"] = model.fluid_mass0;
-  derived["wall_particle_mass_kg"] = model.p.wall_density * model.p.wall_thickness * model.site_area;
+  derived["wall_fluid_cutoff_m"] = cell.rcut;
+  derived["repulsion_f0_n_m"] = cell.f0_rep;
+  derived["attraction_f0_n_m"] = cell.f0_att;
+  derived["fluid_spacing_m"] = cell.fluid_spacing;
+  derived["fluid_particle_mass_kg"] = cell.fluid_mass0;
+  derived["wall_particle_mass_kg"] = cell.wall_mass;
   derived["n_bonds"] = model.top.bonds.size();
   derived["n_triangles"] = model.top.triangles.size();
   derived["sound_speed_m_per_s"] = model.limits.sound_speed;
@@ -150,13 +124,15 @@ std::string provenance_comment(const Params& p) {
   return fmt::format("# celldry {}, seed {}, parameters: {}\n", version_string(), p.seed, params_to_json(p).dump());
 }
 
-std::string history_csv(const StateResult& r, const Params& p) {
+std::string history_csv(const StateResult& r, const Params& p, int cell) {
   std::string out = fmt::format("# celldry {} convergence history, X/X0 = {:g}\n", version_string(), r.x_over_x0);
   out += provenance_comment(p);
   out += "step,time_s,volume_m3,radius_m,mean_pressure_pa,rms_fluid_speed_m_per_s,kinetic_energy_j,mce\n";
-  for (const auto& h : r.outcome.history)
-    out += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}\n", h.step, h.time, h.volume, h.radius,
-                       h.pressure, h.rms_speed, h.kinetic_energy, h.mce);
+  for (const auto& h : r.outcome.history) {
+    const CellSample& c = h.cells[cell];
+    out += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e},{:.6e}\n", h.step, h.time, c.volume, c.radius,
+                       c.pressure, c.rms_speed, c.kinetic_energy, c.mce);
+  }
   return out;
 }
 

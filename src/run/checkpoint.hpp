@@ -1,9 +1,8 @@
-// Checkpoints (issue 6): everything that evolves, in a versioned binary file written atomically,
-// so that a restarted run continues bit for bit. Layout (little-endian, as the machine writes it):
-//   "CELLDRYCKPT\0" | u32 format version | string celldry version | string parameters (JSON) |
-//   string resolution | state | integrator state (list reference, accelerations) | monitor | outcome |
-//   u64 FNV-1a of all
-//   the bytes before it.
+// Checkpoints: everything that evolves, in a versioned binary file written atomically, so that a
+// restarted run continues bit for bit. Layout (io/archive.hpp, little-endian as the machine
+// writes it):
+//   "CELLDRYCKPT\0" | u32 format version | the Checkpoint's fields, in the order of its
+//   serialize routine (checkpoint.cpp) | u64 FNV-1a of all the bytes before it.
 // A file of another format version, a truncated or a corrupted file is refused with IoError.
 #pragma once
 #include <cstdint>
@@ -13,11 +12,13 @@
 
 namespace celldry {
 
-constexpr std::uint32_t kCheckpointFormat = 3;  // 2: the relaxation stage (State::damped, verify_from); 3: the run's threads and kernel instruction set
+/// The version of the layout; a file of another is refused. 4: systems of several cells (per-cell
+/// drying state, smoothing length and monitor samples).
+constexpr std::uint32_t kCheckpointFormat = 4;
 
 struct Checkpoint {
   std::string celldry_version;
-  std::string parameters_json;  // params_to_json(model.p).dump(): must match on restart
+  std::string parameters_json;  // every cell's resolved configuration (a JSON array): must match on restart
   std::string resolution;
   State state;
   IntegratorState lists;

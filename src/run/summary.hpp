@@ -5,24 +5,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/version.hpp"
+#include "io/files.hpp"
 #include "run/procedure.hpp"
 
 namespace celldry {
-
-/// Writes text to path atomically (temporary file in the same folder, then rename). Throws IoError.
-void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Summary of the procedure's target state (the dried state for X/X0 < 1), with the fresh state
 /// nested under "fresh_state". Units are in the key names.
 nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double total_wall_time_s);
 
-std::string version_string();
-
 /// One comment line for text result files: "# celldry <version>, seed <seed>, parameters: {...}"
 /// (the full resolved configuration as compact JSON, units in the key names).
 std::string provenance_comment(const Params& p);
 
-/// Convergence history of a state (one row per check) as CSV with units in the header.
-std::string history_csv(const StateResult& r, const Params& p);
+/// Convergence history of one cell of a state (one row per check) as CSV with units in the header.
+std::string history_csv(const StateResult& r, const Params& p, int cell = 0);
 
 }  // namespace celldry

@@ -1,0 +1,132 @@
+#include "neighbours/verlet_lists.hpp"
+
+#include <algorithm>
+#include <span>
+
+namespace celldry {
+namespace {
+
+/// Transpose of a CSR list: for each column c, the entries e (positions in idx) with idx[e] == c,
+/// in increasing row order.
+void transpose(int n_rows, const std::vector<int>& off, const std::vector<int>& idx, int n_cols,
+               std::vector<int>& t_off, std::vector<int>& t_entry) {
+  t_off.assign(static_cast<std::size_t>(n_cols) + 1, 0);
+  for (int v : idx) ++t_off[v + 1];
+  for (int c = 0; c < n_cols; ++c) t_off[c + 1] += t_off[c];
+  t_entry.resize(idx.size());
+  std::vector<int> fill(t_off.begin(), t_off.end() - 1);
+  for (int r = 0; r < n_rows; ++r)
+    for (int e = off[r]; e < off[r + 1]; ++e) t_entry[fill[idx[e]]++] = e;
+}
+
+/// The fluid-fluid pairs' slots (NeighbourLists::ff_group_offset, ff_slot_j), from the rows; the
+/// transpose's entries become slots.
+void slot_pairs(int nf, NeighbourLists& L) {
+  const int G = L.lanes;
+  const int ng = (nf + G - 1) / G;
+  const auto row_length = [&](int i) { return L.ff_offset[i + 1] - L.ff_offset[i]; };
+  L.ff_group_offset.assign(static_cast<std::size_t>(ng) + 1, 0);
+  for (int g = 0; g < ng; ++g) {
+    int longest = 0;
+    for (int i = g * G; i < std::min(nf, (g + 1) * G); ++i) longest = std::max(longest, row_length(i));
+    L.ff_group_offset[g + 1] = L.ff_group_offset[g] + G * longest;
+  }
+  L.ff_slot_j.resize(static_cast<std::size_t>(L.ff_group_offset[ng]));
+  std::vector<int> slot_of_entry(L.ff.size());
+  for (int g = 0; g < ng; ++g) {
+    const int base = L.ff_group_offset[g], longest = (L.ff_group_offset[g + 1] - base) / G;
+    for (int lane = 0; lane < G; ++lane) {
+      const int i = g * G + lane;
+      for (int k = 0; k < longest; ++k) {
+        const int slot = base + k * G + lane;
+        if (i < nf && k < row_length(i)) {
+          L.ff_slot_j[slot] = L.ff[L.ff_offset[i] + k];
+          slot_of_entry[L.ff_offset[i] + k] = slot;
+        } else {
+          L.ff_slot_j[slot] = std::min(i, nf - 1);  // padding
+        }
+      }
+    }
+  }
+  for (int& e : L.ff_second_pair) e = slot_of_entry[e];
+}
+
+void flatten_rows(const std::vector<std::vector<int>>& r, std::vector<int>& off, std::vector<int>& idx) {
+  off.assign(r.size() + 1, 0);
+  for (std::size_t i = 0; i < r.size(); ++i) off[i + 1] = off[i] + static_cast<int>(r[i].size());
+  idx.resize(static_cast<std::size_t>(off.back()));
+  for (std::size_t i = 0; i < r.size(); ++i) std::copy(r[i].begin(), r[i].end(), idx.begin() + off[i]);
+}
+
+void nonempty_rows(const std::vector<int>& off, std::vector<int>& out) {
+  out.clear();
+  for (std::size_t r = 0; r + 1 < off.size(); ++r)
+    if (off[r + 1] > off[r]) out.push_back(static_cast<int>(r));
+}
+
+}  // namespace
+
+void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const std::vector<Vec3>& sites,
+                 const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites, NeighbourLists& L) {
+  const int nf = static_cast<int>(xf.size());
+  L.valid = true;
+  ++L.builds;
+  L.xf_ref = xf;
+  L.xw_ref = xw;
+  L.skin_over_h = skin_over_h;
+  L.h_ref.clear();
+  for (const auto& c : cells) L.h_ref.push_back(c.h);
+  L.lanes = lanes;
+  std::vector<std::vector<int>> rows(static_cast<std::size_t>(nf));
+  // fluid -> fluid, within each cell
+  for (const auto& c : cells) {
+    const double skin = skin_over_h * c.h;
+    const double reach = 2.0 * c.h + skin;
+    const std::span<const Vec3> own(xf.data() + c.fluid.begin, static_cast<std::size_t>(c.fluid.size()));
+    L.fluid_cells.build(own, reach);
+    const int first = c.fluid.begin, last = c.fluid.end;
+#pragma omp parallel for schedule(static)
+    for (int i = first; i < last; ++i) {
+      rows[i].clear();
+      L.fluid_cells.for_each_within(xf[i], reach, own, [&](int j, const Vec3&, double) {
+        if (j + first > i) rows[i].push_back(j + first);
+      });
+    }
+  }
+  flatten_rows(rows, L.ff_offset, L.ff);
+  transpose(nf, L.ff_offset, L.ff, nf, L.ff_second_offset, L.ff_second_pair);
+  slot_pairs(nf, L);
+  // fluid -> site, site -> fluid, within each cell, over the force's range only (the pairs left
+  // out contribute exactly zero)
+  for (auto& r : rows) r.clear();
+  if (with_sites) {
+    for (const auto& c : cells) {
+      const double reach = c.site_range + skin_over_h * c.h;
+      const std::span<const Vec3> own(sites.data() + c.sites.begin, static_cast<std::size_t>(c.sites.size()));
+      L.site_cells.build(own, reach);
+      const int first = c.fluid.begin, last = c.fluid.end, site0 = c.sites.begin;
+#pragma omp parallel for schedule(static)
+      for (int i = first; i < last; ++i)
+        L.site_cells.for_each_within(xf[i], reach, own, [&](int k, const Vec3&, double) { rows[i].push_back(k + site0); });
+    }
+  }
+  flatten_rows(rows, L.fs_offset, L.fs);
+  transpose(nf, L.fs_offset, L.fs, static_cast<int>(sites.size()), L.sf_offset, L.sf);
+  nonempty_rows(L.fs_offset, L.fs_rows);
+  nonempty_rows(L.sf_offset, L.sf_rows);
+}
+
+bool lists_expired(const NeighbourLists& L, const std::vector<ListCell>& cells, double df, double dw) {
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const double need = std::max(2.0 * std::max(0.0, cells[c].h - L.h_ref[c]) + 2.0 * df, df + dw);
+    if (need >= L.skin_over_h * L.h_ref[c]) return true;
+  }
+  return false;
+}
+
+bool lists_comparable(const NeighbourLists& L, int n_fluid, int n_wall) {
+  return L.valid && L.xf_ref.size() == static_cast<std::size_t>(n_fluid) &&
+         L.xw_ref.size() == static_cast<std::size_t>(n_wall);
+}
+
+}  // namespace celldry

@@ -1,0 +1,85 @@
+#include "physics/consistency.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "analysis/metrics.hpp"
+#include "physics/pressure.hpp"
+#include "physics/stiff_bond.hpp"
+#include "physics/terms.hpp"
+
+namespace celldry {
+
+std::vector<Vec3> plane_normals(int n) {
+  std::vector<Vec3> out = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  const int extra = std::max(0, n - 3);
+  for (int i = 0; i < extra; ++i) {
+    const double z = 1.0 - (i + 0.5) / extra;  // upper hemisphere
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    out.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
+  }
+  out.resize(static_cast<std::size_t>(n));
+  return out;
+}
+
+Consistency model_consistency(const Model& m, const State& s, int cell) {
+  Consistency c;
+  const CellModel& cm = m.cells[cell];
+  const CellTerms terms = CellTerms::of(cm);
+  const auto g = wall_geometry(m, s, cell);
+  const auto f = fluid_summary(m, s, cell, fluid_pressures(m, s));
+  const auto& top = m.top;
+  const double factor = s.cells[cell].contraction_factor;
+  const bool contraction = !s.bond_ref.empty() && factor != 1.0;
+  const auto normals = plane_normals(m.p.mce_planes);
+  double sum = 0;
+  for (const auto& nrm : normals) {
+    double hoop = 0;
+    for (int k = cm.bonds.begin; k < cm.bonds.end; ++k) {
+      const int a = top.bonds[k][0], b = top.bonds[k][1];
+      const double sa = dot(s.xw[a] - g.centroid, nrm), sb = dot(s.xw[b] - g.centroid, nrm);
+      if ((sa > 0) == (sb > 0)) continue;
+      const Vec3 d = s.xw[b] - s.xw[a];
+      const double l = norm(d);
+      const Vec3 n = d / l;
+      double T = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l);
+      if (contraction) T += terms.drying.bond(s.bond_ref[k], factor).tension(l);
+      const Vec3 fa = n * T + terms.dashpot.force(n, s.vw[a] - s.vw[b]);
+      // force on the vertex above the plane, pulling it back across: hoop = -(force on upper) . n
+      const Vec3 f_upper = sa > 0 ? fa : -fa;
+      hoop -= dot(f_upper, nrm);
+    }
+    // bending hinges straddling the plane transmit force across it too
+    if (m.p.mce_include_bending && terms.bending.kb > 0) {
+      for (int k = cm.bonds.begin; k < cm.bonds.end; ++k) {
+        const auto& hg = top.hinges[k];
+        int above = 0;
+        for (int v : hg) above += dot(s.xw[v] - g.centroid, nrm) > 0 ? 1 : 0;
+        if (above == 0 || above == 4) continue;
+        Vec3 fh[4];
+        terms.bending.hinge(top.bond_l0[k]).forces(s.xw[hg[0]], s.xw[hg[1]], s.xw[hg[2]], s.xw[hg[3]], fh);
+        for (int q = 0; q < 4; ++q)
+          if (dot(s.xw[hg[q]] - g.centroid, nrm) > 0) hoop -= dot(fh[q], nrm);
+      }
+    }
+    sum += hoop;
+  }
+  c.model_hoop = sum / static_cast<double>(normals.size());
+  c.pressure = f.mean_pressure;
+  MceRadius mode = m.p.mce_radius;
+  if (mode == MceRadius::automatic)
+    mode = m.p.turgor_load == TurgorLoad::wall_traction ? MceRadius::wall : MceRadius::fluid_volume;
+  const double wall_volume_radius = std::cbrt(3.0 * g.volume / (4.0 * std::numbers::pi));
+  if (mode == MceRadius::wall) c.radius = wall_volume_radius;
+  else if (mode == MceRadius::wall_minus_gap) c.radius = wall_volume_radius - cm.r0;
+  else c.radius = f.radius;
+  c.theory_hoop = c.pressure * std::numbers::pi * c.radius * c.radius;
+  c.mce = (c.model_hoop - c.theory_hoop) / c.theory_hoop;
+  const double tw = c.pressure * std::numbers::pi * wall_volume_radius * wall_volume_radius;
+  c.mce_wall_radius = (c.model_hoop - tw) / tw;
+  return c;
+}
+
+}  // namespace celldry

@@ -1,0 +1,135 @@
+#include "physics/reference.hpp"
+
+#include <cmath>
+
+#include "physics/bending.hpp"
+#include "physics/pressure.hpp"
+#include "physics/sph_fluid.hpp"
+#include "physics/stiff_bond.hpp"
+#include "physics/terms.hpp"
+#include "physics/turgor_traction.hpp"
+
+namespace celldry {
+
+namespace {
+
+/// Each cell's h now, as the kernels use it (law::SplineDerivative).
+law::SplineDerivative<double> kernel_of(const State& s, int c) { return law::SplineDerivative<double>::of(s.cells[c].h); }
+
+/// The wall sites' positions: every cell's vertices, then its bond midpoints.
+std::vector<Vec3> site_positions(const Model& m, const State& s) {
+  std::vector<Vec3> sites(static_cast<std::size_t>(m.n_sites()));
+  for (const auto& c : m.cells) {
+    for (int i = c.wall.begin; i < c.wall.end; ++i) sites[c.sites.begin + (i - c.wall.begin)] = s.xw[i];
+    if (m.virtual_sites)
+      for (int k = c.bonds.begin; k < c.bonds.end; ++k)
+        sites[c.sites.begin + c.n_wall() + (k - c.bonds.begin)] = (s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5;
+  }
+  return sites;
+}
+
+}  // namespace
+
+ReferenceForces reference_forces(const Model& m, const State& s, const ImposedPressure& imposed) {
+  const int nf = s.n_fluid(), nv = s.n_wall();
+  const bool traction_load = m.p.turgor_load == TurgorLoad::wall_traction;
+  ReferenceForces r;
+  r.sph_acceleration.assign(nf, Vec3{});
+  r.sph_drho.assign(nf, 0.0);
+  r.sph_acceleration_scale.assign(nf, 0.0);
+  r.sph_drho_scale.assign(nf, 0.0);
+  r.coupling_on_fluid.assign(nf, Vec3{});
+  r.transfer_dmass.assign(nf, 0.0);
+  r.transfer_drho.assign(nf, 0.0);
+  r.coupling_on_sites.assign(static_cast<std::size_t>(m.n_sites()), Vec3{});
+  for (auto* v : {&r.coupling_on_wall, &r.stiff, &r.contraction, &r.dashpot, &r.bending, &r.traction}) v->assign(nv, Vec3{});
+  const std::vector<double> absolute = fluid_pressures(m, s);
+  const std::vector<Vec3> sites = site_positions(m, s);
+
+  for (int c = 0; c < m.n_cells(); ++c) {
+    const CellModel& cell = m.cells[c];
+    const CellTerms terms = CellTerms::of(cell);
+    const CellState& cs = s.cells[c];
+    const double gauge = traction_load ? cs.turgor : 0.0;
+    // SPH: every pair of the cell's fluid particles, i < j, by law::sph_pair
+    const auto dW = kernel_of(s, c);
+    const double two_mu = 2.0 * terms.viscosity;
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
+      for (int j = i + 1; j < cell.fluid.end; ++j) {
+        const Vec3 d = s.xf[i] - s.xf[j];
+        const double r2 = norm2(d);
+        if (!(r2 < dW.support2)) continue;
+        const Vec3 v = s.vf[i] - s.vf[j];
+        const double pi = (absolute[i] - gauge) / (s.rho[i] * s.rho[i]), pj = (absolute[j] - gauge) / (s.rho[j] * s.rho[j]);
+        const auto rates = law::sph_pair(d.x, d.y, d.z, v.x, v.y, v.z, dW.over_r(r2), two_mu / s.rho[i], 1.0 / s.rho[j], pi, pj);
+        const Vec3 C{rates.cx, rates.cy, rates.cz};
+        r.sph_acceleration[i] += C * s.mass[j];
+        r.sph_acceleration[j] -= C * s.mass[i];
+        r.sph_drho[i] += rates.s * s.mass[j];
+        r.sph_drho[j] += rates.s * s.mass[i];
+        r.sph_acceleration_scale[i] += norm(C) * s.mass[j], r.sph_acceleration_scale[j] += norm(C) * s.mass[i];
+        r.sph_drho_scale[i] += std::abs(rates.s) * s.mass[j], r.sph_drho_scale[j] += std::abs(rates.s) * s.mass[i];
+      }
+    // wall-fluid: every fluid particle of the cell against every site of the cell
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
+      for (int k = cell.sites.begin; k < cell.sites.end; ++k) {
+        const Vec3 d = s.xf[i] - sites[k];
+        const Vec3 f = d * terms.wall_fluid.f_over_r(norm2(d));
+        r.coupling_on_fluid[i] += f;
+        r.coupling_on_sites[k] -= f;
+      }
+    for (int i = cell.wall.begin; i < cell.wall.end; ++i) r.coupling_on_wall[i] += r.coupling_on_sites[cell.sites.begin + (i - cell.wall.begin)];
+    if (m.virtual_sites)
+      for (int k = cell.bonds.begin; k < cell.bonds.end; ++k) {
+        const Vec3 half = r.coupling_on_sites[cell.sites.begin + cell.n_wall() + (k - cell.bonds.begin)] * 0.5;
+        r.coupling_on_wall[m.top.bonds[k][0]] += half;
+        r.coupling_on_wall[m.top.bonds[k][1]] += half;
+      }
+    // the bonds: stiff tension, contraction and dashpot on each end, equal and opposite
+    const bool contracting = !s.bond_ref.empty() && cs.contraction_factor != 1.0;
+    for (int k = cell.bonds.begin; k < cell.bonds.end; ++k) {
+      const int a = m.top.bonds[k][0], b = m.top.bonds[k][1];
+      const Vec3 d = s.xw[b] - s.xw[a];
+      const double l = norm(d);
+      const Vec3 n = d / l;  // from a to b
+      const Vec3 stiff = n * law::StiffBond{m.bond_coeff[k], m.top.bond_l0[k]}.tension(l);
+      const Vec3 contraction = contracting ? n * terms.drying.bond(s.bond_ref[k], cs.contraction_factor).tension(l) : Vec3{};
+      const Vec3 dashpot = terms.dashpot.force(n, s.vw[a] - s.vw[b]);
+      r.stiff[a] += stiff, r.stiff[b] -= stiff;
+      r.contraction[a] += contraction, r.contraction[b] -= contraction;
+      r.dashpot[a] += dashpot, r.dashpot[b] -= dashpot;
+      // the bending element on the same edge
+      if (terms.bending.kb > 0) {
+        const auto& hg = m.top.hinges[k];
+        Vec3 f[4];
+        terms.bending.hinge(m.top.bond_l0[k]).forces(s.xw[hg[0]], s.xw[hg[1]], s.xw[hg[2]], s.xw[hg[3]], f);
+        for (int q = 0; q < 4; ++q) r.bending[hg[q]] += f[q];
+      }
+    }
+    // the pressure load on the triangles
+    double pressure = imposed.active ? imposed.pressure : 0.0;
+    if (traction_load && nf > 0) pressure += cs.turgor;
+    const law::TurgorTraction traction{pressure};
+    for (int k = cell.triangles.begin; k < cell.triangles.end && pressure != 0.0; ++k) {
+      const auto& t = m.top.triangles[k];
+      const Vec3 corner = traction.corner_force(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5);
+      for (int v : t) r.traction[v] += corner;
+    }
+    // mass transfer
+    if (terms.mass_transfer) {
+      double area = 0;
+      for (int k = cell.triangles.begin; k < cell.triangles.end; ++k) {
+        const auto& t = m.top.triangles[k];
+        area += 0.5 * norm(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]));
+      }
+      const double coef = law::MassTransfer::coefficient(area, terms.transfer.permeability, cell.n_fluid());
+      for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) {
+        r.transfer_dmass[i] = law::MassTransfer::mass_rate(coef, s.rho[i], absolute[i], cs.osmotic);
+        r.transfer_drho[i] = law::MassTransfer::density_rate(s.rho[i], s.mass[i], r.transfer_dmass[i]);
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace celldry

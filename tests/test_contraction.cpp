@@ -1,0 +1,49 @@
+// The wall contraction and the drying law (physics/contraction.hpp): tension = dU/dl, one-sided
+// or not, the target factor, turgor and osmotic potential of a dryness state, and the ramp.
+#include <gtest/gtest.h>
+
+#include "config/params.hpp"
+#include "physics/contraction.hpp"
+#include "term_test_util.hpp"
+
+using namespace celldry;
+using celldry::testing::central;
+
+TEST(Contraction, TensionIsDerivativeOfEnergy) {
+  for (const bool one_sided : {true, false}) {
+    const law::Contraction c{1e4, 5e-6, one_sided};
+    for (double l : {4.2e-6, 5.5e-6, 6e-6, 7e-6}) {
+      if (one_sided && l < c.target) continue;
+      EXPECT_NEAR(c.tension(l), central([&](double x) { return c.energy(x); }, l, 1e-11), 1e-6) << l;
+    }
+  }
+}
+
+TEST(Contraction, OneSidedActsOnlyAboveTheTarget) {
+  const law::Contraction one{1e4, 5e-6, true}, two{1e4, 5e-6, false};
+  EXPECT_EQ(one.tension(4.9e-6), 0.0);
+  EXPECT_NEAR(two.tension(4.9e-6), -1e4 * 0.1e-6, 1e-15);
+  EXPECT_NEAR(one.tension(5.2e-6), 1e4 * 0.2e-6, 1e-15);
+  EXPECT_EQ(one.energy(4.9e-6), 0.0);
+}
+
+TEST(DryingLaw, ClosedFormValuesOfADrynessState) {
+  const Params p = load_params("apple");  // a = 0.20, b = 0.90, P_T0 = 200 kPa
+  const auto law = law::DryingLaw::from(p);
+  EXPECT_DOUBLE_EQ(law.target_factor(1.0), 1.0);
+  EXPECT_NEAR(law.target_factor(0.1), 1.0 - (0.2 / 0.9) * 0.9, 1e-15);  // 0.8
+  EXPECT_NEAR(law.target_factor(0.0), 1.0 - 0.2 / 0.9, 1e-15);
+  EXPECT_DOUBLE_EQ(law.turgor(0.5), 100e3);
+  EXPECT_DOUBLE_EQ(law.osmotic(0.5), -100e3);
+  const law::Contraction bond = law.bond(6e-6, law.target_factor(0.1));
+  EXPECT_NEAR(bond.target, 6e-6 * 0.8, 1e-18);
+  EXPECT_EQ(bond.k, p.contraction_stiffness);
+  EXPECT_TRUE(bond.one_sided);
+}
+
+TEST(DryingLaw, TheRampIsLinearAndEndsAtItsTarget) {
+  EXPECT_DOUBLE_EQ(law::ramped(200e3, 20e3, 0.0, 1e-5), 200e3);
+  EXPECT_DOUBLE_EQ(law::ramped(200e3, 20e3, 0.5e-5, 1e-5), 110e3);
+  EXPECT_DOUBLE_EQ(law::ramped(200e3, 20e3, 2e-5, 1e-5), 20e3);
+  EXPECT_DOUBLE_EQ(law::ramped(200e3, 20e3, 0.0, 0.0), 20e3);  // no ramp: at once
+}

@@ -1,0 +1,200 @@
+// The optimised force kernels against the reference implementation (physics/reference.hpp),
+// term by term and particle by particle: for every instruction set, both SPH precisions and 1, 2
+// and 3 threads, on a perturbed coarse apple (contraction and wall-fluid attraction on) and on a
+// system of two different cells. A failure names the term, the particle and both values.
+//
+// Tolerances, relative to the scale of what is summed (so that a sum that cancels to nearly zero
+// is not asked for more digits than its terms carry):
+//  - double precision: 1e-11 of the scale. Kernel and reference evaluate the same formulas and
+//    differ only in the order of the sums (pairs in list order and gathered from slots, against
+//    one pass over j) and in P/rho^2 (P (1/rho)^2 against P / rho^2): rounding of order 1e-16 per
+//    term, over tens of terms.
+//  - single precision (numerics.sph_precision = single, SPH only): 1e-5 of the scale, the float
+//    rounding (6e-8) of the positions' differences and of each term, over tens of terms.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "core/isa.hpp"
+#include "physics/forces.hpp"
+#include "physics/reference.hpp"
+#include "run/setup.hpp"
+
+using namespace celldry;
+
+namespace {
+
+void perturb(State& s, double dx, double dv, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (auto& x : s.xf) x += Vec3{g(rng), g(rng), g(rng)} * dx;
+  for (auto& x : s.xw) x += Vec3{g(rng), g(rng), g(rng)} * dx;
+  for (auto& v : s.vf) v = Vec3{g(rng), g(rng), g(rng)} * dv;
+  for (auto& v : s.vw) v = Vec3{g(rng), g(rng), g(rng)} * dv;
+  for (auto& r : s.rho) r *= 1.0 + 1e-4 * g(rng);
+}
+
+struct System {
+  std::string name;
+  Model m;
+  State s;
+};
+
+/// A system with every term active: perturbed positions, velocities and densities, a
+/// contraction target below the bond lengths (two-sided, so every bond pulls) and attraction.
+System prepared(std::string name, const std::vector<CellSpec>& cells, Resolution res) {
+  System sys{std::move(name), {}, {}};
+  initialise(cells, res, sys.m, sys.s);
+  perturb(sys.s, 0.02 * sys.m.cells[0].fluid_spacing, 1e-3, 17);
+  sys.s.bond_ref = sys.m.top.bond_l0;
+  for (auto& c : sys.s.cells) c.contraction_factor = 0.95;
+  return sys;
+}
+
+std::vector<System> systems(const std::vector<std::string>& extra) {
+  std::vector<std::string> sets = {"wall.contraction_mode=two_sided", "coupling.attraction_ratio=0.05"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  std::vector<System> out;
+  out.push_back(prepared("coarse apple", {{load_params("apple", sets), Vec3{}}}, Resolution::Coarse));
+  // two different cells side by side, apart
+  out.push_back(prepared("apple and grape",
+                         {{load_params("apple", sets), Vec3{}}, {load_params("grape", sets), Vec3{200e-6, 30e-6, -10e-6}}},
+                         Resolution::Coarse));
+  return out;
+}
+
+/// The switches that evaluate one term alone.
+ForceSwitches only(const std::string& term) {
+  ForceSwitches sw;
+  sw.sph = term == "sph";
+  sw.coupling = term == "wall-fluid";
+  sw.transfer = term == "mass transfer";
+  sw.wall = true;
+  sw.stiff = term == "stiff bond";
+  sw.contraction = term == "contraction";
+  sw.dashpot = term == "dashpot";
+  sw.bending = term == "bending";
+  sw.traction = term == "turgor traction";
+  return sw;
+}
+
+/// Every entry of `got` within tol * scale(i) of `want`: the first that is not, named.
+template <class T>
+void expect_close(const std::vector<T>& got, const std::vector<T>& want, const std::function<double(int)>& scale, double tol,
+                  const std::string& what) {
+  ASSERT_EQ(got.size(), want.size()) << what;
+  const auto diff = [](const T& a, const T& b) {
+    if constexpr (std::is_same_v<T, Vec3>) return norm(a - b);
+    else return std::abs(a - b);
+  };
+  const auto size = [](const T& a) {
+    if constexpr (std::is_same_v<T, Vec3>) return norm(a);
+    else return std::abs(a);
+  };
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const double d = diff(got[i], want[i]), limit = tol * scale(static_cast<int>(i));
+    if (!(d <= limit)) {
+      ADD_FAILURE() << what << ": particle " << i << " differs from the reference by " << d << " (allowed " << limit
+                    << "; |reference| = " << size(want[i]) << ", |kernel| = " << size(got[i]) << ")";
+      return;  // one per term and run
+    }
+  }
+}
+
+/// The largest entry's magnitude: the scale of terms that are not sums over pairs.
+template <class T>
+double largest(const std::vector<T>& v) {
+  double out = 0;
+  for (const auto& x : v) {
+    if constexpr (std::is_same_v<T, Vec3>) out = std::max(out, norm(x));
+    else out = std::max(out, std::abs(x));
+  }
+  return out;
+}
+
+void compare_every_term(const System& sys, double sph_tol, const std::string& label) {
+  const ReferenceForces ref = reference_forces(sys.m, sys.s);
+  const auto& s = sys.s;
+  const int nf = s.n_fluid();
+  for (const std::string term : {"sph", "wall-fluid", "stiff bond", "contraction", "dashpot", "bending",
+                                 "turgor traction", "mass transfer"}) {
+    const std::string what = label + ", " + term;
+    Workspace w;
+    compute_forces(sys.m, s, w, only(term));
+    if (term == "sph") {
+      expect_close(w.af, ref.sph_acceleration, [&](int i) { return ref.sph_acceleration_scale[i]; }, sph_tol,
+                   what + " acceleration");
+      expect_close(w.drho, ref.sph_drho, [&](int i) { return ref.sph_drho_scale[i]; }, sph_tol, what + " drho/dt");
+    } else if (term == "wall-fluid") {
+      std::vector<Vec3> on_fluid(nf);
+      for (int i = 0; i < nf; ++i) on_fluid[i] = w.af[i] * s.mass[i];
+      const double fscale = largest(ref.coupling_on_fluid), wscale = largest(ref.coupling_on_wall);
+      ASSERT_GT(fscale, 0.0) << what << ": no fluid particle within the wall-fluid range";
+      expect_close(on_fluid, ref.coupling_on_fluid, [&](int) { return fscale; }, 1e-11, what + " on fluid");
+      expect_close(w.fw, ref.coupling_on_wall, [&](int) { return wscale; }, 1e-11, what + " on wall");
+    } else if (term == "mass transfer") {
+      const double mscale = largest(ref.transfer_dmass), dscale = largest(ref.transfer_drho);
+      ASSERT_GT(mscale, 0.0) << what;
+      expect_close(w.dmass, ref.transfer_dmass, [&](int) { return mscale; }, 1e-11, what + " dm/dt");
+      expect_close(w.drho, ref.transfer_drho, [&](int) { return dscale; }, 1e-11, what + " drho/dt");
+    } else {
+      const std::vector<Vec3>& want = term == "stiff bond"    ? ref.stiff
+                                      : term == "contraction" ? ref.contraction
+                                      : term == "dashpot"     ? ref.dashpot
+                                      : term == "bending"     ? ref.bending
+                                                              : ref.traction;
+      const double scale = largest(want);
+      ASSERT_GT(scale, 0.0) << what << ": the term is zero in this state";
+      expect_close(w.fw, want, [&](int) { return scale; }, 1e-11, what);
+    }
+  }
+}
+
+}  // namespace
+
+TEST(Reference, EveryKernelEqualsTheReferenceTermByTerm) {
+  const KernelIsa before_isa = kernel_isa();
+  const int before_threads = omp_get_max_threads();
+  for (const char* precision : {"double", "single"}) {
+    const double sph_tol = std::string(precision) == "double" ? 1e-11 : 1e-5;
+    for (const System& sys : systems({std::string("numerics.sph_precision=") + precision}))
+      for (const KernelIsa isa : supported_isas())
+        for (const int threads : {1, 2, 3}) {
+          set_kernel_isa(isa);
+          omp_set_num_threads(threads);
+          compare_every_term(sys, sph_tol,
+                             fmt::format("{}, SPH in {}, {} kernels, {} thread{}", sys.name, precision, isa_name(isa),
+                                         threads, threads > 1 ? "s" : ""));
+        }
+  }
+  set_kernel_isa(before_isa);
+  omp_set_num_threads(before_threads);
+}
+
+// The reference implementation is itself checked where it can be: its internal forces cancel
+// (Newton's third law) and every term is present in the state the comparison uses.
+TEST(Reference, InternalForcesCancelAndNoTermIsZero) {
+  for (const System& sys : systems({})) {
+    const ReferenceForces r = reference_forces(sys.m, sys.s);
+    Vec3 total{};
+    double scale = 0;
+    for (int i = 0; i < sys.s.n_fluid(); ++i) {
+      total += r.sph_acceleration[i] * sys.s.mass[i] + r.coupling_on_fluid[i];
+      scale += norm(r.sph_acceleration[i] * sys.s.mass[i]) + norm(r.coupling_on_fluid[i]);
+    }
+    for (int i = 0; i < sys.s.n_wall(); ++i) {
+      total += r.coupling_on_wall[i] + r.stiff[i] + r.contraction[i] + r.dashpot[i] + r.bending[i];
+      scale += norm(r.stiff[i]) + norm(r.contraction[i]) + norm(r.dashpot[i]) + norm(r.bending[i]);
+    }
+    EXPECT_LT(norm(total), 1e-12 * scale) << sys.name;
+    for (const auto* term : {&r.stiff, &r.contraction, &r.dashpot, &r.bending, &r.traction, &r.coupling_on_wall})
+      EXPECT_GT(largest(*term), 0.0) << sys.name;
+  }
+}
