@@ -1,7 +1,8 @@
-// Benchmarks (Google Benchmark): the cost of one full celldry step (all force fields of MODEL
-// sections 4-5, mass transfer, integration) for the four presets at the paper's resolution and for
-// larger synthetic cells, on 1 and 2 threads; and an SPH-only case shaped like the LAMMPS
-// comparison of issue 5 (fluid inside a fixed shell, repulsive wall-fluid force only).
+// Benchmarks (Google Benchmark): the cost of one full celldry step (all force fields of
+// docs/model.md sections 4-6, mass transfer, integration) for the four presets at the paper's
+// resolution and for larger synthetic cells, on 1 and 2 threads; and an SPH-only case shaped like
+// the LAMMPS comparison of docs/performance.md (fluid inside a fixed shell, repulsive wall-fluid
+// force only).
 // Counters: particle_steps_per_s (rate), steps_per_s (rate) and the share of each phase.
 //   ./build/bench/celldry_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -131,7 +132,7 @@ BENCHMARK(BM_StepSynthetic)
     ->UseRealTime()
     ->Iterations(20);
 
-/// The LAMMPS-like workload of issue 5: apple's fluid (SPH, continuity equation, Tait, Morris-type
+/// The LAMMPS-like workload (docs/performance.md, "Against LAMMPS"): apple's fluid (SPH, continuity equation, Tait, Morris-type
 /// viscosity) inside the apple's wall held fixed, with the repulsive wall-fluid force only; no wall
 /// forces, no mass transfer. Counted particles: fluid + wall particles (as LAMMPS counts its fluid
 /// and shell atoms); celldry's shell also carries one virtual site per bond, which LAMMPS's has
@@ -173,7 +174,7 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
 }
 BENCHMARK(BM_SphOnlyLammpsCase)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 
-/// Writes the LAMMPS input of the same workload as BM_SphOnlyLammpsCase (issue 5): apple's
+/// Writes the LAMMPS input of the same workload as BM_SphOnlyLammpsCase: apple's
 /// initial fluid (type 1, SPH, sph/taitwater/morris with the continuity equation) inside apple's
 /// wall particles (type 2, held fixed), with a purely repulsive WCA lj/cut wall-fluid force whose
 /// cut-off is celldry's gap r0. Same h (LAMMPS's cut-off is the kernel support 2h), spacing, sound
@@ -205,7 +206,7 @@ void write_lammps_case(const std::string& dir, long steps) {
   const double sr6 = std::pow(sigma / r, 6);
   const double eps = f_celldry * r / (24.0 * (2.0 * sr6 * sr6 - sr6));
   std::string in = fmt::format(
-      "# celldry {}: the LAMMPS side of issue 5's comparison (see bench/bench_step.cpp, write_lammps_case)\n"
+      "# celldry {}: the LAMMPS side of the comparison (see bench/bench_step.cpp, write_lammps_case)\n"
       "units si\natom_style sph\ndimension 3\nboundary f f f\nnewton on\natom_modify map array\n"
       "read_data data.apple\ngroup fluid type 1\ngroup shell type 2\n"
       "pair_style hybrid sph/taitwater/morris lj/cut {:.9e}\n"

@@ -3,7 +3,7 @@
 # package, built with its SPH package) and celldry on the same SPH-only workload, apple's fluid
 # inside apple's fixed wall particles (bench/bench_step.cpp: write_lammps_case and
 # BM_SphOnlyLammpsCase). Prints particle-steps/s of both and their ratio, for 1 and 2 cores, and
-# the same for one full celldry step of the apple preset (BM_StepPreset), issue 5's target, in the
+# the same for one full celldry step of the apple preset (BM_StepPreset), the performance target, in the
 # default double precision and with the SPH pair forces in single (BM_StepPresetSingleSph).
 #
 #   bash scripts/lammps_compare.sh            # STEPS=2000 REPETITIONS=3 by default
@@ -73,7 +73,7 @@ if ldd "$lmp" | grep -q libmpi; then lammps_mpi=yes; fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "LAMMPS $("$lmp" -h | sed -n 's/^Large-scale[^-]*- //p' | head -1 | sed 's/^ *//') at $lmp (MPI: $lammps_mpi)"
 # Two celldry figures: the same SPH-only workload, and one full celldry step of the apple preset
-# (every force field, mass transfer, integration), which is what issue 5's target compares.
+# (every force field, mass transfer, integration), which is what the performance target compares.
 # The full step twice: the default (SPH pair forces in double) and numerics.sph_precision = single.
 printf '%-6s %-12s %-14s %-8s %-16s %-8s %-18s %s\n' cores LAMMPS "celldry SPH" ratio "celldry full" ratio \
   "full, single SPH" ratio

@@ -1,4 +1,4 @@
-// Initial geometry (MODEL section 3): closed wall mesh with exactly n_w vertices; fluid lattice.
+// Initial geometry (docs/model.md, section 3): closed wall mesh with exactly n_w vertices; fluid lattice.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Wall-only validation (MODEL 5.1): a wall inflated by a uniform pressure obeys
+// Wall-only validation (docs/model.md, section 5.1): a wall inflated by a uniform pressure obeys
 // P = 2 G t0 (1 - lambda^-6) / (lambda R0).
 #include <gtest/gtest.h>
 

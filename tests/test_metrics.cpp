@@ -1,4 +1,4 @@
-// Shape metrics on analytic shapes (MODEL section 7): the raster outline must give the analytic
+// Shape metrics on analytic shapes (docs/model.md, section 10): the raster outline must give the analytic
 // projected area and perimeter of a sphere and an ellipsoid, not depend on position or
 // orientation, not grow with particle noise, and see non-convex outlines.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // numerics.sph_precision = single (the SPH pair forces in float, docs/model-choices.md) against the
-// default double: the same steady states to issue 5's tolerances for an acceleration (D/D0 within
+// default double: the same steady states to the tolerances set for an acceleration (D/D0 within
 // 0.002, MCE within 0.2 percentage points), at coarse resolution, for every cell's fresh state and
 // a dried one (grape at X/X0 = 0.3, not 0.1: at coarse resolution its 0.1 state buckles into a
 // path-dependent dent, test_relaxation.cpp).

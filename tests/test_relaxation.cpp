@@ -1,4 +1,4 @@
-// The relaxation method (steady.method = relaxation, issue 5) against the paper-faithful dynamic
+// The relaxation method (steady.method = relaxation) against the paper-faithful dynamic
 // method at coarse resolution (label "long"): the same steady state (D/D0 within 0.002, MCE within
 // 0.2 percentage points) in fewer steps; its time step, its stages, and the mass-transfer cap.
 #include <gtest/gtest.h>
@@ -36,8 +36,8 @@ TEST(Relaxation, TimeStepIsTheSafetyFactorTimesTheSmallestLimit) {
   }
 }
 
-// The acceptance test of issue 5 at coarse resolution: for each cell, the fresh state and a dried
-// state reached by both methods agree; the relaxation method needs fewer steps.
+// The acceptance test of the relaxation method at coarse resolution: for each cell, the fresh state
+// and a dried state reached by both methods agree; the relaxation method needs fewer steps.
 // Grape is compared at X/X0 = 0.3, not 0.1: at coarse resolution its X/X0 = 0.1 state buckles
 // (R/R0 = 0.96-0.97) and which dent it settles into depends on the path, in the dynamic method
 // too: its own ramp of 5, 10 or 20 us gives D/D0 = 0.6539, 0.6538, 0.6483 and MCE = -0.68%,

@@ -1,4 +1,4 @@
-// Measurements of a state (MODEL section 7). Reads the state; never changes it.
+// Measurements of a state (docs/model.md, section 10). Reads the state; never changes it.
 #pragma once
 #include <array>
 #include <string>
@@ -17,7 +17,7 @@ struct Outline {
   double roundness = 0;  // 4 pi A / P^2 [-]
 };
 
-/// How the projected outline is measured (MODEL section 7: the cell as a microscope sees it).
+/// How the projected outline is measured (docs/model.md, section 10: the cell as a microscope sees it).
 struct OutlineOptions {
   /// "raster": the projected wall triangles are rasterised at `pixel` with `supersample`^2
   /// sub-samples per pixel; the area is the covered fraction, the perimeter the length of the 0.5

@@ -54,7 +54,7 @@ struct Batch<double, 8, Avx512> {
   CELLDRY_INLINE static mask_type counts_above(const int* count, int k) {
     return {_mm256_cmpgt_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(count)), _mm256_set1_epi32(k))};
   }
-  // eight scalar loads: a gather instruction is no faster here (docs/performance.md)
+  // eight scalar loads, not a gather instruction (docs/performance.md)
   CELLDRY_INLINE static Batch gather(const double* base, const int* index) {
     return {_mm512_setr_pd(base[index[0]], base[index[1]], base[index[2]], base[index[3]], base[index[4]],
                            base[index[5]], base[index[6]], base[index[7]])};

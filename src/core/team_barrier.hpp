@@ -1,10 +1,9 @@
 // A barrier for the threads of one OpenMP parallel region that spins before it sleeps.
 //
 // Why not `#pragma omp barrier`: libgomp ends every barrier, and every `omp for` without `nowait`,
-// with a futex wake system call, even when no thread sleeps and even in a team of one. On the
-// project's 2-core VM a system call costs about 1 us, so a step with a dozen barriers lost
-// 10-20 us (docs/performance.md). This barrier makes no system call unless a thread has waited
-// so long that it went to sleep.
+// with a futex wake system call, even when no thread sleeps and even in a team of one, and a
+// step has a dozen barriers (their measured cost is in docs/performance.md). This barrier makes no
+// system call unless a thread has waited so long that it went to sleep.
 #pragma once
 #include <algorithm>
 #include <atomic>
@@ -40,8 +39,8 @@ class TeamBarrier {
   }
 
  private:
-  // about 20-50 us of spinning (a pause is some 10-100 cycles), longer than a step's phases differ
-  // between threads, much shorter than a scheduler's time slice
+  // spinning long enough to cover how much a step's phases differ between threads, much shorter
+  // than a scheduler's time slice (docs/performance.md)
   static constexpr int kSpins = 2000;
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)

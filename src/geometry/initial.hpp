@@ -1,4 +1,4 @@
-// Initial geometry (MODEL section 3): triangulated spherical wall and fluid lattice.
+// Initial geometry (docs/model.md, section 3): triangulated spherical wall and fluid lattice.
 #pragma once
 #include <cstdint>
 #include <string>

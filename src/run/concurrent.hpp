@@ -1,8 +1,8 @@
 // Independent runs side by side: several worker threads, each with its own OpenMP team.
 //
-// A state of about 5,000 particles gains only 1.4-1.8x from a second thread (the per-step
-// synchronisation, docs/performance.md), while two independent states on one thread each gain
-// the full 2x. `paper` therefore runs every state of its four cells (and its alternative readings)
+// A state of a few thousand particles gains less from a second thread (the per-step
+// synchronisation) than two independent states gain from a thread each (docs/performance.md).
+// `paper` therefore runs every state of its four cells (and its alternative readings)
 // as work items of one TaskPool, and `series --jobs` its dried states with for_each_concurrently.
 // Results do not depend on it: every state is identical for any thread count, so an item gives the
 // same bits on one thread as on all of them.

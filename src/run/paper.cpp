@@ -326,14 +326,14 @@ PaperResult run_paper(const PaperOptions& opt) {
   const bool have_end = d_end.size() == 4 && finite_all();
   const bool carrot_most = have_end && d_end[3] < std::min({d_end[0], d_end[1], d_end[2]});
   const bool potato_least = have_end && d_end[1] > std::max({d_end[0], d_end[2], d_end[3]});
-  rep += fmt::format("\n## Qualitative checks (MODEL section 8)\n\n- monotone shrinkage with drying: {}\n"
+  rep += fmt::format("\n## Qualitative checks (the paper's headline results, docs/model.md section 11)\n\n- monotone shrinkage with drying: {}\n"
                      "- carrot shrinks most (smallest D/D0 at X/X0 = 0.1): {}\n"
                      "- potato shrinks least: {}\n- cells stay round (roundness > 0.98 in every state): {}\n"
                      "- every state steady down to X/X0 = 0.1: {}\n- |MCE| < 1% in every state: {}\n",
                      mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable), mark(mce_ok));
   if (!alt_rows.empty()) {
     rep += fmt::format(
-        "\n## Alternative readings (MODEL section 9), {} resolution, X/X0 = 0.1\n\n"
+        "\n## Alternative readings (docs/model.md, section 12), {} resolution, X/X0 = 0.1\n\n"
         "How the result moves when one open choice is read differently; the default row is the same model at this "
         "resolution.\n\n| reading | cell | stop reason | A/A0 | D/D0 | V/V0 | MCE [%] | wall time [s] |\n"
         "|---|---|---|---|---|---|---|---|\n",

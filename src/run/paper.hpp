@@ -42,7 +42,7 @@ SeriesResult write_series(const Params& p, Resolution res, const std::vector<dou
 
 std::string state_dir_name(double x_over_x0);
 
-/// The paper's Table 3 at X/X0 = 0.1 (MODEL section 8).
+/// The paper's Table 3 at X/X0 = 0.1 (docs/model.md, section 11).
 struct Table3Row {
   const char* cell;
   double A, D, P, R;
@@ -54,7 +54,7 @@ struct PaperOptions {
   std::vector<std::string> sets;          // applied to all four cells
   std::vector<double> states = {1.0, 0.9, 0.7, 0.5, 0.3, 0.1};
   std::string out_dir = "celldry-paper";
-  /// Re-run fresh + X/X0 = 0.1 of every cell under the main alternative readings of MODEL section 9
+  /// Re-run fresh + X/X0 = 0.1 of every cell under the main alternative readings of docs/model.md, section 12
   /// at `alternatives_resolution` and report how the result moves.
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;

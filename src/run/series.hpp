@@ -1,4 +1,4 @@
-// The moisture-domain series (MODEL section 6): the fresh state once, then every dried state from
+// The moisture-domain series (docs/model.md, section 5.4): the fresh state once, then every dried state from
 // the fresh steady state. A failed state is recorded with its reason; the others go on.
 #pragma once
 #include <cstdint>
