@@ -4,7 +4,7 @@
 
 #include "config/params.hpp"
 #include "physics/contraction.hpp"
-#include "term_test_util.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
 using celldry::testing::central;

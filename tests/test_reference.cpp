@@ -26,20 +26,12 @@
 #include "physics/forces.hpp"
 #include "physics/reference.hpp"
 #include "run/setup.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
+using celldry::testing::perturb;
 
 namespace {
-
-void perturb(State& s, double dx, double dv, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  for (auto& x : s.xf) x += Vec3{g(rng), g(rng), g(rng)} * dx;
-  for (auto& x : s.xw) x += Vec3{g(rng), g(rng), g(rng)} * dx;
-  for (auto& v : s.vf) v = Vec3{g(rng), g(rng), g(rng)} * dv;
-  for (auto& v : s.vw) v = Vec3{g(rng), g(rng), g(rng)} * dv;
-  for (auto& r : s.rho) r *= 1.0 + 1e-4 * g(rng);
-}
 
 struct System {
   std::string name;

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "physics/stiff_bond.hpp"
-#include "term_test_util.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
 using celldry::testing::central;

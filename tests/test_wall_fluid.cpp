@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "physics/wall_fluid.hpp"
-#include "term_test_util.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
 using celldry::testing::central;

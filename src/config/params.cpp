@@ -103,14 +103,6 @@ std::vector<ParamSpec> build_table() {
 #define CELLDRY_BOOLEAN(field, key, def, desc) t.push_back(boolean_spec(key, &Params::field, desc));
 #define CELLDRY_OPTION(field, Enum, key, def, desc) t.push_back(option_spec(key, &Params::field, desc));
 #include "config/params.def"
-#undef CELLDRY_REAL
-#undef CELLDRY_INTEGER
-#undef CELLDRY_TEXT
-#undef CELLDRY_BOOLEAN
-#undef CELLDRY_OPTION
-#undef REQUIRED
-#undef EXCLUSIVE
-#undef INCLUSIVE
   return t;
 }
 

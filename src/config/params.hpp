@@ -38,12 +38,6 @@ struct Params {
 #define CELLDRY_BOOLEAN(field, key, def, desc) bool field = def;
 #define CELLDRY_OPTION(field, Enum, key, def, desc) Enum field = def;
 #include "config/params.def"
-#undef CELLDRY_REAL
-#undef CELLDRY_INTEGER
-#undef CELLDRY_TEXT
-#undef CELLDRY_BOOLEAN
-#undef CELLDRY_OPTION
-#undef REQUIRED
 
   bool relaxation() const { return steady_method == SteadyMethod::relaxation; }
 };
