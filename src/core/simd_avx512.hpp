@@ -17,6 +17,35 @@
 
 namespace celldry::simd {
 
+// The lane-wise operations of a batch of N values of type T in one 512-bit register, by the
+// intrinsics' suffix (pd for double, ps for float). vmaxpd/vmaxps return their second operand
+// unless the first is greater: max(a, b) = a > b ? a : b, as the generic batches.
+#define CELLDRY_AVX512_LANEWISE(T, N, SFX)                                                                 \
+  CELLDRY_INLINE static Batch broadcast(T x) { return {_mm512_set1_##SFX(x)}; }                          \
+  CELLDRY_INLINE static Batch load(const T* p) { return {_mm512_loadu_##SFX(p)}; }                       \
+  CELLDRY_INLINE void store(T* p) const { _mm512_storeu_##SFX(p, v); }                                   \
+  CELLDRY_INLINE T lane(int l) const {                                                                   \
+    alignas(64) T out[N];                                                                                \
+    _mm512_store_##SFX(out, v);                                                                          \
+    return out[l];                                                                                       \
+  }                                                                                                      \
+  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm512_add_##SFX(a.v, b.v)}; }       \
+  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm512_sub_##SFX(a.v, b.v)}; }       \
+  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm512_mul_##SFX(a.v, b.v)}; }       \
+  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm512_div_##SFX(a.v, b.v)}; }       \
+  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm512_xor_##SFX(a.v, _mm512_set1_##SFX(-0.0))}; } \
+  CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) {                                          \
+    return {_mm512_cmp_##SFX##_mask(a.v, b.v, _CMP_LT_OQ)};                                              \
+  }                                                                                                      \
+  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm512_sqrt_##SFX(a.v)}; }                         \
+  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm512_max_##SFX(a.v, b.v)}; }             \
+  CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) {                                    \
+    return {_mm512_mask_mov_##SFX(b.v, m.m, a.v)};                                                       \
+  }                                                                                                      \
+  CELLDRY_INLINE friend Batch masked_add(Batch acc, mask_type m, Batch x) {                              \
+    return {_mm512_mask_add_##SFX(acc.v, m.m, acc.v, x.v)};                                              \
+  }
+
 template <>
 struct Mask<double, 8, Avx512> {
   __mmask8 m;
@@ -30,27 +59,7 @@ struct Batch<double, 8, Avx512> {
   using mask_type = Mask<double, 8, Avx512>;
   __m512d v;
 
-  CELLDRY_INLINE static Batch broadcast(double x) { return {_mm512_set1_pd(x)}; }
-  CELLDRY_INLINE static Batch load(const double* p) { return {_mm512_loadu_pd(p)}; }
-  CELLDRY_INLINE void store(double* p) const { _mm512_storeu_pd(p, v); }
-  CELLDRY_INLINE double lane(int l) const {
-    alignas(64) double out[8];
-    _mm512_store_pd(out, v);
-    return out[l];
-  }
-  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm512_add_pd(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm512_sub_pd(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm512_mul_pd(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm512_div_pd(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm512_xor_pd(a.v, _mm512_set1_pd(-0.0))}; }
-  CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) { return {_mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ)}; }
-  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm512_sqrt_pd(a.v)}; }
-  // vmaxpd returns its second operand unless the first is greater: a > b ? a : b
-  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm512_max_pd(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) { return {_mm512_mask_mov_pd(b.v, m.m, a.v)}; }
-  CELLDRY_INLINE friend Batch masked_add(Batch acc, mask_type m, Batch x) {
-    return {_mm512_mask_add_pd(acc.v, m.m, acc.v, x.v)};
-  }
+  CELLDRY_AVX512_LANEWISE(double, 8, pd)
   CELLDRY_INLINE static mask_type counts_above(const int* count, int k) {
     return {_mm256_cmpgt_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(count)), _mm256_set1_epi32(k))};
   }
@@ -109,26 +118,7 @@ struct Batch<float, 16, Avx512> {
   using mask_type = Mask<float, 16, Avx512>;
   __m512 v;
 
-  CELLDRY_INLINE static Batch broadcast(float x) { return {_mm512_set1_ps(x)}; }
-  CELLDRY_INLINE static Batch load(const float* p) { return {_mm512_loadu_ps(p)}; }
-  CELLDRY_INLINE void store(float* p) const { _mm512_storeu_ps(p, v); }
-  CELLDRY_INLINE float lane(int l) const {
-    alignas(64) float out[16];
-    _mm512_store_ps(out, v);
-    return out[l];
-  }
-  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm512_add_ps(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm512_sub_ps(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm512_mul_ps(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm512_div_ps(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm512_xor_ps(a.v, _mm512_set1_ps(-0.0f))}; }
-  CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) { return {_mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ)}; }
-  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm512_sqrt_ps(a.v)}; }
-  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm512_max_ps(a.v, b.v)}; }
-  CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) { return {_mm512_mask_mov_ps(b.v, m.m, a.v)}; }
-  CELLDRY_INLINE friend Batch masked_add(Batch acc, mask_type m, Batch x) {
-    return {_mm512_mask_add_ps(acc.v, m.m, acc.v, x.v)};
-  }
+  CELLDRY_AVX512_LANEWISE(float, 16, ps)
   CELLDRY_INLINE static mask_type counts_above(const int* count, int k) {
     return {_mm512_cmpgt_epi32_mask(_mm512_loadu_si512(count), _mm512_set1_epi32(k))};
   }
@@ -161,6 +151,8 @@ struct Batch<float, 16, Avx512> {
     }
   }
 };
+
+#undef CELLDRY_AVX512_LANEWISE
 
 }  // namespace celldry::simd
 
