@@ -6,8 +6,10 @@
 // computes the very bits the scalar code computes: results do not depend on the batch width, the
 // instruction set or the number of threads. The generic batches (Isa = Generic) are plain arrays
 // with loops over the lanes, which the compiler vectorises for whatever target the including code
-// is compiled for. core/simd_avx512.hpp specialises Batch<double, 8, Avx512> and
-// Batch<float, 16, Avx512> with AVX-512 intrinsics; no other file uses intrinsics.
+// is compiled for. core/simd_sse2.hpp specialises Batch<double, 2, Sse2> and Batch<float, 4, Sse2>,
+// core/simd_avx2.hpp Batch<double, 4, Avx2> and Batch<float, 8, Avx2>,
+// core/simd_avx512.hpp Batch<double, 8, Avx512> and Batch<float, 16, Avx512>, with intrinsics; no
+// other file uses intrinsics.
 //
 // Code that computes with AVX-512 batches must itself be compiled for AVX-512: a function template
 // defined outside the AVX-512 region keeps the baseline target even when instantiated for an
@@ -40,6 +42,8 @@ CELLDRY_INLINE float sqrt(float a) { return std::sqrt(a); }
 
 /// Instruction-set tags: which implementation a Batch uses.
 struct Generic {};
+struct Sse2 {};
+struct Avx2 {};
 struct Avx512 {};
 
 template <class T, int N, class Isa = Generic>

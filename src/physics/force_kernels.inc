@@ -17,7 +17,9 @@
 // its implicit barrier. Buffers are sized before the region (resizing is not thread-safe), and
 // scalars the threads share are passed by reference to variables declared outside it.
 
-using Double8 = simd::Batch<double, 8, Isa>;
+// the wall's gathers and stores and the triangles' areas, kWallLanes bonds or triangles at a time
+using WallBatch = simd::Batch<double, kWallLanes, Isa>;
+constexpr int kW = kWallLanes;
 
 /// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and each
 /// particle's record for the SPH pairs (P/rho^2 and 1/rho among its fields).
@@ -245,29 +247,29 @@ void wall_fluid(const Model& m, const State& s, Workspace& w, const Team& team) 
 /// Area vector (outward normal times area) of every wall triangle, and each cell's total area.
 void triangle_area_vectors(const Model& m, const State& s, Workspace& w, const Team& team) {
   const int nt = static_cast<int>(m.top.triangles.size());
-  // eight at a time, then the rest one at a time: cross(b - a, c - a) * 0.5 and its norm
-  const int n_blocks = nt / 8;
+  // kW at a time, then the rest one at a time: cross(b - a, c - a) * 0.5 and its norm
+  const int n_blocks = nt / kW;
 #pragma omp for schedule(static) nowait
   for (int block = 0; block < n_blocks; ++block) {
-    const int k = 8 * block;
-    const int* corners = m.top.triangles[k].data();  // 3 vertices per triangle, 8 triangles
-    Double8 a[3], b[3], c[3];
-    Double8::gather_vec3(s.xw.data(), corners, 3, a);
-    Double8::gather_vec3(s.xw.data(), corners + 1, 3, b);
-    Double8::gather_vec3(s.xw.data(), corners + 2, 3, c);
-    Double8 e1[3], e2[3];
+    const int k = kW * block;
+    const int* corners = m.top.triangles[k].data();  // 3 vertices per triangle, kW triangles
+    WallBatch a[3], b[3], c[3];
+    WallBatch::gather_vec3(s.xw.data(), corners, 3, a);
+    WallBatch::gather_vec3(s.xw.data(), corners + 1, 3, b);
+    WallBatch::gather_vec3(s.xw.data(), corners + 2, 3, c);
+    WallBatch e1[3], e2[3];
     for (int d = 0; d < 3; ++d) e1[d] = b[d] - a[d], e2[d] = c[d] - a[d];
-    const Double8 half = splat<Double8>(0.5);
-    const Double8 nx = (e1[1] * e2[2] - e1[2] * e2[1]) * half;
-    const Double8 ny = (e1[2] * e2[0] - e1[0] * e2[2]) * half;
-    const Double8 nz = (e1[0] * e2[1] - e1[1] * e2[0]) * half;
+    const WallBatch half = splat<WallBatch>(0.5);
+    const WallBatch nx = (e1[1] * e2[2] - e1[2] * e2[1]) * half;
+    const WallBatch ny = (e1[2] * e2[0] - e1[0] * e2[2]) * half;
+    const WallBatch nz = (e1[0] * e2[1] - e1[1] * e2[0]) * half;
     sqrt(nx * nx + ny * ny + nz * nz).store(&w.tri_area[k]);
-    alignas(64) double n[3][8];
+    alignas(64) double n[3][kW];
     nx.store(n[0]), ny.store(n[1]), nz.store(n[2]);
-    for (int l = 0; l < 8; ++l) w.tri_area_vector[k + l] = Vec3{n[0][l], n[1][l], n[2][l]};
+    for (int l = 0; l < kW; ++l) w.tri_area_vector[k + l] = Vec3{n[0][l], n[1][l], n[2][l]};
   }
 #pragma omp for schedule(static) nowait
-  for (int k = 8 * n_blocks; k < nt; ++k) {
+  for (int k = kW * n_blocks; k < nt; ++k) {
     const auto& t = m.top.triangles[k];
     w.tri_area_vector[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]) * 0.5;
     w.tri_area[k] = norm(w.tri_area_vector[k]);
@@ -318,17 +320,17 @@ void wall_bonds(const Model& m, const State& s, Workspace& w, const ForceSwitche
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
     const int k0 = cm.bonds.begin + chunk * B, nk = std::min(B, cm.bonds.end - k0);
     // per bond q of the chunk, hinge (a,b,c),(b,a,d): e1 = b - a, e2 = c - a, g2 = d - b, and
-    // vab = va - vb; each as x, y, z rows; eight bonds at a time, then one at a time
+    // vab = va - vb; each as x, y, z rows; kW bonds at a time, then one at a time
     double e1[3][B], e2[3][B], g2[3][B], vab[3][B];
     double target[B];    // contraction target length (unused when kc = 0)
     double hinge_l0[B];  // the hinge's length scale: l0, or 1 for the metric Ln
     int q_batch = 0;
-    for (; q_batch + 8 <= nk; q_batch += 8) {
-      const int* hg = top.hinges[k0 + q_batch].data();  // 4 vertices per hinge, 8 hinges
-      Double8 xa[3], xb[3], xc[3], xd[3], va[3], vb[3];
-      Double8::gather_vec3(s.xw.data(), hg, 4, xa), Double8::gather_vec3(s.xw.data(), hg + 1, 4, xb);
-      Double8::gather_vec3(s.xw.data(), hg + 2, 4, xc), Double8::gather_vec3(s.xw.data(), hg + 3, 4, xd);
-      Double8::gather_vec3(s.vw.data(), hg, 4, va), Double8::gather_vec3(s.vw.data(), hg + 1, 4, vb);
+    for (; q_batch + kW <= nk; q_batch += kW) {
+      const int* hg = top.hinges[k0 + q_batch].data();  // 4 vertices per hinge, kW hinges
+      WallBatch xa[3], xb[3], xc[3], xd[3], va[3], vb[3];
+      WallBatch::gather_vec3(s.xw.data(), hg, 4, xa), WallBatch::gather_vec3(s.xw.data(), hg + 1, 4, xb);
+      WallBatch::gather_vec3(s.xw.data(), hg + 2, 4, xc), WallBatch::gather_vec3(s.xw.data(), hg + 3, 4, xd);
+      WallBatch::gather_vec3(s.vw.data(), hg, 4, va), WallBatch::gather_vec3(s.vw.data(), hg + 1, 4, vb);
       for (int c = 0; c < 3; ++c) {
         (xb[c] - xa[c]).store(&e1[c][q_batch]);
         (xc[c] - xa[c]).store(&e2[c][q_batch]);
@@ -391,24 +393,24 @@ void wall_bonds(const Model& m, const State& s, Workspace& w, const ForceSwitche
     // slot s of the bond (edge_force[component][s nb + k])
     double* E[3] = {w.edge_force[0].data(), w.edge_force[1].data(), w.edge_force[2].data()};
     q_batch = 0;
-    for (; q_batch + 8 <= nk; q_batch += 8) {
+    for (; q_batch + kW <= nk; q_batch += kW) {
       const int k = k0 + q_batch;
-      const Double8 zero = splat<Double8>(0.0);
-      Double8 half_mid[3] = {zero, zero, zero};
+      const WallBatch zero = splat<WallBatch>(0.0);
+      WallBatch half_mid[3] = {zero, zero, zero};
       if (mid_sites) {
-        alignas(32) int sites_of_bonds[8];
-        for (int l = 0; l < 8; ++l) sites_of_bonds[l] = first_midpoint + k + l;
-        Double8::gather_vec3(w.fsite.data(), sites_of_bonds, 1, half_mid);
-        for (auto& h : half_mid) h = h * splat<Double8>(0.5);
+        alignas(32) int sites_of_bonds[kW];
+        for (int l = 0; l < kW; ++l) sites_of_bonds[l] = first_midpoint + k + l;
+        WallBatch::gather_vec3(w.fsite.data(), sites_of_bonds, 1, half_mid);
+        for (auto& h : half_mid) h = h * splat<WallBatch>(0.5);
       }
       for (int c = 0; c < 3; ++c) {
-        const Double8 bond = Double8::load(&fb[c][q_batch]);
-        Double8 on_a = bond + half_mid[c], on_b = -bond + half_mid[c], on_c = zero, on_d = zero;
+        const WallBatch bond = WallBatch::load(&fb[c][q_batch]);
+        WallBatch on_a = bond + half_mid[c], on_b = -bond + half_mid[c], on_c = zero, on_d = zero;
         if (kb > 0) {
-          on_a = on_a + Double8::load(&fh[c][0][q_batch]);
-          on_b = on_b + Double8::load(&fh[c][1][q_batch]);
-          on_c = Double8::load(&fh[c][2][q_batch]);
-          on_d = Double8::load(&fh[c][3][q_batch]);
+          on_a = on_a + WallBatch::load(&fh[c][0][q_batch]);
+          on_b = on_b + WallBatch::load(&fh[c][1][q_batch]);
+          on_c = WallBatch::load(&fh[c][2][q_batch]);
+          on_d = WallBatch::load(&fh[c][3][q_batch]);
         }
         on_a.store(E[c] + k);
         on_b.store(E[c] + nb + k);

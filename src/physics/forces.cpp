@@ -9,6 +9,8 @@
 
 #include "core/isa.hpp"
 #include "core/simd.hpp"
+#include "core/simd_avx2.hpp"
+#include "core/simd_sse2.hpp"
 #include "core/simd_avx512.hpp"
 #include "core/team_barrier.hpp"
 #include "physics/bending.hpp"
@@ -39,11 +41,17 @@ struct PhaseArgs {
 // functions the phases call from headers (Vec3, the wall's force laws, the standard library) are
 // inlined into each copy and compiled for its target.
 // Neither target adds FMA contraction: -ffp-contract=off holds under both pragmas. Each copy
-// names its batches and how many SPH rows it runs side by side (a divisor of the lists' 8 lanes
-// for double and 16 for single); every choice gives the same bits.
+// names its batches, how many SPH rows it runs side by side (a divisor of the lists' 8 lanes for
+// double and 16 for single) and how many bonds and triangles its wall loops take at a time; every
+// choice gives the same bits.
 namespace baseline {
+#ifdef CELLDRY_HAVE_SSE2_BATCHES
+using Isa = simd::Sse2;
+constexpr int kSphLanesDouble = 2, kSphLanesSingle = 4, kWallLanes = 2;
+#else
 using Isa = simd::Generic;
-constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16;
+constexpr int kSphLanesDouble = 1, kSphLanesSingle = 1, kWallLanes = 8;
+#endif
 #include "physics/sph_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace baseline
@@ -51,8 +59,8 @@ constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16;
 #pragma GCC push_options
 #pragma GCC target("avx2")
 namespace avx2 {
-using Isa = simd::Generic;
-constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16;
+using Isa = simd::Avx2;
+constexpr int kSphLanesDouble = 4, kSphLanesSingle = 8, kWallLanes = 4;
 #include "physics/sph_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace avx2
@@ -68,7 +76,7 @@ constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16;
 #pragma GCC diagnostic ignored "-Wuninitialized"
 namespace avx512 {
 using Isa = simd::Avx512;
-constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16;
+constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16, kWallLanes = 8;
 #include "physics/sph_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace avx512
