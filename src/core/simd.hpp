@@ -40,6 +40,28 @@ CELLDRY_INLINE float select(bool m, float a, float b) { return m ? a : b; }
 CELLDRY_INLINE double sqrt(double a) { return std::sqrt(a); }
 CELLDRY_INLINE float sqrt(float a) { return std::sqrt(a); }
 
+/// The lane-wise arithmetic every intrinsics batch has, by the intrinsics' prefix (_mm, _mm256,
+/// _mm512) and suffix (pd, ps), expanded inside a specialisation `Batch` of N values of type T in
+/// member `v` (core/simd_sse2.hpp, simd_avx2.hpp, simd_avx512.hpp add their comparison, selection
+/// and gathers). max(a, b) = a > b ? a : b: maxpd/maxps return their second operand unless the
+/// first is greater, as the generic batches; negation flips the sign bit.
+#define CELLDRY_SIMD_ARITHMETIC(T, N, PREFIX, SFX)                                                        \
+  CELLDRY_INLINE static Batch broadcast(T x) { return {PREFIX##_set1_##SFX(x)}; }                        \
+  CELLDRY_INLINE static Batch load(const T* p) { return {PREFIX##_loadu_##SFX(p)}; }                     \
+  CELLDRY_INLINE void store(T* p) const { PREFIX##_storeu_##SFX(p, v); }                                 \
+  CELLDRY_INLINE T lane(int l) const {                                                                   \
+    alignas(64) T out[N];                                                                                \
+    PREFIX##_store_##SFX(out, v);                                                                        \
+    return out[l];                                                                                       \
+  }                                                                                                      \
+  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {PREFIX##_add_##SFX(a.v, b.v)}; }     \
+  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {PREFIX##_sub_##SFX(a.v, b.v)}; }     \
+  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {PREFIX##_mul_##SFX(a.v, b.v)}; }     \
+  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {PREFIX##_div_##SFX(a.v, b.v)}; }     \
+  CELLDRY_INLINE friend Batch operator-(Batch a) { return {PREFIX##_xor_##SFX(a.v, PREFIX##_set1_##SFX(-0.0))}; } \
+  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {PREFIX##_sqrt_##SFX(a.v)}; }                       \
+  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {PREFIX##_max_##SFX(a.v, b.v)}; }
+
 /// Instruction-set tags: which implementation a Batch uses.
 struct Generic {};
 struct Sse2 {};

@@ -18,27 +18,11 @@
 
 namespace celldry::simd {
 
-// The lane-wise operations of a batch of N values of type T in one 256-bit register VEC, by the
-// intrinsics' suffix (pd for double, ps for float). vmaxpd/vmaxps return their second operand
-// unless the first is greater: max(a, b) = a > b ? a : b, as the generic batches; a blend takes
-// its second operand where the mask is set.
+// What the AVX2 batches add to CELLDRY_SIMD_ARITHMETIC: the comparison into an all-ones lane
+// mask, and the blend, which takes its second operand where the mask is set.
 #define CELLDRY_AVX2_LANEWISE(T, N, SFX)                                                                   \
-  CELLDRY_INLINE static Batch broadcast(T x) { return {_mm256_set1_##SFX(x)}; }                          \
-  CELLDRY_INLINE static Batch load(const T* p) { return {_mm256_loadu_##SFX(p)}; }                       \
-  CELLDRY_INLINE void store(T* p) const { _mm256_storeu_##SFX(p, v); }                                   \
-  CELLDRY_INLINE T lane(int l) const {                                                                   \
-    alignas(32) T out[N];                                                                                \
-    _mm256_store_##SFX(out, v);                                                                          \
-    return out[l];                                                                                       \
-  }                                                                                                      \
-  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm256_add_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm256_sub_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm256_mul_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm256_div_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm256_xor_##SFX(a.v, _mm256_set1_##SFX(-0.0))}; } \
+  CELLDRY_SIMD_ARITHMETIC(T, N, _mm256, SFX)                                                             \
   CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) { return {_mm256_cmp_##SFX(a.v, b.v, _CMP_LT_OQ)}; } \
-  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm256_sqrt_##SFX(a.v)}; }                         \
-  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm256_max_##SFX(a.v, b.v)}; }             \
   CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) { return {_mm256_blendv_##SFX(b.v, a.v, m.m)}; } \
   CELLDRY_INLINE friend Batch masked_add(Batch acc, mask_type m, Batch x) {                              \
     return {_mm256_blendv_##SFX(acc.v, _mm256_add_##SFX(acc.v, x.v), m.m)};                              \

@@ -17,28 +17,13 @@
 
 namespace celldry::simd {
 
-// The lane-wise operations of a batch of N values of type T in one 512-bit register, by the
-// intrinsics' suffix (pd for double, ps for float). vmaxpd/vmaxps return their second operand
-// unless the first is greater: max(a, b) = a > b ? a : b, as the generic batches.
+// What the AVX-512 batches add to CELLDRY_SIMD_ARITHMETIC: the comparison into a mask register
+// and the masked move and add.
 #define CELLDRY_AVX512_LANEWISE(T, N, SFX)                                                                 \
-  CELLDRY_INLINE static Batch broadcast(T x) { return {_mm512_set1_##SFX(x)}; }                          \
-  CELLDRY_INLINE static Batch load(const T* p) { return {_mm512_loadu_##SFX(p)}; }                       \
-  CELLDRY_INLINE void store(T* p) const { _mm512_storeu_##SFX(p, v); }                                   \
-  CELLDRY_INLINE T lane(int l) const {                                                                   \
-    alignas(64) T out[N];                                                                                \
-    _mm512_store_##SFX(out, v);                                                                          \
-    return out[l];                                                                                       \
-  }                                                                                                      \
-  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm512_add_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm512_sub_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm512_mul_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm512_div_##SFX(a.v, b.v)}; }       \
-  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm512_xor_##SFX(a.v, _mm512_set1_##SFX(-0.0))}; } \
+  CELLDRY_SIMD_ARITHMETIC(T, N, _mm512, SFX)                                                             \
   CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) {                                          \
     return {_mm512_cmp_##SFX##_mask(a.v, b.v, _CMP_LT_OQ)};                                              \
   }                                                                                                      \
-  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm512_sqrt_##SFX(a.v)}; }                         \
-  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm512_max_##SFX(a.v, b.v)}; }             \
   CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) {                                    \
     return {_mm512_mask_mov_##SFX(b.v, m.m, a.v)};                                                       \
   }                                                                                                      \

@@ -15,26 +15,11 @@
 
 namespace celldry::simd {
 
-// The lane-wise operations of a batch of N values of type T in one 128-bit register, by the
-// intrinsics' suffix (pd for double, ps for float). maxpd/maxps return their second operand unless
-// the first is greater: max(a, b) = a > b ? a : b, as the generic batches.
+// What the SSE2 batches add to CELLDRY_SIMD_ARITHMETIC: the comparison into an all-ones lane
+// mask, and the selection by bitwise and, and-not and or.
 #define CELLDRY_SSE2_LANEWISE(T, N, SFX)                                                                   \
-  CELLDRY_INLINE static Batch broadcast(T x) { return {_mm_set1_##SFX(x)}; }                             \
-  CELLDRY_INLINE static Batch load(const T* p) { return {_mm_loadu_##SFX(p)}; }                          \
-  CELLDRY_INLINE void store(T* p) const { _mm_storeu_##SFX(p, v); }                                      \
-  CELLDRY_INLINE T lane(int l) const {                                                                   \
-    alignas(16) T out[N];                                                                                \
-    _mm_store_##SFX(out, v);                                                                             \
-    return out[l];                                                                                       \
-  }                                                                                                      \
-  CELLDRY_INLINE friend Batch operator+(Batch a, Batch b) { return {_mm_add_##SFX(a.v, b.v)}; }          \
-  CELLDRY_INLINE friend Batch operator-(Batch a, Batch b) { return {_mm_sub_##SFX(a.v, b.v)}; }          \
-  CELLDRY_INLINE friend Batch operator*(Batch a, Batch b) { return {_mm_mul_##SFX(a.v, b.v)}; }          \
-  CELLDRY_INLINE friend Batch operator/(Batch a, Batch b) { return {_mm_div_##SFX(a.v, b.v)}; }          \
-  CELLDRY_INLINE friend Batch operator-(Batch a) { return {_mm_xor_##SFX(a.v, _mm_set1_##SFX(-0.0))}; }  \
+  CELLDRY_SIMD_ARITHMETIC(T, N, _mm, SFX)                                                                \
   CELLDRY_INLINE friend mask_type operator<(Batch a, Batch b) { return {_mm_cmplt_##SFX(a.v, b.v)}; }    \
-  CELLDRY_INLINE friend Batch sqrt(Batch a) { return {_mm_sqrt_##SFX(a.v)}; }                            \
-  CELLDRY_INLINE friend Batch max(Batch a, Batch b) { return {_mm_max_##SFX(a.v, b.v)}; }                \
   CELLDRY_INLINE friend Batch select(mask_type m, Batch a, Batch b) {                                    \
     return {_mm_or_##SFX(_mm_and_##SFX(m.m, a.v), _mm_andnot_##SFX(m.m, b.v))};                          \
   }                                                                                                      \
