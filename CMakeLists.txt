@@ -79,6 +79,7 @@ add_library(celldry_lib
   src/run/concurrent.cpp
   src/run/summary.cpp
   src/run/checkpoint.cpp
+  src/run/run_job.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
 target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})

@@ -22,6 +22,7 @@
 #include "run/checkpoint.hpp"
 #include "run/summary.hpp"
 #include "run/procedure.hpp"
+#include "run/run_job.hpp"
 #include "run/paper.hpp"
 #include "run/series.hpp"
 #include "run/setup.hpp"
@@ -77,10 +78,7 @@ void add_output_options(CLI::App* sub, OutputOptions& o) {
 
 /// --checkpoint-every must hit health checks, where the run's monitor is complete.
 void check_checkpoint_interval(const OutputOptions& o, const Params& p) {
-  if (o.checkpoint_every > 0 && o.checkpoint_every % p.check_interval != 0)
-    throw InputError(fmt::format("--checkpoint-every = {} is not allowed; allowed: 0 or a multiple of "
-                                 "numerics.check_interval = {}",
-                                 o.checkpoint_every, p.check_interval));
+  check_checkpoint_every(o.checkpoint_every, p, "--checkpoint-every");
 }
 
 void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
@@ -108,7 +106,7 @@ std::string hms(double s) {
 }
 
 void print_progress(const std::string& label, const Progress& p) {
-  std::fprintf(stderr, "  [%s] step %lld/%lld  t = %.4g s  %.0f steps/s  ETA(budget) %s  dV/V %.1e  dR/R %.1e  v_rms %.2e m/s\n",
+  std::fprintf(stderr, "  [%s] step %lld/%lld  t = %.4g s  %.0f steps/s  at most %s left (step budget)  dV/V %.1e  dR/R %.1e  v_rms %.2e m/s\n",
                label.c_str(), static_cast<long long>(p.step), static_cast<long long>(p.max_steps), p.time,
                p.steps_per_s, hms(p.eta_s).c_str(), p.volume_drift, p.radius_drift, p.rms_speed);
 }
@@ -201,38 +199,32 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
     out_dir = run_dir.string();
   }
   require_memory_unless(o.out, p, parse_resolution(o.resolution), moisture < 1.0 ? 2 : 1, "this run");
-  Model model;
-  State init;
-  initialise(p, parse_resolution(o.resolution), model, init);
-  print_derived(model);
-  const auto t0 = std::chrono::steady_clock::now();
-  // the target state in DIR, a dried run's fresh state in DIR/fresh; a trajectory of the target only
-  const StateFolders folders{
-      [&](double x) { return x == moisture ? out_dir : (fs::path(out_dir) / "fresh").string(); },
-      [&](double x) { return x == moisture; }};
-  const SeriesOutput so{out_dir, log_line, print_progress, {}, o.out.dump_every, o.out.checkpoint_every,
-                        !o.out.no_resume};
-  const SeriesResult sr = run_series_with_files(model, init, {moisture}, so, folders);
-  ProcedureResult r;
-  r.fresh = sr.fresh;
-  if (moisture < 1.0 && sr.fresh.ok()) r.dried = sr.states.front();
-  r.n_fluid = sr.n_fluid;
-  r.n_wall = sr.n_wall;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto j = summary_json(model, r, wall);
-  const std::string path = (std::filesystem::path(out_dir) / "summary.json").string();
-  write_file_atomic(path, j.dump(2) + "\n");
-  write_file_atomic((std::filesystem::path(out_dir) / "history_fresh.csv").string(), history_csv(r.fresh, model.p));
-  if (r.dried) write_file_atomic((std::filesystem::path(out_dir) / "history.csv").string(), history_csv(*r.dried, model.p));
+  RunJob job;
+  job.params = p;
+  job.resolution = parse_resolution(o.resolution);
+  job.x_over_x0 = moisture;
+  job.dir = out_dir;
+  job.dump_every = o.out.dump_every;
+  job.checkpoint_every = o.out.checkpoint_every;
+  job.resume = !o.out.no_resume;
+  job.log = log_line;
+  job.progress = print_progress;
+  job.on_built = print_derived;
+  const RunJobResult done = run_job(job);
+  const Model& model = done.model;
+  const ProcedureResult& r = done.result;
+  const nlohmann::json& j = done.summary;
+  const std::string& path = done.summary_path;
+  const double wall = done.wall_time;
   const auto& t = r.target();
   fmt::print("cell {}  X/X0 = {:g}  steady = {}  ({})\n", model.p.cell_name, moisture, t.outcome.steady ? "yes" : "no",
              t.outcome.stop_reason);
+  const CellMeasurements& mm = t.metrics.one_cell();
   fmt::print("  MCE = {:+.3f} %   mean pressure = {:.4g} kPa   radius = {:.4g} um   volume = {:.4g} um^3\n",
-             100 * t.metrics.one_cell().consistency.mce, t.metrics.one_cell().fluid.mean_pressure / 1e3, t.metrics.one_cell().wall.mean_radius * 1e6,
-             t.metrics.one_cell().wall.volume * 1e18);
+             100 * mm.consistency.mce, mm.fluid.mean_pressure / 1e3, mm.wall.mean_radius * 1e6, mm.wall.volume * 1e18);
   fmt::print("  projected: A = {:.5g} um^2  P = {:.5g} um  D = {:.5g} um  roundness = {:.4f}  leaked = {}\n",
-             t.metrics.one_cell().projected.mean.area * 1e12, t.metrics.one_cell().projected.mean.perimeter * 1e6,
-             t.metrics.one_cell().projected.mean.diameter * 1e6, t.metrics.one_cell().projected.mean.roundness, t.metrics.one_cell().leaked_fluid);
+             mm.projected.mean.area * 1e12, mm.projected.mean.perimeter * 1e6, mm.projected.mean.diameter * 1e6,
+             mm.projected.mean.roundness, mm.leaked_fluid);
   if (r.dried)
     fmt::print("  ratios to fresh: A/A0 = {:.4f}  D/D0 = {:.4f}  P/P0 = {:.4f}  R/R0 = {:.4f}\n", j["area_ratio"].get<double>(),
                j["diameter_ratio"].get<double>(), j["perimeter_ratio"].get<double>(), j["roundness_ratio"].get<double>());

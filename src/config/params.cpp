@@ -244,7 +244,8 @@ std::string preset_directory() {
 
 std::vector<std::string> preset_names() { return {"apple", "potato", "grape", "carrot"}; }
 
-Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides) {
+Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides,
+                   const std::string& overrides_source) {
   std::string path = preset_or_file;
   auto names = preset_names();
   if (std::find(names.begin(), names.end(), preset_or_file) != names.end())
@@ -258,10 +259,11 @@ Params load_params(const std::string& preset_or_file, const std::vector<std::str
   if (!in) throw InputError(fmt::format("cannot read the configuration file '{}'", path));
   std::stringstream text;
   text << in.rdbuf();
-  return parse_params(text.str(), path, overrides);
+  return parse_params(text.str(), path, overrides, overrides_source);
 }
 
-Params parse_params(const std::string& toml_text, const std::string& path, const std::vector<std::string>& overrides) {
+Params parse_params(const std::string& toml_text, const std::string& path, const std::vector<std::string>& overrides,
+                    const std::string& overrides_source) {
   toml::table tbl;
   try {
     tbl = toml::parse(toml_text, path);
@@ -304,7 +306,7 @@ Params parse_params(const std::string& toml_text, const std::string& path, const
     given.push_back(key);
   }
   for (const auto& o : overrides) {
-    apply_override(p, o);
+    apply_override(p, o, overrides_source);
     given.push_back(o.substr(0, o.find('=')));
   }
   for (const auto& s : parameter_table())
@@ -314,15 +316,14 @@ Params parse_params(const std::string& toml_text, const std::string& path, const
   return p;
 }
 
-void apply_override(Params& p, const std::string& assignment) {
+void apply_override(Params& p, const std::string& assignment, const std::string& source) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError(fmt::format("--set '{}': expected key=value, e.g. --set cell.turgor_kpa=150", assignment));
+    throw InputError(fmt::format("{} '{}': expected key=value, e.g. --set cell.turgor_kpa=150", source, assignment));
   std::string key = assignment.substr(0, eq);
   std::string value = assignment.substr(eq + 1);
   const ParamSpec* s = find_spec(key);
-  const std::string source = "--set";
-  if (!s) throw InputError(fmt::format("--set: unknown key '{}'{}", key, suggestion(key)));
+  if (!s) throw InputError(fmt::format("{}: unknown key '{}'{}", source, key, suggestion(key)));
   switch (s->kind) {
     case Kind::Real: {
       const auto v = parse_number<double>(value);

@@ -73,14 +73,17 @@ std::string preset_directory();
 std::vector<std::string> preset_names();
 
 /// Loads a preset name (apple, potato, grape, carrot) or a TOML file path, then applies
-/// `key=value` overrides. Throws InputError naming file, key, value and what is allowed.
-Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides = {});
+/// `key=value` overrides. Throws InputError naming file, key, value and what is allowed;
+/// `overrides_source` names where the overrides came from in those messages.
+Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides = {},
+                   const std::string& overrides_source = "--set");
 
 /// The same from TOML text; `source` names it in messages (a file path).
-Params parse_params(const std::string& toml_text, const std::string& source, const std::vector<std::string>& overrides = {});
+Params parse_params(const std::string& toml_text, const std::string& source, const std::vector<std::string>& overrides = {},
+                    const std::string& overrides_source = "--set");
 
 /// Applies one `key=value` override.
-void apply_override(Params& p, const std::string& assignment);
+void apply_override(Params& p, const std::string& assignment, const std::string& source = "--set");
 
 /// Checks the values against each other and against physics (turgor below the wall's limit
 /// pressure, a <= b, Pi = -P_T). Throws InputError.

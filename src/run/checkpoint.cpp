@@ -156,4 +156,10 @@ void require_same_configuration(const Checkpoint& c, const Model& model, const s
     }
 }
 
+void check_checkpoint_every(std::int64_t every, const Params& p, const std::string& source) {
+  if (every < 0 || (every > 0 && every % p.check_interval != 0))
+    throw InputError(fmt::format("{} = {} is not allowed; allowed: 0 (none) or a multiple of numerics.check_interval = {}",
+                                 source, every, p.check_interval));
+}
+
 }  // namespace celldry

@@ -35,6 +35,10 @@ void write_checkpoint(const std::string& path, const Checkpoint& c);
 /// Throws IoError for a missing, foreign, truncated or corrupted file.
 Checkpoint read_checkpoint(const std::string& path);
 
+/// Throws InputError (naming `source`, e.g. --checkpoint-every) unless `every` is 0 (no checkpoints)
+/// or a multiple of numerics.check_interval, where a checkpoint can be taken.
+void check_checkpoint_every(std::int64_t every, const Params& p, const std::string& source);
+
 /// Throws InputError naming the first differing parameter if the checkpoint was written by another
 /// celldry version or with a different configuration or resolution than `model`.
 void require_same_configuration(const Checkpoint& c, const Model& model, const std::string& path);

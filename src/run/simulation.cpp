@@ -172,7 +172,10 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
     // relaxation method's verification, a sample taken after the damping was switched off)
     const Drifts d = steady.drifts(out.history, ms, s);
     const double now_s = std::chrono::duration<double>(Clock::now() - t_start).count();
-    if (progress && (std::chrono::duration<double>(Clock::now() - last_report).count() > 2.0 || s.step == budget)) {
+    const bool criteria = steady.criteria_hold(d, ms, s, v_half);
+    // a report every 2 s of wall time, and one at the end of the state (steady or out of budget)
+    const bool last = s.step == budget || (criteria && !s.damped);
+    if (progress && (std::chrono::duration<double>(Clock::now() - last_report).count() > 2.0 || last)) {
       last_report = Clock::now();
       Progress pr;
       pr.step = s.step;
@@ -185,7 +188,6 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       for (const auto& c : ms.cells) pr.rms_speed = std::max(pr.rms_speed, c.rms_speed);
       progress(pr);
     }
-    const bool criteria = steady.criteria_hold(d, ms, s, v_half);
     if (criteria && s.damped) {
       // relaxation method: the damped stage has settled; verify with the undamped equations
       s.damped = false;
