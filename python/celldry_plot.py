@@ -51,19 +51,37 @@ def num(text):
     return v
 
 
+def xyz_columns(header):
+    """(type column, first position column) from an extended XYZ header's Properties= (the
+    particle type is `type`, or `species` in files of celldry before 0.5.0)."""
+    props = None
+    for token in header.split():
+        if token.startswith("Properties="):
+            props = token[len("Properties="):].split(":")
+    if props is None:
+        return 0, 1  # plain XYZ: name x y z
+    col, cols = 0, {}
+    for name, _, count in zip(props[0::3], props[1::3], props[2::3]):
+        cols[name] = col
+        col += int(count)
+    return cols.get("type", cols.get("species", 0)), cols.get("pos", 1)
+
+
 def read_xyz(path):
-    """Last frame of an extended XYZ file: dict species -> (N, 3) positions in um."""
+    """Last frame of an extended XYZ file: dict particle type -> (N, 3) positions in um."""
     with open(path) as f:
         lines = f.read().splitlines()
-    i, frame = 0, None
+    i, frame, header = 0, None, ""
     while i < len(lines):
         n = int(lines[i].split()[0])
+        header = lines[i + 1]
         frame = lines[i + 2:i + 2 + n]
         i += 2 + n
+    kind, pos = xyz_columns(header)
     out = {}
     for line in frame or []:
         p = line.split()
-        out.setdefault(p[0], []).append((float(p[2]), float(p[3]), float(p[4])))
+        out.setdefault(p[kind], []).append((float(p[pos]), float(p[pos + 1]), float(p[pos + 2])))
     return {k: np.array(v) for k, v in out.items()}
 
 

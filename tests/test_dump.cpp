@@ -69,7 +69,7 @@ TEST(Dump, ExtendedXyzReadsBack) {
   std::string header;
   std::getline(in, header);  // rest of line 1
   std::getline(in, header);
-  EXPECT_NE(header.find("Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1"),
+  EXPECT_NE(header.find("Properties=type:S:1:Z:I:1:id:I:1:cell_id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1"),
             std::string::npos);
   std::smatch t;
   ASSERT_TRUE(std::regex_search(header, t, std::regex("Time=([0-9.eE+-]+)")));
@@ -79,9 +79,13 @@ TEST(Dump, ExtendedXyzReadsBack) {
   for (std::size_t i = 0; i < n; ++i) {
     std::string kind;
     long id;
+    int z_label, cell_id;
     double x, y, z, vx, vy, vz, rho, p, mass, radius;
-    ASSERT_TRUE(in >> kind >> id >> x >> y >> z >> vx >> vy >> vz >> rho >> p >> mass >> radius) << "row " << i;
+    ASSERT_TRUE(in >> kind >> z_label >> id >> cell_id >> x >> y >> z >> vx >> vy >> vz >> rho >> p >> mass >> radius)
+        << "row " << i;
     ++kinds[kind];
+    EXPECT_EQ(z_label, kind == "fluid" ? 1 : kind == "wall" ? 6 : 0);
+    EXPECT_EQ(cell_id, 0);
     EXPECT_EQ(id, static_cast<long>(i) + 1);
     if (i < nf) {
       EXPECT_EQ(kind, "fluid");
@@ -133,6 +137,7 @@ TEST(Dump, LammpsDataReadsBackWithTheWallBonds) {
     double x, y, z;
     a >> id >> mol >> type >> x >> y >> z;
     EXPECT_EQ(id, static_cast<long>(i) + 1);
+    EXPECT_EQ(mol, 1);  // the molecule is the cell + 1
     EXPECT_EQ(type, i < nf ? 1 : (i < nf + nw ? 2 : 3));
     if (i >= nf && i < nf + nw) {
       EXPECT_NEAR(x, f.s.xw[i - nf].x * 1e6, 1e-6);

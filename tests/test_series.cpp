@@ -134,7 +134,8 @@ TEST(Series, AFailedStateIsRecordedAndTheOthersAreKept) {
     std::vector<std::string> cols;
     std::string c;
     while (row >> c) cols.push_back(c);
-    if (cols.size() == 13 && cols.back() == "1") { ++marked; marked_id = std::stol(cols[1]); }
+    // type Z id cell_id x y z vx vy vz density pressure mass radius offending
+    if (cols.size() == 15 && cols.back() == "1") { ++marked; marked_id = std::stol(cols[2]); }
   }
   EXPECT_EQ(marked, 1);
   EXPECT_EQ(marked_id, 6);  // fluid particle 5 (0-based) has id 6

@@ -21,6 +21,15 @@ const char* kind_name(ParticleKind k) {
     default: return "virtual";
   }
 }
+/// The `Z` column: an atomic-number label per kind, so that readers which need chemical elements
+/// (ASE) can load the file; the names in `type` are what OVITO shows. Not chemistry.
+int kind_number(ParticleKind k) {
+  switch (k) {
+    case ParticleKind::Fluid: return 1;  // H
+    case ParticleKind::Wall: return 6;   // C
+    default: return 0;                   // X, ASE's dummy atom
+  }
+}
 constexpr double kUm = 1e6;  // m -> um
 }  // namespace
 
@@ -29,13 +38,14 @@ std::vector<DumpParticle> dump_particles(const Model& m, const State& s, const s
   const int nf = s.n_fluid(), nv = s.n_wall();
   out.reserve(static_cast<std::size_t>(nf + nv) + (m.virtual_sites ? m.top.bonds.size() : 0));
   long id = 1;
-  for (int i = 0; i < nf; ++i) out.push_back({ParticleKind::Fluid, id++, s.xf[i], s.vf[i], s.rho[i], pressure[i], s.mass[i]});
+  for (int i = 0; i < nf; ++i)
+    out.push_back({ParticleKind::Fluid, id++, m.fluid_cell[i], s.xf[i], s.vf[i], s.rho[i], pressure[i], s.mass[i]});
   for (int i = 0; i < nv; ++i)
-    out.push_back({ParticleKind::Wall, id++, s.xw[i], s.vw[i], 0.0, 0.0, m.cells[m.wall_cell[i]].wall_mass});
+    out.push_back({ParticleKind::Wall, id++, m.wall_cell[i], s.xw[i], s.vw[i], 0.0, 0.0, m.cells[m.wall_cell[i]].wall_mass});
   if (m.virtual_sites)
     for (const auto& b : m.top.bonds)
-      out.push_back({ParticleKind::Virtual, id++, (s.xw[b[0]] + s.xw[b[1]]) * 0.5, (s.vw[b[0]] + s.vw[b[1]]) * 0.5, 0.0,
-                     0.0, 0.0});
+      out.push_back({ParticleKind::Virtual, id++, m.wall_cell[b[0]], (s.xw[b[0]] + s.xw[b[1]]) * 0.5,
+                     (s.vw[b[0]] + s.vw[b[1]]) * 0.5, 0.0, 0.0, 0.0});
   return out;
 }
 
@@ -44,25 +54,19 @@ std::string xyz_text(const Model& m, const State& s, const std::vector<double>& 
   const auto ps = dump_particles(m, s, pressure);
   std::string out = fmt::format("{}\n", ps.size());
   out += fmt::format(
-      "Properties=species:S:1:id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1{} "
+      "Properties=type:S:1:Z:I:1:id:I:1:cell_id:I:1:pos:R:3:velo:R:3:density:R:1:pressure:R:1:mass:R:1:radius:R:1{} "
       "Time={:.9g} pbc=\"F F F\" units=\"pos um, velo m/s, density kg/m^3, pressure Pa (absolute), mass kg, radius um, "
-      "Time s\" cell={} x_over_x0={:g} step={} celldry_version={} seed={} parameters=\"see summary.json\"\n",
-      offending ? ":offending:I:1" : "", s.time, m.p.cell_name, s.cells.front().x_over_x0, s.step, version_string(),
+      "Time s\" cell={} cells={} x_over_x0={:g} step={} celldry_version={} seed={} parameters=\"see summary.json\"\n",
+      offending ? ":offending:I:1" : "", s.time, m.p.cell_name, m.n_cells(), s.cells.front().x_over_x0, s.step, version_string(),
       m.p.seed);
   // drawn sizes: half the fluid spacing for fluid particles, a quarter of the gap r0 for wall
   // particles and sites, of their cell
-  const int nf = s.n_fluid(), nv = s.n_wall();
-  const auto cell_of = [&](std::size_t i) {
-    if (i < static_cast<std::size_t>(nf)) return m.fluid_cell[i];
-    if (i < static_cast<std::size_t>(nf + nv)) return m.wall_cell[i - nf];
-    return m.bond_cell(static_cast<int>(i) - nf - nv);
-  };
   for (std::size_t i = 0; i < ps.size(); ++i) {
     const auto& p = ps[i];
-    const CellModel& c = m.cells[cell_of(i)];
+    const CellModel& c = m.cells[p.cell];
     const double radius = p.kind == ParticleKind::Fluid ? 0.5 * c.fluid_spacing * kUm : 0.5 * (0.5 * c.r0 * kUm);
-    out += fmt::format("{} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.4g}", kind_name(p.kind),
-                       p.id, p.x.x * kUm, p.x.y * kUm, p.x.z * kUm, p.v.x, p.v.y, p.v.z, p.density, p.pressure, p.mass,
+    out += fmt::format("{} {} {} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.4g}",
+                       kind_name(p.kind), kind_number(p.kind), p.id, p.cell, p.x.x * kUm, p.x.y * kUm, p.x.z * kUm, p.v.x, p.v.y, p.v.z, p.density, p.pressure, p.mass,
                        radius);
     out += offending ? fmt::format(" {}\n", i < offending->size() && (*offending)[i] ? 1 : 0) : std::string("\n");
   }
@@ -113,7 +117,7 @@ std::string lammps_data(const Model& m, const State& s) {
   }
   const int types = m.virtual_sites ? 3 : 2;
   std::string out = fmt::format(
-      "celldry {} {} X/X0={:g} t={:.9g} s seed={} (LAMMPS units micro: um, pg, us; atom types 1 fluid, 2 wall, 3 "
+      "celldry {} {} X/X0={:g} t={:.9g} s seed={} (LAMMPS units micro: um, pg, us; molecule = cell + 1; atom types 1 fluid, 2 wall, 3 "
       "virtual)\n\n",
       version_string(), m.p.cell_name, s.cells.front().x_over_x0, s.time, m.p.seed);
   out += fmt::format("{} atoms\n{} bonds\n{} atom types\n1 bond types\n\n", ps.size(), m.top.bonds.size(), types);
@@ -126,8 +130,8 @@ std::string lammps_data(const Model& m, const State& s) {
   if (m.virtual_sites) out += "3 1e-30  # virtual site (massless; OVITO needs a value)\n";
   out += "\nAtoms # bond\n\n";
   for (const auto& p : ps)
-    out += fmt::format("{} 1 {} {:.9g} {:.9g} {:.9g}\n", p.id, static_cast<int>(p.kind) + 1, p.x.x * kUm, p.x.y * kUm,
-                       p.x.z * kUm);
+    out += fmt::format("{} {} {} {:.9g} {:.9g} {:.9g}\n", p.id, p.cell + 1, static_cast<int>(p.kind) + 1, p.x.x * kUm,
+                       p.x.y * kUm, p.x.z * kUm);
   out += "\nVelocities\n\n";
   for (const auto& p : ps) out += fmt::format("{} {:.9g} {:.9g} {:.9g}\n", p.id, p.v.x, p.v.y, p.v.z);
   out += "\nBonds\n\n";
@@ -161,6 +165,8 @@ std::string vtp_file(const Model& m, const State& s, const std::vector<double>& 
   for (int i = 0; i < n; ++i) out += fmt::format("{}\n", i + 1);
   out += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">\n";
   for (int i = 0; i < n; ++i) out += i < nf ? "0\n" : "1\n";
+  out += "        </DataArray>\n        <DataArray type=\"Int32\" Name=\"cell_id\" format=\"ascii\">\n";
+  for (int i = 0; i < n; ++i) out += fmt::format("{}\n", i < nf ? m.fluid_cell[i] : m.wall_cell[i - nf]);
   out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (int i = 0; i < n; ++i) { const Vec3 v = vel(i); out += fmt::format("{:.9g} {:.9g} {:.9g}\n", v.x, v.y, v.z); }
   out += "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"density\" format=\"ascii\">\n";

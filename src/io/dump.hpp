@@ -1,8 +1,11 @@
 // Particle files people open in OVITO and ParaView:
-//  - extended XYZ (one or more frames): species, id, position [um], velocity [m/s], density
-//    [kg/m^3], pressure [Pa], mass [kg], radius [um]; the simulated time and units in each header;
+//  - extended XYZ (one or more frames): type (fluid, wall, virtual: OVITO's particle types), Z
+//    (1, 6, 0: an element label for ASE, which needs one), id, cell_id (0-based), position [um],
+//    velocity [m/s], density [kg/m^3], pressure [Pa], mass [kg], radius [um]; the simulated time
+//    and units in each header;
 //  - LAMMPS data file (atom_style bond, units micro: um, pg, us) carrying the wall bonds;
-//  - VTK XML PolyData (.vtp): fluid as vertices, wall as triangles, per-point fields; a .pvd
+//  - VTK XML PolyData (.vtp): fluid as vertices, wall as triangles, per-point fields (id, kind,
+//    cell_id, velocity, density, pressure, mass); a .pvd
 //    collection indexes frames by simulated time.
 // Particle ids are stable across frames: fluid 1..nf, wall nf+1..nf+nw, virtual (bond-midpoint)
 // sites after them.
@@ -21,6 +24,7 @@ enum class ParticleKind { Fluid = 0, Wall = 1, Virtual = 2 };
 struct DumpParticle {
   ParticleKind kind;
   long id;
+  int cell;  // the cell, from 0
   Vec3 x, v;
   double density, pressure, mass;
 };
