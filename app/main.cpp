@@ -436,6 +436,19 @@ int main(int argc, char** argv) {
   auto* schema = app.add_subcommand("schema", "list every configuration key with unit, default, bounds and description");
   schema->add_flag("--json", schema_json_flag, "print as JSON");
 
+  // a first argument that is neither an option nor a command: name it and the commands
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const auto* c : app.get_subcommands([](CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + c->get_name();
+      known = known || c->get_name() == argv[1];
+    }
+    if (!known) {
+      std::fprintf(stderr, "celldry: unknown command '%s'; allowed: %s (celldry --help)\n", argv[1], names.c_str());
+      return kExitInputError;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

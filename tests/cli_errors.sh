@@ -29,6 +29,7 @@ expect 2 "--checkpoint-every = 1234" -- run apple --checkpoint-every 1234
 expect 2 "no such checkpoint" -- run apple --restart "$tmp/none.ckpt"
 expect 2 "--states: 'abc'" -- series apple --states 1,abc
 expect 2 "damped contracted wall" -- run carrot --set numerics.time_step_s=1e-9
+expect 2 "unknown command 'sereis'; allowed: run, series, paper" -- sereis apple
 # the environment's choice of force-kernel instruction set (core/isa.hpp)
 CELLDRY_ISA=sse9 expect 2 "CELLDRY_ISA=sse9: unknown instruction set; allowed: auto, baseline, avx2, avx512" -- run apple
 # in a file: the file, the key, the value and what is allowed
