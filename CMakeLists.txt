@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.4.0 LANGUAGES CXX)
+project(celldry VERSION 0.5.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -10,6 +10,7 @@ endif()
 
 option(CELLDRY_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CELLDRY_BUILD_BENCH "Build the Google Benchmark program bench/celldry_bench" ON)
+option(CELLDRY_BUILD_PYTHON "Build the Python module (build/python/celldry; Debian's pybind11-dev, python3-dev)" ON)
 option(CELLDRY_WERROR "Treat compiler warnings as errors" ON)
 option(CELLDRY_NATIVE "Optimise all code for this machine's CPU (-march=native). On the project's AVX-512 VM no faster than the portable build, whose force kernels run AVX-512 there (docs/performance.md). The binary may not run on other CPUs" OFF)
 set(CELLDRY_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (CI runs the unit tests so)")
@@ -82,6 +83,8 @@ add_library(celldry_lib
   src/run/run_job.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
+# the library is linked into the Python module, a shared object, as well as into the programs
+set_target_properties(celldry_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(celldry_lib PRIVATE ${CELLDRY_WARNINGS})
 target_compile_definitions(celldry_lib PUBLIC
   CELLDRY_VERSION="${PROJECT_VERSION}"
@@ -96,6 +99,10 @@ target_compile_definitions(celldry PRIVATE CELLDRY_PYTHON_DIR="${CMAKE_CURRENT_S
 
 if(CELLDRY_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(CELLDRY_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(CELLDRY_BUILD_TESTS)

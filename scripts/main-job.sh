@@ -6,4 +6,5 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
+bash scripts/python-path.sh build  # python3 -c "import celldry" works from anywhere
 ./build/celldry paper --out results/paper "$@"

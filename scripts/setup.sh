@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages celldry needs to build, test and plot.
+# Installs the Debian 12 packages celldry needs to build, test and plot, its Python module's
+# (pybind11, pytest) and the readers its result files are tested in (VTK, ParaView's pvbatch with
+# a virtual X server, LAMMPS, ASE).
 # Run as root (or with sudo). Safe to run again.
 set -euo pipefail
 SUDO=""
@@ -12,4 +14,6 @@ $SUDO apt-get install -y -q --no-install-recommends \
   libqhull-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   clang libclang-rt-14-dev \
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy \
+  python3-dev pybind11-dev python3-pybind11 python3-pytest \
+  python3-vtk9 python3-ase lammps paraview python3-paraview xvfb xauth

@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Installs what celldry needs (Debian 12), builds it and runs the whole test suite
-# (unit tests, the membrane validation and the coarse whole-cell runs), then the unit tests under
+# (unit tests, the membrane validation, the coarse whole-cell runs, the Python module's tests and
+# the result files opened in VTK, ParaView, LAMMPS and ASE), then the unit tests under
 # ASan+UBSan and a one-minute fuzz run of the configuration reader.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$(nproc)"
+bash scripts/python-path.sh build  # python3 -c "import celldry" works from anywhere
 # one OpenMP thread per test and one test per core: OpenMP's spinning threads make an
 # oversubscribed machine several times slower (the thread-count tests set their own threads)
 export OMP_NUM_THREADS=1
 ctest --test-dir build -j"$(nproc)" --output-on-failure --timeout 1500
 # the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLDRY_SANITIZE=address,undefined -DCELLDRY_BUILD_BENCH=OFF
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLDRY_SANITIZE=address,undefined -DCELLDRY_BUILD_BENCH=OFF \
+  -DCELLDRY_BUILD_PYTHON=OFF
 cmake --build build-asan -j"$(nproc)"
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -L unit -j"$(nproc)" --output-on-failure --timeout 1500
 # a short, bounded fuzz run of the configuration reader (libFuzzer); longer: bash scripts/fuzz.sh 3600

@@ -48,3 +48,14 @@ celldry_test(test_restart long)
 add_test(NAME series_resumes_after_kill
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/resume-tmp)
 set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long)
+
+# the Python module (pytest), and the result files opened by VTK, ParaView, LAMMPS and ASE
+if(CELLDRY_BUILD_PYTHON)
+  foreach(suite module readers examples)
+    add_test(NAME python_${suite}
+             COMMAND ${CELLDRY_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${suite}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES LABELS python
+                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CELLDRY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

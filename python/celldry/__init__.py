@@ -1,0 +1,347 @@
+"""celldry from Python: plant cells shrinking during drying (coupled SPH fluid and coarse-grained wall,
+Rathnayaka et al., Soft Matter 2018).
+
+Whole jobs, as on the command line, each writing the same files and returning a `Result`::
+
+    import celldry
+    r = celldry.run("apple", moisture=0.5, resolution="coarse", set={"cell.turgor_kpa": 150})
+    r["steady"], r["diameter_ratio"]         # the summary, as summary.json holds it
+    r.tables["history"]["mce"]               # the tables as numpy structured arrays
+    r.folder                                 # where the files are
+
+    s = celldry.series("potato", states=[1, 0.5, 0.1], resolution="coarse")
+    s.tables["series"]["diameter_ratio"]
+    celldry.load("results/paper")            # any result folder, with its parameters and version
+
+A live system, stepped from Python, its particle arrays read as numpy arrays without a copy::
+
+    sim = celldry.Simulation("apple", resolution="coarse")
+    sim.run_to_steady()
+    sim.wall_positions                        # (n_wall, 3) [m], a read-only view
+
+A configuration is a preset name, a TOML file or a dict of keys (flat, "cell.radius_um", or nested,
+{"cell": {"radius_um": 75}}); `set` overrides keys of any of them. Wrong keys, types and values
+raise `InputError` (a ValueError) naming the key, the value and what is allowed, as the command
+line does. Quantities are SI unless a key's suffix says otherwise (radius_um, turgor_kpa).
+
+The engine runs without the GIL, with the same threads as the command line (`threads=N`, or
+OMP_NUM_THREADS); results are the same for any thread count. Ctrl-C stops a job at its next
+progress report.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+from . import _celldry
+from ._celldry import InputError, IoError, NumericalFailure
+
+__version__ = _celldry.__version__
+__all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "config", "kernel_isa", "load",
+           "paper", "plot", "presets", "run", "schema", "series", "size"]
+
+RESOLUTIONS = ("paper", "coarse")
+
+
+# ---- configurations ---------------------------------------------------------------------------
+
+def _flatten(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        if not isinstance(k, str):
+            raise InputError(f"configuration key {k!r} is not a string")
+        key = prefix + k
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _value_text(key, v):
+    """A Python value as the text of a `key=value` override."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return v
+    raise InputError(f"{key} = {v!r} has the wrong type ({type(v).__name__}); allowed: a number, a string or a bool")
+
+
+def _overrides(set):
+    if set is None:
+        return []
+    if not isinstance(set, dict):
+        raise InputError(f"set = {set!r} is not allowed; allowed: a dict of configuration keys")
+    return [f"{k}={_value_text(k, v)}" for k, v in _flatten(set).items()]
+
+
+def _source(cell, set):
+    """(preset name or TOML file, or None for a configuration given whole as a dict; overrides)."""
+    sets = _overrides(set)
+    if isinstance(cell, dict):
+        return None, [f"{k}={_value_text(k, v)}" for k, v in _flatten(cell).items()] + sets
+    if isinstance(cell, os.PathLike):
+        cell = os.fspath(cell)
+    if not isinstance(cell, str):
+        raise InputError(f"cell = {cell!r} is not allowed; allowed: a preset name ({', '.join(presets())}), "
+                         "a TOML file or a dict of configuration keys")
+    return cell, sets
+
+
+def _resolution(resolution):
+    if resolution not in RESOLUTIONS:
+        raise InputError(f"resolution = {resolution!r} is not allowed; allowed: {', '.join(RESOLUTIONS)}")
+    return resolution
+
+
+def presets():
+    """The preset cells (apple, potato, grape, carrot)."""
+    return list(_celldry.presets())
+
+
+def schema():
+    """Every configuration key: unit, default, bounds and meaning (as `celldry schema --json`)."""
+    return _celldry.schema()
+
+
+def kernel_isa():
+    """The instruction set the force kernels run on this CPU (CELLDRY_ISA chooses another)."""
+    return _celldry.kernel_isa()
+
+
+def config(cell, set=None):
+    """The resolved configuration (every key, file units) of a preset, a TOML file or a dict."""
+    name, sets = _source(cell, set)
+    return _celldry.resolve(name, sets)
+
+
+def size(cell, set=None, resolution="paper"):
+    """Particle, bond and site counts and the memory of a running state, from the configuration alone."""
+    name, sets = _source(cell, set)
+    return _celldry.size(name, sets, _resolution(resolution))
+
+
+# ---- results ----------------------------------------------------------------------------------
+
+def read_table(path):
+    """A celldry CSV table as a numpy structured array (one field per column, named by the header;
+    "true"/"false" columns as bool, text columns as str). The '#' lines (provenance) are skipped."""
+    with open(path, encoding="utf-8") as f:
+        lines = [line for line in f if line.strip() and not line.startswith("#")]
+    if not lines:
+        raise IoError(f"{path}: no table (no header line)")
+    names = lines[0].strip().split(",")
+    rows = [line.rstrip("\n").split(",") for line in lines[1:]]
+    for i, r in enumerate(rows):
+        if len(r) != len(names):
+            raise IoError(f"{path}: row {i + 1} has {len(r)} values; the header has {len(names)}")
+    columns = list(zip(*rows)) if rows else [()] * len(names)
+    arrays = []
+    for values in columns:
+        if values and all(v in ("true", "false") for v in values):
+            arrays.append(np.array([v == "true" for v in values], dtype=bool))
+            continue
+        try:
+            arrays.append(np.array([float(v) if v != "" else np.nan for v in values], dtype=float))
+        except ValueError:
+            arrays.append(np.array(values, dtype=str))
+    dtype = [(n, a.dtype) for n, a in zip(names, arrays)]
+    out = np.empty(len(rows), dtype=dtype)
+    for n, a in zip(names, arrays):
+        out[n] = a
+    return out
+
+
+def _provenance(path):
+    """(version, seed, parameters) from a table's '# celldry V, seed S, parameters: {...}' line."""
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if not line.startswith("#"):
+                break
+            head, sep, js = line.partition("parameters: ")
+            if sep and head.startswith("# celldry ") and ", seed " in head:
+                version = head[len("# celldry "):].split(",")[0].strip()
+                seed = int(head.split(", seed ")[1].split(",")[0])
+                return version, seed, json.loads(js)
+    return None, None, None
+
+
+class Result(dict):
+    """A result folder: the summary (this dict), its tables as numpy arrays (`tables`), its parts
+    (`states` of a series by X/X0, `cells` of a paper folder by name, `fresh` of a dried run), and
+    the folder, kind ('run', 'series' or 'paper'), parameters, version and seed."""
+
+    def __init__(self, folder, kind, summary, tables, parameters, version, seed):
+        super().__init__(summary)
+        self.folder = folder
+        self.kind = kind
+        self.tables = tables
+        self.parameters = parameters
+        self.version = version
+        self.seed = seed
+        self.states = {}
+        self.cells = {}
+        self.fresh = None
+
+    def __repr__(self):
+        return f"<celldry.Result {self.kind} {self.folder!r}: {len(self)} summary keys, tables {sorted(self.tables)}>"
+
+
+def _load_run(folder):
+    path = os.path.join(folder, "summary.json")
+    with open(path, encoding="utf-8") as f:
+        try:
+            summary = json.load(f)
+        except json.JSONDecodeError as e:
+            raise IoError(f"{path}:{e.lineno}: not valid JSON ({e.msg})") from None
+    tables = {}
+    for name in ("history", "history_fresh"):
+        p = os.path.join(folder, name + ".csv")
+        if os.path.exists(p):
+            tables[name] = read_table(p)
+    r = Result(folder, "run", summary, tables, summary.get("parameters"), summary.get("celldry_version"),
+               summary.get("seed"))
+    if isinstance(summary.get("fresh_state"), dict):  # a dried run: the fresh state it started from
+        fresh = os.path.join(folder, "fresh")
+        r.fresh = Result(fresh, "run", summary["fresh_state"], {k: v for k, v in tables.items() if k == "history_fresh"},
+                         r.parameters, r.version, r.seed)
+    return r
+
+
+def _load_series(folder):
+    path = os.path.join(folder, "series.csv")
+    table = read_table(path)
+    version, seed, parameters = _provenance(path)
+    r = Result(folder, "series", {"cell": parameters.get("cell.name") if parameters else None,
+                                  "all_steady": bool(np.all(table["steady"])) if len(table) else False},
+               {"series": table}, parameters, version, seed)
+    for entry in sorted(os.listdir(folder)):
+        sub = os.path.join(folder, entry)
+        if entry.startswith("state_") and os.path.exists(os.path.join(sub, "summary.json")):
+            st = _load_run(sub)
+            r.states[st["x_over_x0"]] = st
+    return r
+
+
+def _load_paper(folder):
+    path = os.path.join(folder, "table3.csv")  # written when the states include X/X0 = 0.1
+    if os.path.exists(path):
+        r = Result(folder, "paper", {}, {"table3": read_table(path)}, None, *_provenance(path)[:2])
+    else:
+        r = Result(folder, "paper", {}, {}, None, None, None)
+    for entry in sorted(os.listdir(folder)):
+        sub = os.path.join(folder, entry)
+        if os.path.exists(os.path.join(sub, "series.csv")):
+            r.cells[entry] = _load_series(sub)
+    r["all_steady"] = all(c["all_steady"] for c in r.cells.values())
+    if r.version is None and r.cells:
+        first = next(iter(r.cells.values()))
+        r.version, r.seed = first.version, first.seed
+    report = os.path.join(folder, "report.md")
+    if os.path.exists(report):
+        with open(report, encoding="utf-8") as f:
+            r.report = f.read()
+    return r
+
+
+def load(folder):
+    """A result folder of any command (run, series or paper) with its summary, tables, parameters
+    and provenance. Raises IoError for a folder that holds none."""
+    folder = os.fspath(folder)
+    if os.path.exists(os.path.join(folder, "table3.csv")) or os.path.exists(os.path.join(folder, "report.md")):
+        return _load_paper(folder)
+    if os.path.exists(os.path.join(folder, "series.csv")):
+        return _load_series(folder)
+    if os.path.exists(os.path.join(folder, "summary.json")):
+        return _load_run(folder)
+    raise IoError(f"{folder}: not a celldry result folder (no summary.json, series.csv or table3.csv)")
+
+
+# ---- whole jobs -------------------------------------------------------------------------------
+
+def _out(out, prefix):
+    if out is None:
+        return tempfile.mkdtemp(prefix=f"celldry-{prefix}-")
+    return os.fspath(out)
+
+
+def run(cell, moisture=1.0, resolution="paper", set=None, out=None, threads=None, progress=None, log=None,
+        dump_every=0, checkpoint_every=50000, resume=True, memory_check=True):
+    """One dryness state X/X0 = `moisture` to its steady state (a dried state after the fresh state,
+    in OUT/fresh), as `celldry run`. Writes OUT/summary.json, history*.csv and the final particle
+    files; `out=None` writes into a new temporary folder (Result.folder). `progress(dict)` is
+    called at every report (step, time_s, steps_per_s, the drifts); `log(str)` with each log line.
+    Returns the loaded Result: `run(...)["steady"]`, `.tables["history"]`."""
+    name, sets = _source(cell, set)
+    out = _out(out, "run")
+    _celldry.run(name, sets, float(moisture), _resolution(resolution), out, threads, progress, log,
+                 int(dump_every), int(checkpoint_every), bool(resume), bool(memory_check))
+    return _load_run(out)
+
+
+def series(cell, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolution="paper", set=None, out=None, jobs=1,
+           threads=None, progress=None, log=None, dump_every=0, checkpoint_every=50000, resume=True,
+           memory_check=True):
+    """The fresh state and each dried state of `states` from it, as `celldry series`. Returns the
+    loaded Result: `.tables["series"]` (ratios to the fresh state), `.states[x]` (each state's)."""
+    name, sets = _source(cell, set)
+    out = _out(out, "series")
+    _celldry.series(name, sets, [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
+                    progress, log, int(dump_every), int(checkpoint_every), bool(resume), bool(memory_check))
+    return _load_series(out)
+
+
+def paper(resolution="paper", set=None, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), out=None, jobs=0, threads=None,
+          alternatives=True, progress=None, log=None, resume=True, checkpoint_every=50000, memory_check=True):
+    """The replication of the paper (the four presets' series, Table 3, report.md), as `celldry paper`.
+    Returns the loaded Result: `.tables["table3"]` (when `states` include 0.1, the state of Table 3),
+    `.cells[name]`, `.report`."""
+    out = _out(out, "paper")
+    _celldry.paper(_overrides(set), [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
+                   bool(alternatives), progress, log, bool(resume), int(checkpoint_every), bool(memory_check))
+    return _load_paper(out)
+
+
+def plot(folder, out=None, formats=("png",), jobs=None):
+    """Draws the figures of a result folder (as `celldry plot`); returns their paths."""
+    script = os.path.join(os.path.dirname(__file__), "_plot.py")
+    args = [sys.executable, script, os.fspath(folder), "--formats", ",".join(formats)]
+    if out is not None:
+        args += ["--out", os.fspath(out)]
+    if jobs is not None:
+        args += ["--jobs", str(int(jobs))]
+    done = subprocess.run(args, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise IoError(f"plotting {folder} failed: {done.stderr.strip()}")
+    return [line.strip() for line in done.stdout.splitlines() if line.strip()]
+
+
+# ---- a live system ----------------------------------------------------------------------------
+
+class Simulation(_celldry.Simulation):
+    """One cell (or several, side by side) built at X/X0 = 1 and stepped from Python.
+
+    Simulation("apple", resolution="coarse", set={...}) builds one cell at the origin;
+    Simulation([("apple", None, (0, 0, 0)), ("grape", {"cell.turgor_kpa": 150}, (200, 0, 0))])
+    builds cells centred at the given points [um]. The arrays (fluid_positions, wall_positions,
+    fluid_density, ...) are read-only views of the engine's memory, SI units, valid while the
+    Simulation lives; they change as it steps (copy them to keep a state)."""
+
+    def __init__(self, cell, resolution="paper", set=None, threads=None):
+        if isinstance(cell, list):
+            specs = []
+            for item in cell:
+                c, s, centre = item
+                name, sets = _source(c, s)
+                specs.append((name, sets, tuple(float(v) for v in centre)))
+        else:
+            name, sets = _source(cell, set)
+            specs = [(name, sets, (0.0, 0.0, 0.0))]
+        super().__init__(specs, _resolution(resolution), threads)
