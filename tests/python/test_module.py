@@ -316,3 +316,20 @@ def test_simulation_argument_errors(sim):
 def test_result_summaries_are_json_as_written(dried_run):
     with open(os.path.join(dried_run.folder, "summary.json")) as f:
         assert json.load(f) == dict(dried_run)
+
+
+def test_ctrl_c_stops_a_running_job_with_keyboard_interrupt(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    code = ("import celldry, sys\n"
+            "try:\n"
+            f"    celldry.run('apple', moisture=0.5, out={str(tmp_path)!r}, threads=1, progress=lambda p: print('report', flush=True))\n"
+            "except KeyboardInterrupt:\n"
+            "    print('interrupted', flush=True); sys.exit(3)\n")
+    job = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert job.stdout.readline().strip() == "report"  # the state is running
+    job.send_signal(signal.SIGINT)
+    out, err = job.communicate(timeout=60)
+    assert job.returncode == 3 and "interrupted" in out, err
+    assert not (tmp_path / "summary.json").exists()  # no result written for a stopped run
