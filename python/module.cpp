@@ -118,24 +118,6 @@ py::array view(const T* data, std::vector<py::ssize_t> shape, py::handle owner) 
   return a;
 }
 
-py::dict measurements_dict(const CellMeasurements& m) {
-  py::dict d;
-  d["mce"] = m.consistency.mce;
-  d["mean_pressure_pa"] = m.fluid.mean_pressure;
-  d["fluid_volume_m3"] = m.fluid.volume;
-  d["fluid_mass_kg"] = m.fluid.total_mass;
-  d["rms_fluid_speed_m_per_s"] = m.fluid.rms_speed;
-  d["radius_m"] = m.wall.mean_radius;
-  d["volume_m3"] = m.wall.volume;
-  d["wall_area_m2"] = m.wall.area;
-  d["projected_area_m2"] = m.projected.mean.area;
-  d["projected_perimeter_m"] = m.projected.mean.perimeter;
-  d["diameter_m"] = m.projected.mean.diameter;
-  d["roundness"] = m.projected.mean.roundness;
-  d["leaked_fluid_particles"] = m.leaked_fluid;
-  return d;
-}
-
 py::dict outcome_dict(const RunOutcome& o) {
   py::dict d;
   d["steady"] = o.steady;
@@ -205,7 +187,7 @@ class PySimulation {
       mm = celldry::measure(*sim_);
     }
     py::list out;
-    for (const auto& c : mm.cells) out.append(measurements_dict(c));
+    for (const auto& c : mm.cells) out.append(to_python(measurements_json(c)));
     return out;
   }
 

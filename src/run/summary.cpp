@@ -6,36 +6,8 @@
 
 namespace celldry {
 
-namespace {
-nlohmann::json state_json(const StateResult& r) {
-  const auto& mm = r.metrics.one_cell();
+nlohmann::json measurements_json(const CellMeasurements& mm) {
   nlohmann::json j;
-  j["x_over_x0"] = r.x_over_x0;
-  j["turgor_pa"] = r.turgor;
-  j["steady"] = r.outcome.steady;
-  j["stop_reason"] = r.outcome.stop_reason;
-  {
-    const auto& t = r.outcome.phases;
-    const double loop = t.total();
-    j["performance"] = {
-        {"steps_this_run", r.outcome.steps_this_run},
-        {"threads", r.outcome.threads},
-        {"kernel_isa", r.outcome.kernel_isa},
-        {"loop_time_s", loop},
-        {"particle_steps_per_s", loop > 0 ? static_cast<double>(r.outcome.steps_this_run) *
-                                                static_cast<double>(r.outcome.particles) / loop
-                                          : 0.0},
-        {"phase_time_s",
-         {{"neighbours", t.neighbours}, {"sph", t.sph}, {"wall", t.wall}, {"coupling", t.coupling},
-          {"mass_transfer", t.transfer}, {"integration", t.integrate}, {"checks", t.checks}}}};
-  }
-  j["message"] = r.outcome.message;
-  j["steps"] = r.outcome.steps;
-  j["simulated_time_s"] = r.outcome.simulated_time;
-  j["time_step_s"] = r.outcome.time_step;
-  // relaxation method: when the damped stage ended (the rest was the undamped verification)
-  j["damping_switched_off_at_s"] = r.outcome.damping_off_at >= 0 ? nlohmann::json(r.outcome.damping_off_at) : nlohmann::json();
-  j["wall_time_s"] = r.outcome.wall_time;
   j["mce"] = mm.consistency.mce;
   j["mce_with_wall_radius"] = mm.consistency.mce_wall_radius;
   j["model_hoop_force_n"] = mm.consistency.model_hoop;
@@ -65,6 +37,39 @@ nlohmann::json state_json(const StateResult& r) {
                     {"spread_max_minus_min", outline(mm.projected.spread)},
                     {"views", views}};
   j["leaked_fluid_particles"] = mm.leaked_fluid;
+  return j;
+}
+
+namespace {
+nlohmann::json state_json(const StateResult& r) {
+  nlohmann::json j;
+  j["x_over_x0"] = r.x_over_x0;
+  j["turgor_pa"] = r.turgor;
+  j["steady"] = r.outcome.steady;
+  j["stop_reason"] = r.outcome.stop_reason;
+  {
+    const auto& t = r.outcome.phases;
+    const double loop = t.total();
+    j["performance"] = {
+        {"steps_this_run", r.outcome.steps_this_run},
+        {"threads", r.outcome.threads},
+        {"kernel_isa", r.outcome.kernel_isa},
+        {"loop_time_s", loop},
+        {"particle_steps_per_s", loop > 0 ? static_cast<double>(r.outcome.steps_this_run) *
+                                                static_cast<double>(r.outcome.particles) / loop
+                                          : 0.0},
+        {"phase_time_s",
+         {{"neighbours", t.neighbours}, {"sph", t.sph}, {"wall", t.wall}, {"coupling", t.coupling},
+          {"mass_transfer", t.transfer}, {"integration", t.integrate}, {"checks", t.checks}}}};
+  }
+  j["message"] = r.outcome.message;
+  j["steps"] = r.outcome.steps;
+  j["simulated_time_s"] = r.outcome.simulated_time;
+  j["time_step_s"] = r.outcome.time_step;
+  // relaxation method: when the damped stage ended (the rest was the undamped verification)
+  j["damping_switched_off_at_s"] = r.outcome.damping_off_at >= 0 ? nlohmann::json(r.outcome.damping_off_at) : nlohmann::json();
+  j["wall_time_s"] = r.outcome.wall_time;
+  j.update(measurements_json(r.metrics.one_cell()));
   if (!r.outcome.health.ok) {
     j["failure"] = {{"criterion", r.outcome.health.criterion},
                     {"message", r.outcome.health.message},

@@ -11,6 +11,10 @@
 
 namespace celldry {
 
+/// One cell's measurements (MCE, fluid, wall, projected outline, leaks) as summary.json writes
+/// them, units in the key names.
+nlohmann::json measurements_json(const CellMeasurements& mm);
+
 /// Summary of the procedure's target state (the dried state for X/X0 < 1), with the fresh state
 /// nested under "fresh_state". Units are in the key names.
 nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double total_wall_time_s);
