@@ -118,6 +118,39 @@ py::array view(const T* data, std::vector<py::ssize_t> shape, py::handle owner) 
   return a;
 }
 
+/// A vector of scalars or of fixed-size rows (Vec3, std::array<int, N>) as its data and shape.
+template <class T>
+struct Rows {
+  using value_type = T;
+  const void* data;
+  std::vector<py::ssize_t> shape;
+};
+template <class T>
+Rows<T> rows_of(const void* data, std::size_t n, std::size_t width) {
+  if (width == 1) return {data, {static_cast<py::ssize_t>(n)}};
+  return {data, {static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(width)}};
+}
+inline Rows<double> rows(const std::vector<double>& v) { return rows_of<double>(v.data(), v.size(), 1); }
+inline Rows<int> rows(const std::vector<int>& v) { return rows_of<int>(v.data(), v.size(), 1); }
+inline Rows<double> rows(const std::vector<Vec3>& v) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is three packed doubles");
+  return rows_of<double>(v.data(), v.size(), 3);
+}
+template <std::size_t N>
+Rows<int> rows(const std::vector<std::array<int, N>>& v) {
+  return rows_of<int>(v.data(), v.size(), N);
+}
+
+/// A read-only property `name` of the Python Simulation: a view of the array `get` returns.
+template <class Class, class Get>
+void add_view(Class& c, const char* name, Get get, const char* doc) {
+  c.def_property_readonly(name, [get](py::object self) {
+    const auto r = get(self.cast<typename Class::type&>());
+    using T = typename decltype(r)::value_type;
+    return view(static_cast<const T*>(r.data), r.shape, self);
+  }, doc);
+}
+
 py::dict outcome_dict(const RunOutcome& o) {
   py::dict d;
   d["steady"] = o.steady;
@@ -398,7 +431,8 @@ PYBIND11_MODULE(_celldry, mod) {
       py::arg("alternatives"), py::arg("progress"), py::arg("log"), py::arg("resume"), py::arg("checkpoint_every"),
       py::arg("memory_check"));
 
-  py::class_<PySimulation>(mod, "Simulation")
+  py::class_<PySimulation> simulation(mod, "Simulation");
+  simulation
       .def(py::init([](const std::vector<std::tuple<std::optional<std::string>, std::vector<std::string>, std::array<double, 3>>>& cells,
                        const std::string& resolution, std::optional<int> threads) {
              std::vector<CellSpec> specs;
@@ -451,48 +485,21 @@ PYBIND11_MODULE(_celldry, mod) {
         }
         return out;
       }, "every cell: its name, drying state, h, particle ranges and configuration")
-      // the particle arrays, as read-only numpy views without a copy (SI units)
-      .def_property_readonly("fluid_positions", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(reinterpret_cast<const double*>(s.xf.data()), {s.n_fluid(), 3}, self);
-      }, "[m], shape (n_fluid, 3)")
-      .def_property_readonly("fluid_velocities", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(reinterpret_cast<const double*>(s.vf.data()), {s.n_fluid(), 3}, self);
-      }, "[m/s]")
-      .def_property_readonly("fluid_density", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(s.rho.data(), {s.n_fluid()}, self);
-      }, "[kg/m^3]")
-      .def_property_readonly("fluid_mass", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(s.mass.data(), {s.n_fluid()}, self);
-      }, "[kg]")
       .def_property_readonly("fluid_pressure", [](PySimulation& s) {
         return py::array_t<double>(py::cast(fluid_pressures(s.model(), s.state())));
-      }, "absolute pressure by the equation of state [Pa] (computed: a copy)")
-      .def_property_readonly("fluid_cell", [](py::object self) {
-        const Model& m = self.cast<PySimulation&>().model();
-        return view(m.fluid_cell.data(), {static_cast<py::ssize_t>(m.fluid_cell.size())}, self);
-      }, "the cell of each fluid particle")
-      .def_property_readonly("wall_positions", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(reinterpret_cast<const double*>(s.xw.data()), {s.n_wall(), 3}, self);
-      }, "[m], shape (n_wall, 3)")
-      .def_property_readonly("wall_velocities", [](py::object self) {
-        const State& s = self.cast<PySimulation&>().state();
-        return view(reinterpret_cast<const double*>(s.vw.data()), {s.n_wall(), 3}, self);
-      }, "[m/s]")
-      .def_property_readonly("wall_cell", [](py::object self) {
-        const Model& m = self.cast<PySimulation&>().model();
-        return view(m.wall_cell.data(), {static_cast<py::ssize_t>(m.wall_cell.size())}, self);
-      }, "the cell of each wall particle")
-      .def_property_readonly("triangles", [](py::object self) {
-        const Model& m = self.cast<PySimulation&>().model();
-        return view(reinterpret_cast<const int*>(m.top.triangles.data()), {static_cast<py::ssize_t>(m.top.triangles.size()), 3}, self);
-      }, "the wall triangles (indices of wall particles), outward, shape (n_triangles, 3)")
-      .def_property_readonly("bonds", [](py::object self) {
-        const Model& m = self.cast<PySimulation&>().model();
-        return view(reinterpret_cast<const int*>(m.top.bonds.data()), {static_cast<py::ssize_t>(m.top.bonds.size()), 2}, self);
-      }, "the wall bonds (indices of wall particles), shape (n_bonds, 2)");
+      }, "absolute pressure by the equation of state [Pa] (computed: a copy)");
+  // the particle arrays, as read-only numpy views without a copy (SI units)
+  using Sim = PySimulation;
+  add_view(simulation, "fluid_positions", [](Sim& s) { return rows(s.state().xf); }, "[m], shape (n_fluid, 3)");
+  add_view(simulation, "fluid_velocities", [](Sim& s) { return rows(s.state().vf); }, "[m/s], shape (n_fluid, 3)");
+  add_view(simulation, "fluid_density", [](Sim& s) { return rows(s.state().rho); }, "[kg/m^3]");
+  add_view(simulation, "fluid_mass", [](Sim& s) { return rows(s.state().mass); }, "[kg]");
+  add_view(simulation, "fluid_cell", [](Sim& s) { return rows(s.model().fluid_cell); }, "the cell of each fluid particle");
+  add_view(simulation, "wall_positions", [](Sim& s) { return rows(s.state().xw); }, "[m], shape (n_wall, 3)");
+  add_view(simulation, "wall_velocities", [](Sim& s) { return rows(s.state().vw); }, "[m/s], shape (n_wall, 3)");
+  add_view(simulation, "wall_cell", [](Sim& s) { return rows(s.model().wall_cell); }, "the cell of each wall particle");
+  add_view(simulation, "triangles", [](Sim& s) { return rows(s.model().top.triangles); },
+           "the wall triangles (indices of wall particles), outward, shape (n_triangles, 3)");
+  add_view(simulation, "bonds", [](Sim& s) { return rows(s.model().top.bonds); },
+           "the wall bonds (indices of wall particles), shape (n_bonds, 2)");
 }
