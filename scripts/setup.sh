@@ -16,4 +16,19 @@ $SUDO apt-get install -y -q --no-install-recommends \
   clang libclang-rt-14-dev \
   python3 python3-matplotlib python3-numpy \
   python3-dev pybind11-dev python3-pybind11 python3-pytest \
-  python3-vtk9 python3-ase lammps paraview python3-paraview xvfb xauth
+  python3-ase lammps paraview python3-paraview xvfb xauth \
+  libvtk9.1 libvtk9.1-qt python3-mpi4py libtbb12
+# VTK's own Python modules (python3-vtk9, VTK 9.1) conflict with ParaView's (python3-paraview, its
+# VTK 9.2) over the same files, and the tests read celldry's files with both: python3-vtk9's
+# files are unpacked beside, into /usr/local/lib/celldry/python3-vtk9 (its libraries, libvtk9.1,
+# installed above), for the tests to put on PYTHONPATH.
+vtk9=/usr/local/lib/celldry/python3-vtk9
+if [ ! -f "$vtk9/usr/lib/python3/dist-packages/vtk.py" ]; then
+  download="$(mktemp -d)"
+  chmod a+rwx "$download"  # apt-get download fetches as the user _apt
+  (cd "$download" && apt-get download -q python3-vtk9)
+  $SUDO mkdir -p "$vtk9.new"
+  $SUDO dpkg -x "$download"/python3-vtk9_*.deb "$vtk9.new"
+  $SUDO rm -rf "$vtk9" && $SUDO mv "$vtk9.new" "$vtk9"
+  rm -rf "$download"
+fi

@@ -1,76 +1,39 @@
-"""celldry's particle files opened by the programs people open them with: VTK's XML readers
-(ParaView's), ParaView's pvbatch, LAMMPS's read_data and ASE's extended-XYZ reader. Every reader
-is required: a missing one fails the test (scripts/setup.sh installs them)."""
+"""celldry's particle files opened by the programs people open them with: VTK's XML readers (VTK's
+own Python modules, 9.1, and ParaView's, 9.2), ParaView's pvbatch, LAMMPS's read_data and ASE's
+extended-XYZ reader. Every reader is required: a missing one fails the test (scripts/setup.sh
+installs them)."""
 import os
 import shutil
 import subprocess
-import xml.etree.ElementTree as ET
+import sys
 
 import numpy as np
 import pytest
 
 import ase.io
-import vtk
-from vtk.util.numpy_support import vtk_to_numpy
+import matplotlib.image
+
+import vtk_checks  # noqa: E402  (beside this file; uses the VTK on sys.path)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def read_vtp(path):
-    r = vtk.vtkXMLPolyDataReader()
-    r.SetFileName(path)
-    r.Update()
-    if r.GetErrorCode() != 0 or r.GetOutput().GetNumberOfPoints() == 0:
-        pytest.fail(f"VTK could not read {path}")
-    return r.GetOutput()
+VTK9 = "/usr/local/lib/celldry/python3-vtk9/usr/lib/python3/dist-packages"  # scripts/setup.sh
 
 
-def pvd_frames(path):
-    """(timestep, file) of every DataSet of a .pvd collection."""
-    root = ET.parse(path).getroot()
-    assert root.get("type") == "Collection"
-    return [(float(d.get("timestep")), os.path.join(os.path.dirname(path), d.get("file")))
-            for d in root.iter("DataSet")]
-
-
-def test_vtk_reads_the_final_state_with_its_counts_fields_and_time(dried_run):
-    s = dried_run
-    pd = read_vtp(os.path.join(s.folder, "final.vtp"))
-    nf, nw = s["n_fluid"], s["n_wall"]
-    assert pd.GetNumberOfPoints() == nf + nw
-    assert pd.GetNumberOfVerts() == nf
-    assert pd.GetNumberOfPolys() == 2 * nw - 4  # a closed triangulated sphere
-    point_data = pd.GetPointData()
-    names = {point_data.GetArrayName(i) for i in range(point_data.GetNumberOfArrays())}
-    assert {"id", "kind", "cell_id", "velocity", "density", "pressure", "mass"} <= names
-    kind = vtk_to_numpy(point_data.GetArray("kind"))
-    assert (kind[:nf] == 0).all() and (kind[nf:] == 1).all()
-    assert (vtk_to_numpy(point_data.GetArray("cell_id")) == 0).all()
-    rho = vtk_to_numpy(point_data.GetArray("density"))[:nf]
-    assert rho.min() == pytest.approx(s["fluid_density_min_kg_m3"], rel=1e-8)
-    assert rho.max() == pytest.approx(s["fluid_density_max_kg_m3"], rel=1e-8)
-    mass = vtk_to_numpy(point_data.GetArray("mass"))[:nf]
-    assert mass.sum() == pytest.approx(s["fluid_mass_kg"], rel=1e-7)
-    time = pd.GetFieldData().GetArray("TimeValue").GetValue(0)
-    assert time == pytest.approx(s["simulated_time_s"], rel=1e-8)
-    points = vtk_to_numpy(pd.GetPoints().GetData()) * 1e-6  # um -> m
-    radius = np.linalg.norm(points[nf:] - points[nf:].mean(axis=0), axis=1).mean()
-    assert radius == pytest.approx(s["radius_m"], rel=1e-3)
-    (t, file), = pvd_frames(os.path.join(s.folder, "final.pvd"))
-    assert t == pytest.approx(s["simulated_time_s"], rel=1e-8) and os.path.basename(file) == "final.vtp"
-
-
-def test_vtk_reads_every_frame_of_the_trajectory_at_its_time(dried_run):
-    s = dried_run
-    frames = pvd_frames(os.path.join(s.folder, "trajectory.pvd"))
-    assert len(frames) == s["steps"] // 500 + 1  # --dump-every 500, from step 0 to the last
-    times = [t for t, _ in frames]
-    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
-    assert times[-1] == pytest.approx(s["simulated_time_s"], rel=1e-8)
-    for t, file in frames:
-        pd = read_vtp(file)
-        assert pd.GetNumberOfPoints() == s["n_fluid"] + s["n_wall"]
-        assert pd.GetFieldData().GetArray("TimeValue").GetValue(0) == pytest.approx(t, rel=1e-8)
+@pytest.mark.parametrize("vtk_package, site, version", [
+    ("python3-vtk9", VTK9, "9.1"),       # VTK's own Python modules, unpacked beside
+    ("python3-paraview", None, "9.2"),  # ParaView's VTK, which ParaView reads the files with
+])
+def test_vtk_reads_the_final_state_and_the_trajectory(dried_run, vtk_package, site, version):
+    env = dict(os.environ)
+    if site is not None:
+        assert os.path.exists(os.path.join(site, "vtk.py")), f"{vtk_package} is not unpacked in {site} (scripts/setup.sh)"
+        env["PYTHONPATH"] = site + os.pathsep + env.get("PYTHONPATH", "")
+    done = subprocess.run([sys.executable, os.path.join(HERE, "vtk_checks.py"), dried_run.folder],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"VTK {version}" in done.stdout, done.stdout
 
 
 def test_paraview_renders_a_state_to_a_png_that_is_not_blank(dried_run, tmp_path):
@@ -82,13 +45,9 @@ def test_paraview_renders_a_state_to_a_png_that_is_not_blank(dried_run, tmp_path
                            os.path.join(dried_run.folder, "final.pvd"), str(png)],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
-    r = vtk.vtkPNGReader()
-    r.SetFileName(str(png))
-    r.Update()
-    image = r.GetOutput()
-    w, h, _ = image.GetDimensions()
-    assert (w, h) == (640, 480)
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars())[:, :3].astype(int)
+    image = matplotlib.image.imread(str(png))  # floats in [0, 1]
+    assert image.shape[:2] == (480, 640)
+    pixels = np.round(image[:, :, :3] * 255).astype(int).reshape(-1, 3)
     background = (pixels == 255).all(axis=1)
     drawn = 1.0 - background.mean()
     assert 0.05 < drawn < 0.95, f"{100 * drawn:.1f}% of the pixels drawn"
@@ -121,7 +80,7 @@ def test_lammps_reads_the_data_file_with_its_atoms_bonds_and_molecules(dried_run
 def test_ase_reads_the_trajectory_frame_by_frame(dried_run):
     s = dried_run
     frames = ase.io.read(os.path.join(s.folder, "trajectory.xyz"), index=":")
-    times = [t for t, _ in pvd_frames(os.path.join(s.folder, "trajectory.pvd"))]
+    times = [t for t, _ in vtk_checks.pvd_frames(os.path.join(s.folder, "trajectory.pvd"))]
     assert len(frames) == len(times)
     nf, nw = s["n_fluid"], s["n_wall"]
     n = nf + nw + 3 * nw - 6
@@ -135,8 +94,8 @@ def test_ase_reads_the_trajectory_frame_by_frame(dried_run):
     assert (last.numbers[:nf] == 1).all() and (last.numbers[nf:nf + nw] == 6).all()
     assert (last.arrays["cell_id"] == 0).all()
     assert last.arrays["id"][0] == 1 and last.arrays["id"][-1] == n
-    pd = read_vtp(os.path.join(s.folder, "final.vtp"))
-    vtk_points = vtk_to_numpy(pd.GetPoints().GetData())
+    pd = vtk_checks.read_vtp(os.path.join(s.folder, "final.vtp"))
+    vtk_points = vtk_checks.vtk_to_numpy(pd.GetPoints().GetData())
     assert np.allclose(last.positions[:nf + nw], vtk_points, rtol=0, atol=1e-6)  # um, the same state
     final = ase.io.read(os.path.join(s.folder, "final.xyz"))
     assert np.array_equal(final.positions, last.positions)
