@@ -18,6 +18,7 @@ celldry_test(test_bending unit)
 celldry_test(test_wall_fluid unit)
 celldry_test(test_turgor_traction unit)
 celldry_test(test_mass_transfer unit)
+celldry_test(test_fluid_consistency unit)
 # the optimised kernels against the reference implementation
 celldry_test(test_reference unit)
 celldry_test(test_neighbours unit)

@@ -6,6 +6,7 @@
 
 #include "analysis/metrics.hpp"
 #include "physics/pressure.hpp"
+#include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
 #include "physics/terms.hpp"
 
@@ -21,6 +22,36 @@ std::vector<Vec3> plane_normals(int n) {
     out.push_back({r * std::cos(golden * i), r * std::sin(golden * i), z});
   }
   out.resize(static_cast<std::size_t>(n));
+  return out;
+}
+
+FluidConsistency fluid_consistency(const Model& m, const State& s, int cell) {
+  const CellModel& cm = m.cells[cell];
+  FluidConsistency out;
+  if (cm.wall.size() == 0 || cm.fluid.size() == 0) return out;
+  Vec3 centre{0, 0, 0};
+  for (int i = cm.wall.begin; i < cm.wall.end; ++i) centre = centre + s.xw[i];
+  centre = centre * (1.0 / cm.wall.size());
+  double radius = 0;
+  for (int i = cm.wall.begin; i < cm.wall.end; ++i) radius += norm(s.xw[i] - centre);
+  radius /= cm.wall.size();
+  const double h = s.cells[cell].h, support = 2.0 * h;
+  double rho_sum = 0, rho_model = 0;
+  for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
+    if (norm(s.xf[i] - centre) >= 0.5 * radius) continue;
+    double rho = 0;  // the particle's own share included
+    for (int j = cm.fluid.begin; j < cm.fluid.end; ++j) {
+      const double r = norm(s.xf[i] - s.xf[j]);
+      if (r < support) rho += s.mass[j] * law::CubicSpline::W(r, h);
+    }
+    rho_sum += rho;
+    rho_model += s.rho[i];
+    ++out.bulk_particles;
+  }
+  if (out.bulk_particles > 0) {
+    out.bulk_density = rho_model / out.bulk_particles;
+    out.bulk_summation_density = rho_sum / out.bulk_particles;
+  }
   return out;
 }
 

@@ -15,6 +15,7 @@
 
 #include "core/error.hpp"
 #include "io/dump.hpp"
+#include "physics/membrane_balance.hpp"
 #include "physics/pressure.hpp"
 #include "run/setup.hpp"
 #include "run/summary.hpp"
@@ -161,6 +162,66 @@ const StateResult* find_state(const SeriesResult& r, double x) {
   for (const auto& st : r.states)
     if (std::abs(st.x_over_x0 - x) < 1e-12) return &st;
   return nullptr;
+}
+
+}  // namespace
+
+namespace {
+
+/// report.md: the one-bond balance's D/D0 (physics/membrane_balance.hpp) beside the simulated one.
+std::string predicted_section(const PaperResult& res, const std::vector<std::string>& sets) {
+  std::string out =
+      "\n## What the model predicts, and what it restates (docs/model.md, section 11)\n\n"
+      "Under the paper's contraction law a dried cell's size is set by a and b: a balance of the wall alone, "
+      "without any fluid (the turgor's membrane tension P R / 2 against the neo-Hookean tension G t0 (1 - lambda^-6) "
+      "and the contraction's sqrt(3) k_wc (s - f) / s, s = R / R_fresh, f = 1 - (a/b)(1 - X/X0)), gives D/D0 "
+      "from the parameters alone. The fluid, the turgor and the mass transfer add the difference.\n\n"
+      "| cell | X/X0 | target factor f | wall-alone balance D/D0 | simulated D/D0 | simulated - balance |\n"
+      "|---|---|---|---|---|---|\n";
+  for (const auto& [cell, r] : res.cells) {
+    const law::MembraneBalance balance = law::MembraneBalance::from(load_params(cell, sets));
+    for (const auto& st : r.states) {
+      if (st.x_over_x0 >= 1.0) continue;
+      const Ratios q = ratios(r.fresh, st);
+      const double predicted = balance.diameter_ratio(st.x_over_x0);
+      out += q.ok ? fmt::format("| {} | {:g} | {:.4f} | {:.4f} | {:.4f} | {:+.4f} |\n", cell, st.x_over_x0,
+                                balance.drying.target_factor(st.x_over_x0), predicted, q.D, q.D - predicted)
+                  : fmt::format("| {} | {:g} | {:.4f} | {:.4f} | failed | - |\n", cell, st.x_over_x0,
+                                balance.drying.target_factor(st.x_over_x0), predicted);
+    }
+  }
+  return out;
+}
+
+/// report.md: the fluid's bookkeeping against its particles in every state.
+std::string fluid_section(const PaperResult& res) {
+  std::string out =
+      "\n## The fluid's bookkeeping (docs/model.md, section 10)\n\n"
+      "The fluid's volume sum m/rho as a share of the volume inside the wall; in the bulk (the fluid particles "
+      "within half the wall's radius of its centre) the mean continuity density the model carries and the mean "
+      "kernel summation sum_j m_j W over the particle positions; and the fluid's mass against the fresh state's. "
+      "A consistent fluid keeps the share near its fresh value and the two densities together; X/X0 is the "
+      "drying law's input, not the water the fluid holds.\n\n"
+      "| cell | X/X0 | fluid volume / wall volume | bulk particles | continuity density [kg/m^3] | "
+      "summation density [kg/m^3] | summation / continuity | fluid mass / fresh |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [cell, r] : res.cells) {
+    const double fresh_mass = r.fresh.ok() ? r.fresh.metrics.one_cell().fluid.total_mass : 0.0;
+    for (const auto& st : r.states) {
+      if (!st.ok()) {
+        out += fmt::format("| {} | {:g} | failed | - | - | - | - | - |\n", cell, st.x_over_x0);
+        continue;
+      }
+      const CellMeasurements& mm = st.metrics.one_cell();
+      const FluidConsistency& fc = mm.fluid_consistency;
+      out += fmt::format("| {} | {:g} | {:.4f} | {} | {:.2f} | {:.2f} | {:.4f} | {:.4f} |\n", cell, st.x_over_x0,
+                         mm.wall.volume > 0 ? mm.fluid.volume / mm.wall.volume : 0.0, fc.bulk_particles,
+                         fc.bulk_density, fc.bulk_summation_density,
+                         fc.bulk_density > 0 ? fc.bulk_summation_density / fc.bulk_density : 0.0,
+                         fresh_mass > 0 ? mm.fluid.total_mass / fresh_mass : 0.0);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -331,6 +392,8 @@ PaperResult run_paper(const PaperOptions& opt) {
                      "- potato shrinks least: {}\n- cells stay round (roundness > 0.98 in every state): {}\n"
                      "- every state steady down to X/X0 = 0.1: {}\n- |MCE| < 1% in every state: {}\n",
                      mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable), mark(mce_ok));
+  rep += predicted_section(res, opt.sets);
+  rep += fluid_section(res);
   if (!alt_rows.empty()) {
     rep += fmt::format(
         "\n## Alternative readings (docs/model.md, section 12), {} resolution, X/X0 = 0.1\n\n"

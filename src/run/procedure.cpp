@@ -26,6 +26,7 @@ Measurements measure(const Simulation& sim) {
     CellMeasurements cm;
     cm.consistency = model_consistency(m, s, c);
     cm.fluid = fluid_summary(m, s, c, pressure);
+    cm.fluid_consistency = fluid_consistency(m, s, c);
     cm.wall = wall_geometry(m, s, c);
     const CellSurface surface = cell_surface(m, s, c);
     cm.projected = projected_metrics(surface.x, surface.triangles, outline_options(m.cells[c].p));

@@ -14,6 +14,7 @@ namespace celldry {
 /// What is measured of one cell at the end of a state.
 struct CellMeasurements {
   Consistency consistency;
+  FluidConsistency fluid_consistency;
   FluidSummary fluid;
   WallGeometry wall;
   ProjectedMetrics projected;

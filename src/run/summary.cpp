@@ -19,6 +19,11 @@ nlohmann::json measurements_json(const CellMeasurements& mm) {
   j["fluid_density_min_kg_m3"] = mm.fluid.min_density;
   j["fluid_density_max_kg_m3"] = mm.fluid.max_density;
   j["rms_fluid_speed_m_per_s"] = mm.fluid.rms_speed;
+  // the fluid's bookkeeping against its particle positions (docs/model.md, section 10)
+  j["fluid_volume_share"] = mm.wall.volume > 0 ? mm.fluid.volume / mm.wall.volume : 0.0;
+  j["bulk_fluid_particles"] = mm.fluid_consistency.bulk_particles;
+  j["bulk_density_kg_m3"] = mm.fluid_consistency.bulk_density;
+  j["bulk_summation_density_kg_m3"] = mm.fluid_consistency.bulk_summation_density;
   j["radius_m"] = mm.wall.mean_radius;
   j["volume_m3"] = mm.wall.volume;
   j["wall_area_m2"] = mm.wall.area;
