@@ -31,6 +31,7 @@ def test_the_notebook_redraws_the_diameter_figure(tmp_path, monkeypatch):
     for cell in nb["cells"]:
         if cell["cell_type"] == "code":
             exec(compile("".join(cell["source"]), "notebook", "exec"), env)
-    assert env["paper"].version == "0.4.0" and set(env["paper"].cells) == {"apple", "potato", "grape", "carrot"}
+    assert os.path.basename(env["folder"]) == "paper-" + env["paper"].version  # the newest kept run, read back
+    assert set(env["paper"].cells) == {"apple", "potato", "grape", "carrot"}
     assert len(env["d"]) == 4
     assert os.path.getsize("diameter_ratio.png") > 10000
