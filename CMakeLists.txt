@@ -55,6 +55,7 @@ endif()
 
 add_library(celldry_lib
   src/config/params.cpp
+  src/core/cpus.cpp
   src/core/isa.cpp
   src/core/memory.cpp
   src/state/size.cpp

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "config/params.hpp"
+#include "core/cpus.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
 #include "core/memory.hpp"
@@ -90,13 +91,17 @@ void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
   sub->add_option("--set", o.sets, "override a configuration value, key=value (see 'celldry schema'); repeatable")
       ->allow_extra_args(false);
   sub->add_flag("--paper-faithful", o.paper_faithful, kPaperFaithfulHelp);
-  sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+  sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or the CPUs this process may use)")
       ->check(CLI::Range(1, 4096));
   if (with_dump) add_output_options(sub, o.out);
 }
 
+/// Sets the OpenMP threads (0: OMP_NUM_THREADS or the CPUs the process may use) and warns when
+/// they exceed the CPUs the process may use.
 void set_threads(int n) {
   if (n > 0) omp_set_num_threads(n);
+  const std::string warning = oversubscription_warning(omp_get_max_threads());
+  if (!warning.empty()) std::fprintf(stderr, "celldry: warning: %s\n", warning.c_str());
 }
 
 std::string hms(double s) {
@@ -403,7 +408,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   bool paper_faithful = false;
   paper->add_flag("--paper-faithful", paper_faithful, kPaperFaithfulHelp);
-  paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")->check(CLI::Range(1, 4096));
+  paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or the CPUs this process may use)")->check(CLI::Range(1, 4096));
   int paper_jobs = 0;
   paper->add_option("--jobs", paper_jobs,
                     "states run at once (of any cell: a cell's dried states start once its fresh state is done; and the alternative "

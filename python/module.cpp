@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "config/params.hpp"
+#include "core/cpus.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
 #include "core/version.hpp"
@@ -48,6 +49,11 @@ class ThreadScope {
     if (threads) {
       if (*threads < 1) throw InputError(fmt::format("threads = {} is not allowed; allowed: an integer >= 1", *threads));
       omp_set_num_threads(*threads);
+    }
+    const std::string warning = oversubscription_warning(omp_get_max_threads());
+    if (!warning.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, warning.c_str(), 1) != 0) {
+      omp_set_num_threads(saved_);  // the warning raised (a warnings filter made it an error)
+      throw py::error_already_set();
     }
   }
   ~ThreadScope() { omp_set_num_threads(saved_); }

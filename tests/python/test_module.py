@@ -304,6 +304,12 @@ def test_stepping_releases_the_gil_and_refuses_a_second_thread(sim):
     assert refused is True
 
 
+def test_more_threads_than_cpus_warn():
+    cpus = len(os.sched_getaffinity(0))
+    with pytest.warns(RuntimeWarning, match=f"{cpus + 1} threads on the {cpus} CPU"):
+        celldry.Simulation("apple", resolution="coarse", threads=cpus + 1)
+
+
 def test_simulation_argument_errors(sim):
     with pytest.raises(celldry.InputError, match="n = -1"):
         sim.step(-1)
