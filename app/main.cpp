@@ -363,12 +363,25 @@ int cmd_check(const CommonOptions& o) {
 
 }  // namespace
 
+/// libgomp reads OMP_WAIT_POLICY once, when it is loaded, before main. Unset, its idle threads
+/// spin for a long while between parallel regions (one per step), burning the CPU that another
+/// job's threads need: two 2-thread runs side by side on 2 cores took 2-20 times as long as one
+/// after the other (docs/performance.md, "Under load"). Where the user has not chosen a policy,
+/// the program starts itself again with the passive one; the step is no slower with it.
+static void prefer_passive_openmp_waits(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only if it failed: run on with libgomp's default
+}
+
 int main(int argc, char** argv) {
+  prefer_passive_openmp_waits(argv);
   CLI::App app{"celldry: 3-D SPH-CG simulation of plant cells during drying (Rathnayaka et al., Soft Matter 2018)"};
   app.set_version_flag("--version", version_string());
   app.footer(
       "Environment: OMP_NUM_THREADS (threads, unless --threads); CELLDRY_ISA = auto (default), baseline, avx2 or avx512: "
-      "the instruction set of the force kernels (the same results with each; docs/performance.md)");
+      "the instruction set of the force kernels (the same results with each; docs/performance.md); OMP_WAIT_POLICY "
+      "(default passive: idle threads sleep rather than spin, so that other jobs on the machine keep their CPUs)");
   app.require_subcommand(1);
 
   CommonOptions run_o;

@@ -36,8 +36,14 @@ import tempfile
 
 import numpy as np
 
-from . import _celldry
-from ._celldry import InputError, IoError, NumericalFailure
+# Idle OpenMP threads sleep rather than spin (libgomp reads this when the engine is loaded, next):
+# spinning threads take the CPUs other jobs on the machine need (docs/performance.md, "Under
+# load"). A policy the user has set is kept.
+if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = "passive"
+
+from . import _celldry  # noqa: E402
+from ._celldry import InputError, IoError, NumericalFailure  # noqa: E402
 
 __version__ = _celldry.__version__
 __all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "config", "kernel_isa", "load",

@@ -27,21 +27,31 @@ class TeamBarrier {
       if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
       return;
     }
-    for (int spin = 0; spin < kSpins; ++spin) {
-      if (generation_.load(std::memory_order_acquire) != generation) return;
+    const int limit = spins_.load(std::memory_order_relaxed);
+    for (int spin = 0; spin < limit; ++spin) {
+      if (generation_.load(std::memory_order_acquire) != generation) {
+        if (limit < kMaxSpins) spins_.store(std::min(kMaxSpins, 2 * limit), std::memory_order_relaxed);
+        return;
+      }
       pause();
     }
     // waited long (the other threads are descheduled, or the work is uneven): sleep; the last
-    // thread to arrive wakes the sleepers
+    // thread to arrive wakes the sleepers. Spin half as long next time.
+    spins_.store(std::max(kMinSpins, limit / 2), std::memory_order_relaxed);
     sleepers_.fetch_add(1, std::memory_order_seq_cst);
     while (generation_.load(std::memory_order_seq_cst) == generation) generation_.wait(generation, std::memory_order_acquire);
     sleepers_.fetch_sub(1, std::memory_order_relaxed);
   }
 
  private:
-  // spinning long enough to cover how much a step's phases differ between threads, much shorter
-  // than a scheduler's time slice (docs/performance.md)
-  static constexpr int kSpins = 2000;
+  // How long a waiting thread spins before it sleeps, adapted to how the waits end. On an idle
+  // machine the waits end while spinning (kMaxSpins covers how much a step's phases differ between
+  // threads, much shorter than a scheduler's time slice), and spinning keeps the system calls
+  // away. When a team-mate is descheduled (more threads than CPUs, or another job on the
+  // machine) the waits outlast any spin, and a long spin would burn the time slice that thread
+  // needs: each wait that ends in sleep halves the spin, down to kMinSpins, and each that ends
+  // while spinning lengthens it again (docs/performance.md, "Under load").
+  static constexpr int kMaxSpins = 2000, kMinSpins = 100;
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
@@ -50,6 +60,7 @@ class TeamBarrier {
   alignas(64) std::atomic<int> arrived_{0};
   alignas(64) std::atomic<unsigned> generation_{0};
   std::atomic<int> sleepers_{0};
+  alignas(64) std::atomic<int> spins_{kMaxSpins};  // read by every wait, written rarely
 };
 
 /// One thread's view of its parallel region's team: the barrier the threads share, the team
