@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "run/setup.hpp"
+#include "core/cpus.hpp"
 #include "core/isa.hpp"
 #include "run/summary.hpp"
 #include "run/simulation.hpp"
@@ -70,6 +71,18 @@ void BM_StepPreset(benchmark::State& st) {
   steps(st, *sim);
 }
 BENCHMARK(BM_StepPreset)->ArgsProduct({{0, 1, 2, 3}, {1, 2}})->ArgNames({"cell", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The fresh apple with more threads than the CPUs the process may use: a multiple (arg) of them.
+/// The step waits at every barrier for descheduled threads (docs/performance.md, "Under load");
+/// compare with BM_StepPreset/cell:0 on as many threads as CPUs.
+void BM_StepOversubscribed(benchmark::State& st) {
+  const int threads = static_cast<int>(st.range(0)) * usable_cpus();
+  omp_set_num_threads(threads);
+  auto sim = prepared(load_params("apple"), Resolution::Paper, 2000);
+  st.SetLabel(fmt::format("apple, {} threads on {} CPUs", threads, usable_cpus()));
+  steps(st, *sim);
+}
+BENCHMARK(BM_StepOversubscribed)->Arg(2)->Arg(4)->ArgName("threads_per_cpu")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// The same with the SPH pair forces in single precision (numerics.sph_precision = single).
 void BM_StepPresetSingleSph(benchmark::State& st) {
