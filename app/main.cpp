@@ -203,7 +203,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
     if (o.out.no_resume) throw InputError("--restart and --no-resume contradict each other; allowed: one of them");
     out_dir = run_dir.string();
   }
-  require_memory_unless(o.out, p, parse_resolution(o.resolution), moisture < 1.0 ? 2 : 1, "this run");
+  require_memory_unless(o.out, p, parse_resolution(o.resolution), run_states_held(moisture), "this run");
   RunJob job;
   job.params = p;
   job.resolution = parse_resolution(o.resolution);
@@ -245,7 +245,7 @@ int cmd_run(const CommonOptions& o, double moisture, std::string out_dir, const 
 SeriesResult series_with_log(const Params& p, Resolution res, const std::vector<double>& xs, const std::string& dir,
                              const OutputOptions& oo, int jobs) {
   check_checkpoint_interval(oo, p);
-  require_memory_unless(oo, p, res, 1 + jobs, "this series");
+  require_memory_unless(oo, p, res, series_states_held(jobs), "this series");
   {
     Model model;
     State init;
@@ -318,8 +318,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   for (const auto& row : paper_table3()) {
     const Params p = load_params(row.cell, sets);
     check_checkpoint_interval(oo, p);
-    // every cell's fresh state stays while its dried states run, up to --jobs at once
-    require_memory_unless(oo, p, opt.resolution, static_cast<int>(paper_table3().size()) + opt.jobs, "the paper run");
+    require_memory_unless(oo, p, opt.resolution, paper_states_held(opt.jobs), "the paper run");
   }
   opt.log = log_line;
   opt.progress = print_progress;

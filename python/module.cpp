@@ -28,6 +28,7 @@
 #include "run/paper.hpp"
 #include "run/procedure.hpp"
 #include "run/run_job.hpp"
+#include "run/series.hpp"
 #include "run/setup.hpp"
 #include "run/simulation.hpp"
 #include "run/summary.hpp"
@@ -351,7 +352,7 @@ PYBIND11_MODULE(_celldry, mod) {
         job.resolution = resolution_of(resolution);
         check_moisture(moisture, "moisture");
         check_output_intervals(dump_every, checkpoint_every, job.params);
-        if (memory_check) require_memory(estimate_size(job.params, job.resolution), moisture < 1.0 ? 2 : 1, "this run");
+        if (memory_check) require_memory(estimate_size(job.params, job.resolution), run_states_held(moisture), "this run");
         job.x_over_x0 = moisture;
         job.dir = out;
         job.dump_every = dump_every;
@@ -380,7 +381,7 @@ PYBIND11_MODULE(_celldry, mod) {
         if (jobs < 1) throw InputError(fmt::format("jobs = {} is not allowed; allowed: an integer >= 1", jobs));
         const Params p = params_of(cell, sets);
         check_output_intervals(dump_every, checkpoint_every, p);
-        if (memory_check) require_memory(estimate_size(p, resolution_of(resolution)), 1 + jobs, "this series");
+        if (memory_check) require_memory(estimate_size(p, resolution_of(resolution)), series_states_held(jobs), "this series");
         SeriesOutput so;
         so.dir = out;
         so.progress = python_progress(std::move(progress));
@@ -420,9 +421,7 @@ PYBIND11_MODULE(_celldry, mod) {
         for (const auto& row : paper_table3()) {
           const Params p = load_params(row.cell, sets, "set");
           check_output_intervals(0, checkpoint_every, p);
-          // every cell's fresh state stays while its dried states run, up to `jobs` at once
-          if (memory_check)
-            require_memory(estimate_size(p, opt.resolution), static_cast<int>(paper_table3().size()) + opt.jobs, "the paper run");
+          if (memory_check) require_memory(estimate_size(p, opt.resolution), paper_states_held(opt.jobs), "the paper run");
         }
         opt.progress = python_progress(std::move(progress));
         opt.log = python_log(std::move(log));

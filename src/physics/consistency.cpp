@@ -25,16 +25,12 @@ std::vector<Vec3> plane_normals(int n) {
   return out;
 }
 
-FluidConsistency fluid_consistency(const Model& m, const State& s, int cell) {
+FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, const WallGeometry& wall) {
   const CellModel& cm = m.cells[cell];
   FluidConsistency out;
   if (cm.wall.size() == 0 || cm.fluid.size() == 0) return out;
-  Vec3 centre{0, 0, 0};
-  for (int i = cm.wall.begin; i < cm.wall.end; ++i) centre = centre + s.xw[i];
-  centre = centre * (1.0 / cm.wall.size());
-  double radius = 0;
-  for (int i = cm.wall.begin; i < cm.wall.end; ++i) radius += norm(s.xw[i] - centre);
-  radius /= cm.wall.size();
+  const Vec3 centre = wall.centroid;
+  const double radius = wall.mean_radius;
   const double h = s.cells[cell].h, support = 2.0 * h;
   double rho_sum = 0, rho_model = 0;
   for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {

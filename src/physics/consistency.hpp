@@ -5,6 +5,7 @@
 #pragma once
 #include <vector>
 
+#include "analysis/metrics.hpp"
 #include "core/vec3.hpp"
 #include "state/model.hpp"
 
@@ -24,7 +25,8 @@ struct Consistency {
 Consistency model_consistency(const Model& m, const State& s, int cell);
 
 /// How far the fluid's own density agrees with its particle positions, in the bulk of one cell:
-/// the fluid particles within half the wall's mean radius of the wall's centre, where the
+/// the fluid particles within half the wall's mean radius of its centroid (`wall`, the cell's
+/// wall_geometry), where the
 /// kernel's support lies wholly inside the fluid. There the continuity density the model carries
 /// and the kernel summation sum_j m_j W(r_ij, h) over the cell's fluid particles (h the cell's
 /// smoothing length now) should agree.
@@ -33,7 +35,7 @@ struct FluidConsistency {
   double bulk_density = 0;            // mean continuity density of the bulk particles [kg/m^3]
   double bulk_summation_density = 0;  // mean kernel-summation density of the same particles [kg/m^3]
 };
-FluidConsistency fluid_consistency(const Model& m, const State& s, int cell);
+FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, const WallGeometry& wall);
 
 /// Directions spread over a hemisphere (Fibonacci), the first three the coordinate axes.
 std::vector<Vec3> plane_normals(int n);

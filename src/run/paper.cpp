@@ -164,10 +164,6 @@ const StateResult* find_state(const SeriesResult& r, double x) {
   return nullptr;
 }
 
-}  // namespace
-
-namespace {
-
 /// report.md: the one-bond balance's D/D0 (physics/membrane_balance.hpp) beside the simulated one.
 std::string predicted_section(const PaperResult& res, const std::vector<std::string>& sets) {
   std::string out =
@@ -215,7 +211,7 @@ std::string fluid_section(const PaperResult& res) {
       const CellMeasurements& mm = st.metrics.one_cell();
       const FluidConsistency& fc = mm.fluid_consistency;
       out += fmt::format("| {} | {:g} | {:.4f} | {} | {:.2f} | {:.2f} | {:.4f} | {:.4f} |\n", cell, st.x_over_x0,
-                         mm.wall.volume > 0 ? mm.fluid.volume / mm.wall.volume : 0.0, fc.bulk_particles,
+                         mm.fluid_volume_share(), fc.bulk_particles,
                          fc.bulk_density, fc.bulk_summation_density,
                          fc.bulk_density > 0 ? fc.bulk_summation_density / fc.bulk_density : 0.0,
                          fresh_mass > 0 ? mm.fluid.total_mass / fresh_mass : 0.0);

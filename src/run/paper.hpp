@@ -87,4 +87,8 @@ struct PaperResult {
 /// Runs the four presets' series and writes DIR/<cell>/..., DIR/table3.csv and DIR/report.md.
 PaperResult run_paper(const PaperOptions& opt);
 
+/// The states the paper run holds in memory at once (the memory check's count): every cell's
+/// fresh state stays while its dried states run, up to `jobs` at once.
+inline int paper_states_held(int jobs) { return static_cast<int>(paper_table3().size()) + jobs; }
+
 }  // namespace celldry

@@ -26,8 +26,8 @@ Measurements measure(const Simulation& sim) {
     CellMeasurements cm;
     cm.consistency = model_consistency(m, s, c);
     cm.fluid = fluid_summary(m, s, c, pressure);
-    cm.fluid_consistency = fluid_consistency(m, s, c);
     cm.wall = wall_geometry(m, s, c);
+    cm.fluid_consistency = fluid_consistency(m, s, c, cm.wall);
     const CellSurface surface = cell_surface(m, s, c);
     cm.projected = projected_metrics(surface.x, surface.triangles, outline_options(m.cells[c].p));
     for (int i : health.particle_ids)

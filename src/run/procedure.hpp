@@ -19,6 +19,8 @@ struct CellMeasurements {
   WallGeometry wall;
   ProjectedMetrics projected;
   int leaked_fluid = 0;
+  /// The fluid's volume sum m/rho over the volume inside the wall [-].
+  double fluid_volume_share() const { return wall.volume > 0 ? fluid.volume / wall.volume : 0.0; }
 };
 
 struct Measurements {

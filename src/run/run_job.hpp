@@ -35,6 +35,10 @@ struct RunJobResult {
   double wall_time = 0;  // [s]
 };
 
+/// The states a run holds in memory at once (the memory check's count): a dried run keeps its
+/// fresh state.
+inline int run_states_held(double x_over_x0) { return x_over_x0 < 1.0 ? 2 : 1; }
+
 /// Runs the job and writes its files (numerical failures are recorded in the result and its
 /// files, not thrown). Throws InputError for a refused configuration, IoError for a file that
 /// cannot be written.

@@ -50,6 +50,10 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
                         const CheckpointOptions* checkpoints = nullptr, int jobs = 1, TaskPool* pool = nullptr,
                         int pool_priority = 0);
 
+/// The states a series holds in memory at once (the memory check's count): the fresh state and
+/// up to `jobs` dried states running from it.
+inline int series_states_held(int jobs) { return 1 + jobs; }
+
 /// series.csv text: one row per state, ratios normalised by the fresh state; units in the header.
 std::string series_csv(const SeriesResult& r, const Params& p);
 

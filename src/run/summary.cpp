@@ -20,7 +20,7 @@ nlohmann::json measurements_json(const CellMeasurements& mm) {
   j["fluid_density_max_kg_m3"] = mm.fluid.max_density;
   j["rms_fluid_speed_m_per_s"] = mm.fluid.rms_speed;
   // the fluid's bookkeeping against its particle positions (docs/model.md, section 10)
-  j["fluid_volume_share"] = mm.wall.volume > 0 ? mm.fluid.volume / mm.wall.volume : 0.0;
+  j["fluid_volume_share"] = mm.fluid_volume_share();
   j["bulk_fluid_particles"] = mm.fluid_consistency.bulk_particles;
   j["bulk_density_kg_m3"] = mm.fluid_consistency.bulk_density;
   j["bulk_summation_density_kg_m3"] = mm.fluid_consistency.bulk_summation_density;
