@@ -36,14 +36,36 @@ def test_vtk_reads_the_final_state_and_the_trajectory(dried_run, vtk_package, si
     assert f"VTK {version}" in done.stdout, done.stdout
 
 
+def render_with_xvfb(xvfb, pvbatch, pvd, png):
+    """pvbatch render_state.py on a virtual X server of its own: Xvfb picks a free display and
+    writes its number to the pipe once it accepts connections."""
+    ready, write_end = os.pipe()
+    server = subprocess.Popen([xvfb, "-displayfd", str(write_end), "-screen", "0", "800x600x24", "-nolisten", "tcp"],
+                              pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    os.close(write_end)
+    try:
+        with os.fdopen(ready) as f:
+            display = f.readline().strip()
+        assert display, "Xvfb did not start: " + server.stderr.read().decode(errors="replace")
+        return subprocess.run([pvbatch, os.path.join(HERE, "render_state.py"), pvd, str(png)],
+                              capture_output=True, text=True, timeout=300, env=dict(os.environ, DISPLAY=":" + display))
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
 def test_paraview_renders_a_state_to_a_png_that_is_not_blank(dried_run, tmp_path):
-    pvbatch, xvfb = shutil.which("pvbatch"), shutil.which("xvfb-run")
+    pvbatch, xvfb = shutil.which("pvbatch"), shutil.which("Xvfb")
     assert pvbatch, "ParaView's pvbatch is missing (Debian packages paraview, python3-paraview)"
-    assert xvfb, "xvfb-run is missing (Debian package xvfb)"
+    assert xvfb, "Xvfb is missing (Debian package xvfb)"
     png = tmp_path / "state.png"
-    done = subprocess.run([xvfb, "-a", pvbatch, os.path.join(HERE, "render_state.py"),
-                           os.path.join(dried_run.folder, "final.pvd"), str(png)],
-                          capture_output=True, text=True, timeout=300)
+    # Under load, pvbatch sometimes fails to open a ready Xvfb display ("bad X server
+    # connection", about 1 run in 3 while CI builds beside it); that one failure, of the X
+    # connection and not of the file, is tried again, on a new server, at most three times.
+    for _ in range(3):
+        done = render_with_xvfb(xvfb, pvbatch, os.path.join(dried_run.folder, "final.pvd"), png)
+        if done.returncode == 0 or "bad X server connection" not in done.stderr + done.stdout:
+            break
     assert done.returncode == 0, done.stdout + done.stderr
     image = matplotlib.image.imread(str(png))  # floats in [0, 1]
     assert image.shape[:2] == (480, 640)
