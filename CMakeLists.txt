@@ -67,6 +67,8 @@ add_library(celldry_lib
   src/physics/stability.cpp
   src/physics/consistency.cpp
   src/physics/reference.cpp
+  src/physics/summation_density.cpp
+  src/physics/fluid_packing.cpp
   src/analysis/metrics.cpp
   src/io/files.cpp
   src/io/dump.cpp

@@ -19,6 +19,7 @@ celldry_test(test_wall_fluid unit)
 celldry_test(test_turgor_traction unit)
 celldry_test(test_mass_transfer unit)
 celldry_test(test_fluid_consistency unit)
+celldry_test(test_summation_density unit)
 # the optimised kernels against the reference implementation
 celldry_test(test_reference unit)
 celldry_test(test_neighbours unit)
@@ -37,6 +38,7 @@ celldry_test(test_series long)
 celldry_test(test_relaxation long)
 celldry_test(test_precision long)
 celldry_test(test_cells long)
+celldry_test(test_fluid_density long)
 
 add_test(NAME cli_refuses_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)

@@ -171,3 +171,13 @@ TEST(Metrics, RasterOutlineIsTheSameForAnyThreadCount) {
     EXPECT_EQ(got[k].perimeter, got[k % 3].perimeter) << "view " << k % 3 << ", run " << k / 3;
   }
 }
+
+TEST(Metrics, AWallSpreadFarBeyondItsSizeIsNotRasterised) {
+  // the last state of a run that blew up: one vertex thrown a million radii away would need a
+  // raster of 1e16 pixels; the outline is left empty instead of exhausting the memory
+  Mesh m = ellipsoid(kR, kR, kR, 200);
+  m.x[0] = Vec3{0, 1e6 * kR, 1e6 * kR};
+  const auto r = projected_outline(m.x, m.tris, 0, raster());
+  EXPECT_EQ(r.area, 0.0);
+  EXPECT_EQ(r.perimeter, 0.0);
+}

@@ -170,6 +170,38 @@ TEST(Reference, EveryKernelEqualsTheReferenceTermByTerm) {
   omp_set_num_threads(before_threads);
 }
 
+// fluid.density_method = summation: the summed densities (images across the wall included) and
+// every term that reads them, for every instruction set and 1-3 threads; each particle's density
+// has the same bits for every team size.
+TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
+  const KernelIsa before_isa = kernel_isa();
+  const int before_threads = omp_get_max_threads();
+  for (const System& sys : systems({"fluid.density_method=summation"})) {
+    const ReferenceForces ref = reference_forces(sys.m, sys.s);
+    // the state is one where the images count: some particles lie within 2h of the wall
+    int near_wall = 0;
+    for (int i = 0; i < sys.s.n_fluid(); ++i) near_wall += ref.density[i] != sys.s.rho[i] ? 1 : 0;
+    ASSERT_GT(near_wall, 0);
+    std::vector<double> first;
+    for (const KernelIsa isa : supported_isas())
+      for (const int threads : {1, 2, 3}) {
+        set_kernel_isa(isa);
+        omp_set_num_threads(threads);
+        const std::string label = fmt::format("{}, summation, {} kernels, {} thread{}", sys.name, isa_name(isa), threads,
+                                              threads > 1 ? "s" : "");
+        Workspace w;
+        compute_forces(sys.m, sys.s, w);
+        expect_close(w.density, ref.density, [&](int i) { return ref.density[i]; }, 1e-13, label + " density");
+        if (first.empty()) first = w.density;
+        for (int i = 0; i < sys.s.n_fluid(); ++i)
+          ASSERT_EQ(w.density[i], first[i]) << label << ": particle " << i << "'s density differs from the first run's";
+        compare_every_term(sys, 1e-11, label);
+      }
+  }
+  set_kernel_isa(before_isa);
+  omp_set_num_threads(before_threads);
+}
+
 // The reference implementation is itself checked where it can be: its internal forces cancel
 // (Newton's third law) and every term is present in the state the comparison uses.
 TEST(Reference, InternalForcesCancelAndNoTermIsZero) {

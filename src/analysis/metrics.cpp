@@ -57,8 +57,11 @@ Outline raster_outline(const std::vector<P2>& p, const std::vector<std::array<in
   for (const auto& q : p)
     for (int d = 0; d < 2; ++d) { lo[d] = std::min(lo[d], q[d]); hi[d] = std::max(hi[d], q[d]); }
   // five empty pixels of margin on each side so the blurred contour closes inside the image
-  const int nx = static_cast<int>(std::ceil((hi[0] - lo[0]) / pixel)) + 10;
-  const int ny = static_cast<int>(std::ceil((hi[1] - lo[1]) / pixel)) + 10;
+  const double width = std::ceil((hi[0] - lo[0]) / pixel) + 10, height = std::ceil((hi[1] - lo[1]) / pixel) + 10;
+  // a wall spread over many times its size (the last state of a run that blew up, measured for its
+  // report) would need more memory than the machine has: its outline is left empty instead
+  if (!(width * ss * height * ss <= 2.5e8)) return Outline{};
+  const int nx = static_cast<int>(width), ny = static_cast<int>(height);
   const double ox = lo[0] - 5 * pixel, oy = lo[1] - 5 * pixel;
   const double sub = pixel / ss;
   const int sx = nx * ss, sy = ny * ss;

@@ -55,6 +55,11 @@ CELLDRY_OPTION_NAMES(LatticeKind, "cubic", "fcc");
 enum class SphPrecision { double_precision, single_precision };
 CELLDRY_OPTION_NAMES(SphPrecision, "double", "single");
 
+/// How the fluid density is obtained: integrated by the continuity equation, or summed over the
+/// particle positions.
+enum class DensityMethod { continuity, summation };
+CELLDRY_OPTION_NAMES(DensityMethod, "continuity", "summation");
+
 /// How a state reaches its steady state.
 enum class SteadyMethod { relaxation, dynamic };
 CELLDRY_OPTION_NAMES(SteadyMethod, "relaxation", "dynamic");

@@ -67,7 +67,8 @@ void nonempty_rows(const std::vector<int>& off, std::vector<int>& out) {
 }  // namespace
 
 void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const std::vector<Vec3>& sites,
-                 const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites, NeighbourLists& L) {
+                 const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites,
+                 bool with_kernel_walls, NeighbourLists& L) {
   const int nf = static_cast<int>(xf.size());
   L.valid = true;
   ++L.builds;
@@ -75,7 +76,8 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
   L.xw_ref = xw;
   L.skin_over_h = skin_over_h;
   L.h_ref.clear();
-  for (const auto& c : cells) L.h_ref.push_back(c.h);
+  L.site_range_ref.clear();
+  for (const auto& c : cells) L.h_ref.push_back(c.h), L.site_range_ref.push_back(c.site_range);
   L.lanes = lanes;
   std::vector<std::vector<int>> rows(static_cast<std::size_t>(nf));
   // fluid -> fluid, within each cell
@@ -114,11 +116,30 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
   transpose(nf, L.fs_offset, L.fs, static_cast<int>(sites.size()), L.sf_offset, L.sf);
   nonempty_rows(L.fs_offset, L.fs_rows);
   nonempty_rows(L.sf_offset, L.sf_rows);
+  // fluid -> wall particle, within each cell, over the kernel's support
+  for (auto& r : rows) r.clear();
+  L.kernel_walls = with_kernel_walls;
+  if (with_kernel_walls) {
+    for (const auto& c : cells) {
+      const double reach = 2.0 * c.h + skin_over_h * c.h;
+      const std::span<const Vec3> own(xw.data() + c.wall.begin, static_cast<std::size_t>(c.wall.size()));
+      L.site_cells.build(own, reach);
+      const int first = c.fluid.begin, last = c.fluid.end, wall0 = c.wall.begin;
+#pragma omp parallel for schedule(static)
+      for (int i = first; i < last; ++i)
+        L.site_cells.for_each_within(xf[i], reach, own, [&](int k, const Vec3&, double) { rows[i].push_back(k + wall0); });
+    }
+  }
+  flatten_rows(rows, L.fk_offset, L.fk);
 }
 
 bool lists_expired(const NeighbourLists& L, const std::vector<ListCell>& cells, double df, double dw) {
   for (std::size_t c = 0; c < cells.size(); ++c) {
-    const double need = std::max(2.0 * std::max(0.0, cells[c].h - L.h_ref[c]) + 2.0 * df, df + dw);
+    const double growth = 2.0 * std::max(0.0, cells[c].h - L.h_ref[c]);
+    // the fluid-site pairs: the range may grow too (coupling.gap_follows_smoothing)
+    const double site_growth = std::max(0.0, cells[c].site_range - L.site_range_ref[c]);
+    double need = std::max(growth + 2.0 * df, site_growth + df + dw);
+    if (L.kernel_walls) need = std::max(need, growth + df + dw);  // the fluid-wall pairs within 2h
     if (need >= L.skin_over_h * L.h_ref[c]) return true;
   }
   return false;

@@ -15,6 +15,7 @@ namespace celldry {
 struct ListCell {
   Range fluid;            // its fluid particles
   Range sites;            // its wall sites (NeighbourLists::fs indexes the system's sites)
+  Range wall;             // its wall particles (NeighbourLists::fk indexes the system's)
   double h = 0;           // its smoothing length now [m]
   double site_range = 0;  // the range of its wall-fluid force [m]: r0, or r_cut with attraction
 };
@@ -43,9 +44,13 @@ struct NeighbourLists {
   // the fluid particles and the sites that have at least one fluid-site pair, in increasing order
   // (most have none: only a layer of fluid lies within the force's range of the wall)
   std::vector<int> fs_rows, sf_rows;
+  // fluid -> wall particle within 2h + skin, only when built `with_kernel_walls` (the summation
+  // density's distance to the wall); pair p is fk[p]
+  std::vector<int> fk_offset, fk;
+  bool kernel_walls = false;
   // the positions and each cell's h at the last build
   std::vector<Vec3> xf_ref, xw_ref;
-  std::vector<double> h_ref;
+  std::vector<double> h_ref, site_range_ref;
   double skin_over_h = 0;  // the skin as a fraction of h at the build
   bool valid = false;
   long builds = 0;
@@ -55,9 +60,11 @@ struct NeighbourLists {
 /// Builds the lists of every cell from the current positions (opens its own parallel loops). The
 /// skin is skin_over_h times each cell's h: a dried cell's h (and its lattice spacing) shrink with
 /// its diameter, and a skin fixed to h0 would make it check ever more distant pairs. With
-/// `with_sites` false the fluid-site lists are left empty.
+/// `with_sites` false the fluid-site lists are left empty, with `with_kernel_walls` false the
+/// fluid-wall particle lists (NeighbourLists::fk).
 void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const std::vector<Vec3>& sites,
-                 const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites, NeighbourLists& L);
+                 const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites,
+                 bool with_kernel_walls, NeighbourLists& L);
 
 /// Whether a particle may have entered an interaction range since the last build, given the
 /// largest fluid and wall displacements since then [m] and each cell's h now.

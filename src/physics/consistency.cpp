@@ -100,7 +100,7 @@ Consistency model_consistency(const Model& m, const State& s, int cell) {
     mode = m.p.turgor_load == TurgorLoad::wall_traction ? MceRadius::wall : MceRadius::fluid_volume;
   const double wall_volume_radius = std::cbrt(3.0 * g.volume / (4.0 * std::numbers::pi));
   if (mode == MceRadius::wall) c.radius = wall_volume_radius;
-  else if (mode == MceRadius::wall_minus_gap) c.radius = wall_volume_radius - cm.r0;
+  else if (mode == MceRadius::wall_minus_gap) c.radius = wall_volume_radius - wall_fluid_now(cm, s.cells[cell].h).r0;
   else c.radius = f.radius;
   c.theory_hoop = c.pressure * std::numbers::pi * c.radius * c.radius;
   c.mce = (c.model_hoop - c.theory_hoop) / c.theory_hoop;

@@ -26,15 +26,16 @@ constexpr int kW = kWallLanes;
 void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, const Team& team) {
   const bool single = sph && m.p.sph_precision == SphPrecision::single_precision;
   const bool traction = m.p.turgor_load == TurgorLoad::wall_traction;
+  const double* const rho = fluid_density(m, s, w);
   for (int c = 0; c < m.n_cells(); ++c) {
     const law::TaitEos& eos = w.terms[c].eos;
     const double turgor = s.cells[c].turgor, gauge_offset = traction ? turgor : 0.0;
     const int first = m.cells[c].fluid.begin, last = m.cells[c].fluid.end;
 #pragma omp for schedule(static) nowait
     for (int i = first; i < last; ++i) {
-      const double P = eos.pressure(s.rho[i], turgor) - gauge_offset;
+      const double P = eos.pressure(rho[i], turgor) - gauge_offset;
       w.pressure[i] = P;
-      const double ir = 1.0 / s.rho[i];
+      const double ir = 1.0 / rho[i];
       if (single) {  // rounded to float from the double values
         const auto f = [](double x) { return static_cast<float>(x); };
         w.fluid_record_single[i] = {{f(s.xf[i].x), f(s.xf[i].y), f(s.xf[i].z), f(P * ir * ir), f(s.vf[i].x),
@@ -484,6 +485,7 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
 void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<double>& rate_max, const Team& team) {
   const bool traction = m.p.turgor_load == TurgorLoad::wall_traction;
   const bool faster = s.damped && m.p.relaxation_permeability_factor > 1.0;
+  const double* const rho = fluid_density(m, s, w);
   if (faster) {
     // The relaxation stage's faster mass transfer, capped where the explicit update of a
     // particle's pressure would lose its margin: P_i relaxes at the rate
@@ -495,7 +497,7 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<dou
       const int first = m.cells[c].fluid.begin, last = m.cells[c].fluid.end;
       double mine = 0;
 #pragma omp for schedule(static) nowait
-      for (int i = first; i < last; ++i) mine = std::max(mine, eos.n * (w.pressure[i] + base) * s.rho[i] / s.mass[i]);
+      for (int i = first; i < last; ++i) mine = std::max(mine, eos.n * (w.pressure[i] + base) * rho[i] / s.mass[i]);
 #pragma omp critical(celldry_transfer_rate_max)
       rate_max[c] = std::max(rate_max[c], mine);  // a maximum: the same for any thread count and order
     }
@@ -518,9 +520,9 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<dou
     }
 #pragma omp for schedule(static) nowait
     for (int i = first; i < last; ++i) {
-      const double dm = law::MassTransfer::mass_rate(coef, s.rho[i], w.pressure[i] + gauge_offset, osmotic);
+      const double dm = law::MassTransfer::mass_rate(coef, rho[i], w.pressure[i] + gauge_offset, osmotic);
       w.dmass[i] = dm;
-      w.drho[i] += law::MassTransfer::density_rate(s.rho[i], s.mass[i], dm);
+      w.drho[i] += law::MassTransfer::density_rate(rho[i], s.mass[i], dm);
     }
   }
   team.sync();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <span>
 #include <type_traits>
 
 #include <omp.h>
@@ -16,6 +17,7 @@
 #include "physics/bending.hpp"
 #include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
+#include "physics/summation_density.hpp"
 #include "physics/turgor_traction.hpp"
 
 namespace celldry {
@@ -112,10 +114,11 @@ void sites_from_wall(const Model& m, const State& s, std::vector<Vec3>& sites) {
 void size_sites(const Model& m, std::vector<Vec3>& sites) { sites.resize(static_cast<std::size_t>(m.n_sites())); }
 
 /// What the lists need of every cell now.
-void fill_list_cells(const Model& m, const State& s, const std::vector<CellTerms>& terms, std::vector<ListCell>& out) {
+void fill_list_cells(const Model& m, const State& s, std::vector<CellTerms>& terms, std::vector<ListCell>& out) {
   out.resize(m.cells.size());
+  for (int c = 0; c < m.n_cells(); ++c) terms[c].wall_fluid = wall_fluid_now(m.cells[c], s.cells[c].h);
   for (int c = 0; c < m.n_cells(); ++c)
-    out[c] = ListCell{m.cells[c].fluid, m.cells[c].sites, s.cells[c].h, terms[c].wall_fluid.range()};
+    out[c] = ListCell{m.cells[c].fluid, m.cells[c].sites, m.cells[c].wall, s.cells[c].h, terms[c].wall_fluid.range()};
 }
 
 int sph_lanes(const Model& m) {
@@ -139,6 +142,52 @@ void prepare_sph_constants(const Model& m, const State& s, Workspace& w) {
   fill(w.sph_single);
 }
 
+/// The summation density of every fluid particle (fluid.density_method = summation) from the
+/// fluid-fluid half lists, in the pattern of the SPH sums: each row adds its own share and its
+/// pairs' in list order and leaves m_i times j's weight of i in the pair's slot for the second
+/// particle j, which then adds its slots in order; so every particle's sum has the same bits for
+/// any team size. The weights include the images across each particle's wall plane
+/// (law::SummationDensity), found among the wall particles of its fluid-wall list. Plain double
+/// code, compiled once for every instruction set.
+void summation_density(const Model& m, const State& s, Workspace& w, const Team& team) {
+  const auto& L = w.lists;
+  const int n = s.n_fluid(), nv = s.n_wall(), G = L.lanes;
+  const auto& top = m.top;
+#pragma omp for schedule(static) nowait
+  for (int v = 0; v < nv; ++v)
+    w.wall_normal[v] = law::vertex_normal(s.xw.data(), top.triangles,
+                                          std::span<const int>(top.vertex_tri.data() + top.vertex_tri_offset[v],
+                                                               top.vertex_tri.data() + top.vertex_tri_offset[v + 1]));
+  team.sync();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i)
+    w.wall_plane[i] = law::nearest_wall_plane(s.xf[i], std::span<const int>(L.fk.data() + L.fk_offset[i], L.fk.data() + L.fk_offset[i + 1]),
+                                              s.xw.data(), w.wall_normal.data(), s.cells[m.fluid_cell[i]].h);
+  team.sync();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    const double h = s.cells[m.fluid_cell[i]].h;
+    const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
+    const law::WallPlane& plane_i = w.wall_plane[i];
+    double sum = law::SummationDensity::self(s.mass[i], s.xf[i], plane_i, h);
+    for (int k = 0; k < length; ++k) {
+      const int slot = base + k * G, j = L.ff_slot_j[slot];
+      const double W = law::CubicSpline::W(norm(s.xf[i] - s.xf[j]), h);
+      sum += s.mass[j] * law::SummationDensity::weight(W, s.xf[i], s.xf[j], plane_i, h);
+      w.ff_second_density[slot] = s.mass[i] * law::SummationDensity::weight(W, s.xf[j], s.xf[i], w.wall_plane[j], h);
+    }
+    w.density[i] = sum;
+  }
+  team.sync();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    double sum = w.density[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += w.ff_second_density[L.ff_second_pair[e]];
+    w.density[i] = sum;
+  }
+  team.sync();
+}
+
 void ensure_terms(const Model& m, Workspace& w) {
   if (w.terms.size() != m.cells.size()) w.terms = terms_of(m);
 }
@@ -146,7 +195,8 @@ void ensure_terms(const Model& m, Workspace& w) {
 void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) {
   ensure_terms(m, w);
   fill_list_cells(m, s, w.terms, w.list_cells);
-  build_lists(s.xf, s.xw, w.sites, w.list_cells, m.p.neighbour_skin, sph_lanes(m), coupling, w.lists);
+  build_lists(s.xf, s.xw, w.sites, w.list_cells, m.p.neighbour_skin, sph_lanes(m), coupling,
+              m.p.density_method == DensityMethod::summation, w.lists);
 }
 
 }  // namespace
@@ -172,6 +222,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   for (const auto& c : m.cells) any_transfer = any_transfer || c.p.mass_transfer;
   const bool sph = sw.sph && nf > 0, coupling = sw.coupling && nf > 0;
   const bool transfer = sw.transfer && any_transfer && nf > 0;
+  const bool summation = m.p.density_method == DensityMethod::summation && nf > 0;
   auto& L = w.lists;
   auto& shared = w.team_shared;
   const bool leader = team.rank == 0;  // sizes the buffers and times the phases
@@ -182,7 +233,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     ensure_terms(m, w);
     fill_list_cells(m, s, w.terms, w.list_cells);
   }
-  if (sph || coupling) {
+  if (sph || coupling || summation) {
     if (leader) {
       size_sites(m, w.sites);
       shared.fluid_moved2 = shared.wall_moved2 = 0.0;
@@ -211,6 +262,12 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.drho.resize(nf);
     w.dmass.resize(nf);
     w.pressure.resize(nf);
+    if (summation) {
+      w.density.resize(nf);
+      w.wall_plane.resize(nf);
+      w.wall_normal.resize(nv);
+      w.ff_second_density.resize(L.ff_slot_j.size());
+    }
     prepare_sph_constants(m, s, w);
     if (sph && m.p.sph_precision == SphPrecision::single_precision) {
       w.fluid_record_single.resize(nf);
@@ -238,6 +295,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);
   }
   team.sync();
+  if (summation) summation_density(m, s, w, team);
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer};
 #ifdef CELLDRY_HAVE_X86_KERNELS
   const KernelIsa isa = kernel_isa();

@@ -7,6 +7,7 @@
 
 #include "core/team_barrier.hpp"
 #include "neighbours/verlet_lists.hpp"
+#include "physics/summation_density.hpp"
 #include "physics/terms.hpp"
 #include "state/model.hpp"
 #include "state/state.hpp"
@@ -70,6 +71,12 @@ struct Workspace {
   std::vector<Vec3> af;          // fluid acceleration [m/s^2]
   std::vector<double> pressure;  // pressure used in the SPH force: P, or P - P_T with wall traction [Pa]
   std::vector<double> drho, dmass;
+  // fluid.density_method = summation: each particle's summation density at the current positions,
+  // which the pressures and the mass transfer use, and per fluid-fluid pair slot m_i W_ij for the
+  // pair's second particle (scratch)
+  std::vector<double> density, ff_second_density;
+  std::vector<law::WallPlane> wall_plane;  // per fluid particle: the wall's plane its images use
+  std::vector<Vec3> wall_normal;           // per wall particle: unit outward normal
   std::vector<FluidRecord> fluid_record;  // per fluid particle (double SPH)
   SphConstants<double> sph_double;        // per cell, for the double and single SPH kernels
   SphConstants<float> sph_single;
@@ -101,6 +108,13 @@ struct Workspace {
   PhaseTimes times;
   TeamShared team_shared;
 };
+
+/// The density the forces of the current state use: the continuity density s.rho, or under
+/// fluid.density_method = summation the summation density the last force computation summed
+/// (Workspace::density).
+inline const double* fluid_density(const Model& m, const State& s, const Workspace& w) {
+  return m.p.density_method == DensityMethod::summation ? w.density.data() : s.rho.data();
+}
 
 /// Fills the workspace with accelerations, forces and rates for the current state.
 void compute_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw = {},

@@ -6,6 +6,7 @@
 #include "physics/pressure.hpp"
 #include "physics/sph_fluid.hpp"
 #include "physics/stiff_bond.hpp"
+#include "physics/summation_density.hpp"
 #include "physics/terms.hpp"
 #include "physics/turgor_traction.hpp"
 
@@ -28,12 +29,49 @@ std::vector<Vec3> site_positions(const Model& m, const State& s) {
   return sites;
 }
 
+/// The summation density of every fluid particle: its own share, then every pair of its cell,
+/// with the images across each particle's wall plane from every wall particle of its cell.
+std::vector<double> summation_densities(const Model& m, const State& s) {
+  std::vector<double> rho(s.xf.size());
+  std::vector<Vec3> normal(s.xw.size());
+  for (int v = 0; v < s.n_wall(); ++v)
+    normal[v] = law::vertex_normal(s.xw.data(), m.top.triangles,
+                                   std::vector<int>(m.top.vertex_tri.begin() + m.top.vertex_tri_offset[v],
+                                                    m.top.vertex_tri.begin() + m.top.vertex_tri_offset[v + 1]));
+  for (int c = 0; c < m.n_cells(); ++c) {
+    const CellModel& cell = m.cells[c];
+    const double h = s.cells[c].h;
+    std::vector<int> wall;
+    for (int v = cell.wall.begin; v < cell.wall.end; ++v) wall.push_back(v);
+    std::vector<law::WallPlane> plane(s.xf.size());
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) {
+      plane[i] = law::nearest_wall_plane(s.xf[i], wall, s.xw.data(), normal.data(), h);
+      rho[i] = law::SummationDensity::self(s.mass[i], s.xf[i], plane[i], h);
+    }
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
+      for (int j = i + 1; j < cell.fluid.end; ++j) {
+        const double W = law::CubicSpline::W(norm(s.xf[i] - s.xf[j]), h);
+        rho[i] += s.mass[j] * law::SummationDensity::weight(W, s.xf[i], s.xf[j], plane[i], h);
+        rho[j] += s.mass[i] * law::SummationDensity::weight(W, s.xf[j], s.xf[i], plane[j], h);
+      }
+  }
+  return rho;
+}
+
 }  // namespace
 
-ReferenceForces reference_forces(const Model& m, const State& s, const ImposedPressure& imposed) {
+ReferenceForces reference_forces(const Model& m, const State& state, const ImposedPressure& imposed) {
+  // under summation the terms see the state with its summed densities
+  State summed;
+  if (m.p.density_method == DensityMethod::summation) {
+    summed = state;
+    summed.rho = summation_densities(m, state);
+  }
+  const State& s = m.p.density_method == DensityMethod::summation ? summed : state;
   const int nf = s.n_fluid(), nv = s.n_wall();
   const bool traction_load = m.p.turgor_load == TurgorLoad::wall_traction;
   ReferenceForces r;
+  r.density = s.rho;
   r.sph_acceleration.assign(nf, Vec3{});
   r.sph_drho.assign(nf, 0.0);
   r.sph_acceleration_scale.assign(nf, 0.0);
@@ -48,7 +86,8 @@ ReferenceForces reference_forces(const Model& m, const State& s, const ImposedPr
 
   for (int c = 0; c < m.n_cells(); ++c) {
     const CellModel& cell = m.cells[c];
-    const CellTerms terms = CellTerms::of(cell);
+    CellTerms terms = CellTerms::of(cell);
+    terms.wall_fluid = wall_fluid_now(cell, s.cells[c].h);
     const CellState& cs = s.cells[c];
     const double gauge = traction_load ? cs.turgor : 0.0;
     // SPH: every pair of the cell's fluid particles, i < j, by law::sph_pair

@@ -16,6 +16,9 @@ struct ReferenceForces {
   // per fluid particle
   std::vector<Vec3> sph_acceleration;   // pressure and viscosity [m/s^2]
   std::vector<double> sph_drho;         // continuity [kg m^-3 s^-1]
+  // the density every term used: s.rho, or under fluid.density_method = summation every pair of
+  // the cell summed, i < j, in index order [kg/m^3]
+  std::vector<double> density;
   // the sums of the pairs' magnitudes |m_j C_ij| and |m_j S_ij|: the scale of the SPH sums'
   // rounding, for tolerances (the sums cancel, so the result itself can be much smaller)
   std::vector<double> sph_acceleration_scale, sph_drho_scale;

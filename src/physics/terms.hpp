@@ -35,6 +35,13 @@ struct CellTerms {
   }
 };
 
+/// A cell's wall-fluid law now: the model's, or under coupling.gap_follows_smoothing scaled by
+/// h / h0 (= D/D0 when fluid.smoothing_follows_diameter), as the fluid's spacing is.
+inline law::WallFluidLJ wall_fluid_now(const CellModel& c, double h) {
+  const law::WallFluidLJ base{c.r0, c.rcut, c.f0_rep, c.f0_att};
+  return c.p.gap_follows_smoothing ? base.scaled(h / c.h0) : base;
+}
+
 /// The terms of every cell of a model, in cell order.
 inline std::vector<CellTerms> terms_of(const Model& m) {
   std::vector<CellTerms> t;

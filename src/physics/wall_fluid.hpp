@@ -13,6 +13,10 @@ struct WallFluidLJ {
   double r0, rcut, f0_rep, f0_att;
   /// Distance beyond which the force is zero: r_cut with attraction, r0 without.
   double range() const { return f0_att != 0.0 ? rcut : r0; }
+  /// The law with every length scaled by s (coupling.gap_follows_smoothing): r0 and r_cut times s,
+  /// f0 times s^3, so that the stiffness f0 / r0^3 is unchanged and f0 keeps its definition
+  /// f0 = (strength) P_T0 A_site r0 with the site area A_site scaled by s^2.
+  WallFluidLJ scaled(double s) const { return {r0 * s, rcut * s, f0_rep * s * s * s, f0_att * s * s * s}; }
   /// f(r) from r^2: multiply by r_vec to get the force on the fluid particle.
   double f_over_r(double r2) const {
     if (r2 >= rcut * rcut) return 0.0;

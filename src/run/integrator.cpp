@@ -81,13 +81,15 @@ void Integrator::step(bool record_half_step) {
   // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting) after
   // the second half kick
   const bool damped = s_.damped;
+  // the summation density of the positions the forces were computed at, or the continuity update
+  const bool summation = m_.p.density_method == DensityMethod::summation;
   const double f = damped ? std::exp(-m_.p.relaxation_rate * dt) : 1.0;
   const auto second_half_kick = [&] {
 #pragma omp for schedule(static) nowait
     for (int i = 0; i < nf; ++i) {
       s_.vf[i] += w_.af[i] * (0.5 * dt);
       if (damped) s_.vf[i] *= f;
-      s_.rho[i] += w_.drho[i] * dt;
+      s_.rho[i] = summation ? w_.density[i] : s_.rho[i] + w_.drho[i] * dt;
       s_.mass[i] += w_.dmass[i] * dt;
     }
 #pragma omp for schedule(static) nowait

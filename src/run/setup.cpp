@@ -11,6 +11,8 @@
 #include "geometry/initial.hpp"
 #include "physics/stability.hpp"
 #include "physics/stiff_bond.hpp"
+#include "physics/fluid_packing.hpp"
+#include "physics/summation_density.hpp"
 
 namespace celldry {
 namespace {
@@ -22,7 +24,7 @@ bool is_system_key(const std::string& key) {
     if (key.rfind(prefix, 0) == 0) return true;
   for (const char* k : {"numerics.time_step_s", "numerics.neighbour_skin_over_h", "numerics.sph_precision",
                         "numerics.max_steps", "numerics.check_interval", "procedure.ramp_time_s",
-                        "coupling.turgor_load", "coupling.virtual_particles"})
+                        "coupling.turgor_load", "coupling.virtual_particles", "fluid.density_method"})
     if (key == k) return true;
   return false;
 }
@@ -85,6 +87,25 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   s.vf.assign(s.xf.size(), Vec3{});
   s.rho.assign(s.xf.size(), p.density);
   s.mass.assign(s.xf.size(), c.fluid_mass0);
+  std::vector<Vec3> normal(s.xw.size());
+  for (std::size_t v = 0; v < s.xw.size(); ++v)
+    normal[v] = law::vertex_normal(s.xw.data(), b.top.triangles,
+                                   std::vector<int>(b.top.vertex_tri.begin() + b.top.vertex_tri_offset[v],
+                                                    b.top.vertex_tri.begin() + b.top.vertex_tri_offset[v + 1]));
+  if (p.fluid_packing > 0) {
+    // kept at least half the gap from the wall (the images hold them near the gap itself)
+    const auto packing = law::pack_fluid(s.xf, s.xw, normal, c.h0, lat.volume_per_particle,
+                                         0.5 * p.gap_over_spacing * c.fluid_spacing, p.fluid_packing);
+    c.packing_rms_before = packing.rms_deviation_start, c.packing_max_before = packing.max_deviation_start;
+    c.packing_rms_after = packing.rms_deviation, c.packing_max_after = packing.max_deviation;
+  }
+  if (p.density_method == DensityMethod::summation) {
+    // the masses whose summation density is rho0 at every lattice point, so that the fluid starts
+    // at the turgor; the planes as the force computation finds them (law::nearest_wall_plane)
+    const auto planes = law::wall_planes(s.xf, s.xw, normal, c.h0);
+    s.mass = law::masses_for_density(s.xf, std::move(s.mass), planes, c.h0, p.density, 1e-9, 1000);
+    s.rho = law::summation_density(s.xf, s.mass, planes, c.h0);
+  }
   CellState cs;
   cs.h = c.h0;
   cs.turgor = cs.turgor_from = cs.turgor_to = p.turgor;

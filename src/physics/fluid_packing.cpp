@@ -1,0 +1,107 @@
+#include "physics/fluid_packing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "neighbours/cell_list.hpp"
+#include "physics/sph_kernel.hpp"
+#include "physics/summation_density.hpp"
+
+namespace celldry::law {
+
+namespace {
+
+struct Sums {
+  std::vector<double> c;
+  std::vector<Vec3> grad;
+};
+
+/// Each point's concentration C_i = V sum_j W_ij with the images across its wall plane
+/// (law::SummationDensity), and its gradient with respect to x_i.
+Sums sums(std::span<const Vec3> x, const CellList& fluid_cells, const CellList& wall_cells, std::span<const Vec3> xw,
+          std::span<const Vec3> normal, double h, double volume) {
+  Sums out{std::vector<double>(x.size()), std::vector<Vec3>(x.size())};
+  std::vector<int> near;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    near.clear();
+    wall_cells.for_each_within(x[i], 2.0 * h, xw, [&](int k, const Vec3&, double) { near.push_back(k); });
+    const WallPlane plane = nearest_wall_plane(x[i], near, xw.data(), normal.data(), h);
+    double c = SummationDensity::self(volume, x[i], plane, h);
+    Vec3 g{};
+    const auto add_gradient = [&](const Vec3& r, double factor) {  // factor x the gradient of W(|r|), r = x_i - y
+      const double d = norm(r);
+      if (d > 0) g += r * (factor * volume * CubicSpline::dW(d, h) / d);
+    };
+    // the own image moves with x_i, twice as fast along the normal: d|x_i - x_i'|/dx_i = 2 (x_i - x_i')/|x_i - x_i'|
+    if (plane.found) add_gradient(x[i] - plane.image(x[i]), 2.0);
+    fluid_cells.for_each_within(x[i], 2.0 * h, x, [&](int j, const Vec3& r, double r2) {
+      if (static_cast<std::size_t>(j) == i) return;
+      c += volume * SummationDensity::weight(CubicSpline::W(std::sqrt(r2), h), x[i], x[j], plane, h);
+      add_gradient(r, 1.0);
+      if (plane.found) add_gradient(x[i] - plane.image(x[j]), 1.0);
+    });
+    out.c[i] = c;
+    out.grad[i] = g;
+  }
+  return out;
+}
+
+/// The rms and largest relative deviation of the concentrations from their mean: the packing
+/// makes the concentration uniform, and its level is the particles' number over the cell's volume.
+void deviations(const std::vector<double>& c, double& rms, double& worst) {
+  double mean = 0;
+  for (double v : c) mean += v;
+  mean /= static_cast<double>(std::max<std::size_t>(1, c.size()));
+  double sum = 0;
+  worst = 0;
+  for (double v : c) {
+    sum += (v / mean - 1.0) * (v / mean - 1.0);
+    worst = std::max(worst, std::abs(v / mean - 1.0));
+  }
+  rms = c.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(c.size()));
+}
+
+}  // namespace
+
+std::vector<double> concentration(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
+                                  double h, double volume) {
+  CellList fluid_cells, wall_cells;
+  fluid_cells.build(x, 2.0 * h);
+  wall_cells.build(xw, 2.0 * h);
+  return sums(x, fluid_cells, wall_cells, xw, normal, h, volume).c;
+}
+
+PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
+                         double volume, double gap, int iterations) {
+  PackingResult res;
+  CellList fluid_cells, wall_cells;
+  wall_cells.build(xw, 2.0 * h);
+  const double spacing = std::cbrt(volume);
+  // the shift -D grad C, D = 0.1 h^2 (stable for the cubic spline at h/spacing about 1), each
+  // shift capped at a tenth of the spacing
+  const double D = 0.1 * h * h, cap = 0.1 * spacing;
+  std::vector<int> near;
+  for (int it = 0; it <= iterations; ++it) {
+    fluid_cells.build(x, 2.0 * h);
+    const Sums s = sums(x, fluid_cells, wall_cells, xw, normal, h, volume);
+    if (it == 0) deviations(s.c, res.rms_deviation_start, res.max_deviation_start);
+    deviations(s.c, res.rms_deviation, res.max_deviation);
+    res.iterations = it;
+    if (it == iterations) break;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      Vec3 shift = s.grad[i] * -D;
+      const double len = norm(shift);
+      if (len > cap) shift = shift * (cap / len);
+      x[i] += shift;
+      // no closer than `gap` to the wall's tangent plane at the nearest wall point
+      near.clear();
+      wall_cells.for_each_within(x[i], 2.0 * h, xw, [&](int k, const Vec3&, double) { near.push_back(k); });
+      const WallPlane plane = nearest_wall_plane(x[i], near, xw.data(), normal.data(), h);
+      if (plane.found && dot(plane.point - x[i], plane.normal) < gap)
+        x[i] -= plane.normal * (gap - dot(plane.point - x[i], plane.normal));
+    }
+  }
+  return res;
+}
+
+}  // namespace celldry::law

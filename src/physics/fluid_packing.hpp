@@ -1,0 +1,35 @@
+// Packing the initial fluid lattice (procedure.fluid_packing): a lattice clipped at a sphere leaves
+// gaps between its staircase surface and the wall, so the fluid first fills less of the cell than
+// it does once the wall presses it into shape. The packing moves the particles, before the first
+// step, until they fill the cell uniformly up to the gap r0 from the wall: particle shifting (Lind
+// et al., J. Comput. Phys. 2012, 231, 1499) down the gradient of the particles' kernel-summed
+// concentration, with the images across the wall that the summation density uses
+// (law::SummationDensity).
+#pragma once
+#include <array>
+#include <span>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace celldry::law {
+
+struct PackingResult {
+  int iterations = 0;
+  double rms_deviation = 0, max_deviation = 0;  // of the concentration from 1 at the end
+  double rms_deviation_start = 0, max_deviation_start = 0;
+};
+
+/// Moves the fluid points x (each of volume `volume`, smoothing length h) inside the closed wall
+/// (points xw, unit outward normals, fixed) towards a uniform concentration V sum_j W_ij = 1 (the
+/// images included), keeping every point at least `gap` from the tangent plane of its nearest
+/// wall point.
+/// Serial and deterministic.
+PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
+                         double volume, double gap, int iterations);
+
+/// The concentration V sum_j W_ij of every point, the images included (for the packing's test).
+std::vector<double> concentration(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
+                                  double h, double volume);
+
+}  // namespace celldry::law

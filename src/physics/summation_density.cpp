@@ -1,0 +1,62 @@
+#include "physics/summation_density.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "neighbours/cell_list.hpp"
+
+namespace celldry::law {
+
+namespace {
+std::vector<double> sums(const CellList& cells, std::span<const Vec3> x, std::span<const double> mass,
+                         std::span<const WallPlane> planes, double h) {
+  std::vector<double> rho(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double sum = SummationDensity::self(mass[i], x[i], planes[i], h);
+    cells.for_each_within(x[i], 2.0 * h, x, [&](int j, const Vec3&, double r2) {
+      if (static_cast<std::size_t>(j) != i)
+        sum += mass[j] * SummationDensity::weight(CubicSpline::W(std::sqrt(r2), h), x[i], x[j], planes[i], h);
+    });
+    rho[i] = sum;
+  }
+  return rho;
+}
+}  // namespace
+
+std::vector<double> summation_density(std::span<const Vec3> x, std::span<const double> mass,
+                                      std::span<const WallPlane> planes, double h) {
+  CellList cells;
+  cells.build(x, 2.0 * h);
+  return sums(cells, x, mass, planes, h);
+}
+
+std::vector<WallPlane> wall_planes(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
+                                   double h) {
+  CellList cells;
+  cells.build(xw, 2.0 * h);
+  std::vector<WallPlane> planes(x.size());
+  std::vector<int> near;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    near.clear();
+    cells.for_each_within(x[i], 2.0 * h, xw, [&](int k, const Vec3&, double) { near.push_back(k); });
+    planes[i] = nearest_wall_plane(x[i], near, xw.data(), normal.data(), h);
+  }
+  return planes;
+}
+
+std::vector<double> masses_for_density(std::span<const Vec3> x, std::vector<double> mass,
+                                       std::span<const WallPlane> planes, double h, double rho0, double tolerance,
+                                       int max_iterations) {
+  CellList cells;
+  cells.build(x, 2.0 * h);
+  for (int it = 0; it < max_iterations; ++it) {
+    const std::vector<double> rho = sums(cells, x, mass, planes, h);
+    double worst = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(rho[i] / rho0 - 1.0));
+    if (worst < tolerance) break;
+    for (std::size_t i = 0; i < x.size(); ++i) mass[i] *= rho0 / rho[i];
+  }
+  return mass;
+}
+
+}  // namespace celldry::law
