@@ -56,10 +56,11 @@ struct Reference {
   RunOutcome full;
 };
 
-Reference reference(const std::string& method) {
+Reference reference(const std::string& method, std::vector<std::string> sets = {}) {
   Model m;
   State s0;
-  initialise(load_params("apple", {"steady.method=" + method}), Resolution::Coarse, m, s0);
+  sets.push_back("steady.method=" + method);
+  initialise(load_params("apple", sets), Resolution::Coarse, m, s0);
   Simulation ref(m, s0);
   ref.set_moisture(1.0);
   EXPECT_TRUE(ref.run_to_steady().steady);
@@ -122,6 +123,16 @@ TEST(Restart, RelaxationMethodRestartsBitForBitInBothStages) {
   // killed during the damped stage: restored from the check before it
   ASSERT_GE(off, 2 * interval) << "the damped stage is too short to be interrupted in this test";
   expect_restart_is_bit_for_bit(r, "bits-damped", interval, off - interval / 2, off - interval, true);
+}
+
+TEST(Restart, SummationDensityRestartsBitForBit) {
+  // the summed density is recomputed from the restored positions and masses, and the fluid-wall
+  // lists from the checkpoint's reference positions: the same steps as without the interruption
+  const Reference r = reference("relaxation", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=100"});
+  const int interval = r.m.p.check_interval;
+  const auto off = static_cast<std::int64_t>(std::llround(r.full.damping_off_at / r.m.dt));
+  ASSERT_GE(off, 2 * interval);
+  expect_restart_is_bit_for_bit(r, "bits-summation", interval, off - interval / 2, off - interval, true);
 }
 
 TEST(Restart, DamagedForeignOrOtherVersionCheckpointsAreRefused) {

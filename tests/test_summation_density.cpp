@@ -87,7 +87,7 @@ TEST(SummationDensity, MassesForTheDensityReachItEverywhere) {
 TEST(FluidPacking, FillsTheCellAndEvensTheConcentration) {
   // the coarse apple's clipped cubic lattice leaves gaps between its corners and the wall; packed,
   // the particles spread to the wall (the fluid's mass sum then fills nearly the whole sphere)
-  // and their concentration is more even (measured: rms deviation 0.110 -> 0.061 after 300
+  // and their concentration is more even (measured: rms deviation 0.110 -> 0.057 after 300
   // iterations, mass sum / rho0 over the sphere 0.817 -> 0.975)
   Params p = load_params("apple");
   p.density_method = DensityMethod::summation;

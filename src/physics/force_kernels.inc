@@ -484,7 +484,10 @@ void wall_internal(const Model& m, const State& s, Workspace& w, const ImposedPr
 /// threads (0 on entry).
 void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<double>& rate_max, const Team& team) {
   const bool traction = m.p.turgor_load == TurgorLoad::wall_traction;
-  const bool faster = s.damped && m.p.relaxation_permeability_factor > 1.0;
+  // not under summation: a summed density follows the neighbours' masses too, and a transfer
+  // faster than the particles can move drove a particle pressed between its neighbours to a
+  // negative mass (docs/model-choices.md, "The fluid's density")
+  const bool faster = s.damped && m.p.relaxation_permeability_factor > 1.0 && m.p.density_method != DensityMethod::summation;
   const double* const rho = fluid_density(m, s, w);
   if (faster) {
     // The relaxation stage's faster mass transfer, capped where the explicit update of a

@@ -295,7 +295,11 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);
   }
   team.sync();
-  if (summation) summation_density(m, s, w, team);
+  if (summation) {  // timed with the SPH phase
+    const auto t_sum = Clock::now();
+    summation_density(m, s, w, team);
+    if (leader) w.times.sph += seconds_since(t_sum);
+  }
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer};
 #ifdef CELLDRY_HAVE_X86_KERNELS
   const KernelIsa isa = kernel_isa();
