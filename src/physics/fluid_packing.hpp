@@ -16,14 +16,14 @@ namespace celldry::law {
 
 struct PackingResult {
   int iterations = 0;
-  double rms_deviation = 0, max_deviation = 0;  // of the concentration from 1 at the end
+  double rms_deviation = 0, max_deviation = 0;  // relative, of the concentration from its mean, at the end
   double rms_deviation_start = 0, max_deviation_start = 0;
 };
 
 /// Moves the fluid points x (each of volume `volume`, smoothing length h) inside the closed wall
-/// (points xw, unit outward normals, fixed) towards a uniform concentration V sum_j W_ij = 1 (the
-/// images included), keeping every point at least `gap` from the tangent plane of its nearest
-/// wall point.
+/// (points xw, unit outward normals, fixed) towards a uniform concentration C_i = V sum_j W_ij
+/// (the images included; its level is the points' number over the cell's volume, not necessarily
+/// 1), keeping every point at least `gap` from the tangent plane of its nearest wall point.
 /// Serial and deterministic.
 PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
                          double volume, double gap, int iterations);

@@ -116,6 +116,12 @@ nlohmann::json summary_json(const Model& model, const ProcedureResult& r, double
   derived["attraction_f0_n_m"] = cell.f0_att;
   derived["fluid_spacing_m"] = cell.fluid_spacing;
   derived["fluid_particle_mass_kg"] = cell.fluid_mass0;
+  if (cell.p.fluid_packing > 0) {  // the initial fluid's concentration, relative rms and largest deviation from its mean
+    derived["fluid_packing_rms_deviation_before"] = cell.packing_rms_before;
+    derived["fluid_packing_rms_deviation_after"] = cell.packing_rms_after;
+    derived["fluid_packing_max_deviation_before"] = cell.packing_max_before;
+    derived["fluid_packing_max_deviation_after"] = cell.packing_max_after;
+  }
   derived["wall_particle_mass_kg"] = cell.wall_mass;
   derived["n_bonds"] = model.top.bonds.size();
   derived["n_triangles"] = model.top.triangles.size();

@@ -50,8 +50,8 @@ struct CellModel {
   double wall_mass = 0;       // mass of one wall particle [kg]
   double r0 = 0, rcut = 0;    // wall-fluid gap and attraction cut-off [m]
   double f0_rep = 0, f0_att = 0;  // wall-fluid repulsion and attraction prefactors [N m]
-  // procedure.fluid_packing_iterations > 0: the rms and largest deviation of the initial fluid's
-  // concentration from 1 (law::pack_fluid) before and after the packing
+  // procedure.fluid_packing_iterations > 0: the rms and largest relative deviation of the initial
+  // fluid's concentration from its mean (law::pack_fluid) before and after the packing
   double packing_rms_before = 0, packing_max_before = 0, packing_rms_after = 0, packing_max_after = 0;
   int n_fluid() const { return fluid.size(); }
   int n_wall() const { return wall.size(); }
