@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "analysis/metrics.hpp"
@@ -32,9 +33,12 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
   const Vec3 centre = wall.centroid;
   const double radius = wall.mean_radius;
   const double h = s.cells[cell].h, support = 2.0 * h;
-  double rho_sum = 0, rho_model = 0;
+  const double gauge = m.p.turgor_load == TurgorLoad::wall_traction ? s.cells[cell].turgor : 0.0;
+  const auto eos = law::TaitEos::from(cm.p);
+  double rho_sum = 0, rho_model = 0, pressure = 0;
   for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
     if (norm(s.xf[i] - centre) >= 0.5 * radius) continue;
+    pressure += eos.pressure(s.rho[i], s.cells[cell].turgor) - gauge;
     double rho = 0;  // the particle's own share included
     for (int j = cm.fluid.begin; j < cm.fluid.end; ++j) {
       const double r = norm(s.xf[i] - s.xf[j]);
@@ -47,7 +51,37 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
   if (out.bulk_particles > 0) {
     out.bulk_density = rho_model / out.bulk_particles;
     out.bulk_summation_density = rho_sum / out.bulk_particles;
+    out.bulk_pressure = pressure / out.bulk_particles;
   }
+  // the wall's force on every fluid particle: every site of the cell (its wall particles, then its
+  // bond midpoints), by the wall-fluid law now
+  std::vector<Vec3> sites;
+  for (int v = cm.wall.begin; v < cm.wall.end; ++v) sites.push_back(s.xw[v]);
+  if (m.virtual_sites)
+    for (int k = cm.bonds.begin; k < cm.bonds.end; ++k)
+      sites.push_back((s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5);
+  const law::WallFluidLJ law = wall_fluid_now(cm, s.cells[cell].h);
+  std::vector<Vec3> on_fluid(static_cast<std::size_t>(cm.n_fluid()));
+  double volume = 0;
+  for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
+    Vec3 f{};
+    for (const Vec3& site : sites) {
+      const Vec3 d = s.xf[i] - site;
+      f += d * law.f_over_r(norm2(d));
+    }
+    on_fluid[i - cm.fluid.begin] = f;
+    volume += s.mass[i] / s.rho[i];
+  }
+  const auto normals = plane_normals(m.p.mce_planes);
+  double push = 0;
+  for (const Vec3& n : normals)
+    for (int i = cm.fluid.begin; i < cm.fluid.end; ++i)
+      if (dot(s.xf[i] - centre, n) > 0) push -= dot(on_fluid[i - cm.fluid.begin], n);
+  out.wall_push = push / static_cast<double>(normals.size());
+  const double fluid_radius = std::cbrt(3.0 * volume / (4.0 * std::numbers::pi));
+  out.pressure_push = out.bulk_pressure * std::numbers::pi * fluid_radius * fluid_radius;
+  out.fluid_side_mce = std::abs(out.bulk_pressure) > 1e-3 * s.cells[cell].turgor ? out.wall_push / out.pressure_push - 1.0
+                                                                                  : std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 

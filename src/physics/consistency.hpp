@@ -26,14 +26,27 @@ Consistency model_consistency(const Model& m, const State& s, int cell);
 
 /// How far the fluid's own density agrees with its particle positions, in the bulk of one cell:
 /// the fluid particles within half the wall's mean radius of its centroid (`wall`, the cell's
-/// wall_geometry), where the
-/// kernel's support lies wholly inside the fluid. There the continuity density the model carries
-/// and the kernel summation sum_j m_j W(r_ij, h) over the cell's fluid particles (h the cell's
-/// smoothing length now) should agree.
+/// wall_geometry), where the kernel's support lies wholly inside the fluid. There the density the
+/// model carries (the continuity density, or the summed one) and the kernel summation
+/// sum_j m_j W(r_ij, h) over the cell's fluid particles (h the cell's smoothing length now) should
+/// agree.
+///
+/// And the fluid's side of the consistency error: at a steady state the fluid above a plane
+/// through the wall's centroid is held by the wall's push on it, which must balance the fluid's
+/// pressure over the cut, p pi R_f^2 (R_f the fluid's volume-equivalent radius, p the bulk's mean
+/// pressure as the SPH force uses it: P - P_T under coupling.turgor_load = wall_traction, P in the
+/// literal reading). The push is the wall-fluid force of every wall site on the fluid particles
+/// above the plane, along the plane's normal, averaged over analysis.mce_planes planes.
 struct FluidConsistency {
   int bulk_particles = 0;
-  double bulk_density = 0;            // mean continuity density of the bulk particles [kg/m^3]
+  double bulk_density = 0;            // mean density the model carries, of the bulk particles [kg/m^3]
   double bulk_summation_density = 0;  // mean kernel-summation density of the same particles [kg/m^3]
+  double bulk_pressure = 0;           // mean pressure of the bulk particles as the SPH force uses it [Pa]
+  double wall_push = 0;               // the wall's push on the fluid above the plane [N]
+  double pressure_push = 0;           // bulk_pressure pi R_f^2 [N]
+  /// wall_push / pressure_push - 1; NaN where the fluid carries no pressure to pass (|p| below
+  /// 1e-3 of the turgor, as under the wall traction with P pinned to P_T)
+  double fluid_side_mce = 0;
 };
 FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, const WallGeometry& wall);
 

@@ -24,6 +24,10 @@ nlohmann::json measurements_json(const CellMeasurements& mm) {
   j["bulk_fluid_particles"] = mm.fluid_consistency.bulk_particles;
   j["bulk_density_kg_m3"] = mm.fluid_consistency.bulk_density;
   j["bulk_summation_density_kg_m3"] = mm.fluid_consistency.bulk_summation_density;
+  j["bulk_pressure_sph_pa"] = mm.fluid_consistency.bulk_pressure;
+  j["fluid_wall_push_n"] = mm.fluid_consistency.wall_push;
+  j["fluid_pressure_push_n"] = mm.fluid_consistency.pressure_push;
+  j["fluid_side_mce"] = mm.fluid_consistency.fluid_side_mce;  // null where the fluid carries no pressure to pass
   j["radius_m"] = mm.wall.mean_radius;
   j["volume_m3"] = mm.wall.volume;
   j["wall_area_m2"] = mm.wall.area;
