@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "analysis/metrics.hpp"
+#include "neighbours/cell_list.hpp"
 #include "physics/pressure.hpp"
 #include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
@@ -61,14 +62,13 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
     for (int k = cm.bonds.begin; k < cm.bonds.end; ++k)
       sites.push_back((s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5);
   const law::WallFluidLJ law = wall_fluid_now(cm, s.cells[cell].h);
+  CellList site_cells;  // only the sites within the force's range of a particle act on it
+  site_cells.build(sites, law.range());
   std::vector<Vec3> on_fluid(static_cast<std::size_t>(cm.n_fluid()));
   double volume = 0;
   for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
     Vec3 f{};
-    for (const Vec3& site : sites) {
-      const Vec3 d = s.xf[i] - site;
-      f += d * law.f_over_r(norm2(d));
-    }
+    site_cells.for_each_within(s.xf[i], law.range(), sites, [&](int, const Vec3& d, double r2) { f += d * law.f_over_r(r2); });
     on_fluid[i - cm.fluid.begin] = f;
     volume += s.mass[i] / s.rho[i];
   }
