@@ -16,6 +16,18 @@
 using namespace celldry;
 
 namespace {
+/// The coarse apple's fresh state under `sets`, run until steady or its step budget.
+Simulation fresh_apple(const std::vector<std::string>& sets, RunOutcome* outcome = nullptr) {
+  Model m;
+  State s;
+  initialise(load_params("apple", sets), Resolution::Coarse, m, s);
+  Simulation sim(m, s);
+  sim.set_moisture(1.0);
+  const RunOutcome out = sim.run_to_steady();
+  if (outcome) *outcome = out;
+  return sim;
+}
+
 SeriesResult series(const std::vector<std::string>& sets) {
   Model m;
   State s;
@@ -82,13 +94,7 @@ TEST(FluidDensity, TheFluidSideErrorOfTheLiteralReadingIsTheSphForceThatReachesT
   // the upper half of the fluid balances the SPH pressure force across the plane, and both fall
   // short of P pi R_f^2 by about a quarter (measured -0.245; docs/model-choices.md, "How the
   // turgor reaches the wall": 0.755 in celldry 0.1.0)
-  Model m;
-  State s;
-  initialise(load_params("apple", {"coupling.turgor_load=fluid_particles", "numerics.max_steps=40000"}), Resolution::Coarse,
-             m, s);
-  Simulation sim(m, s);
-  sim.set_moisture(1.0);
-  sim.run_to_steady();
+  const Simulation sim = fresh_apple({"coupling.turgor_load=fluid_particles", "numerics.max_steps=40000"});
   const WallGeometry wall = wall_geometry(sim.model(), sim.state(), 0);
   const FluidConsistency f = fluid_consistency(sim.model(), sim.state(), 0, wall);
   EXPECT_GT(f.bulk_pressure, 0.9 * sim.state().cells[0].turgor);
@@ -102,12 +108,9 @@ TEST(FluidDensity, TheFluidSideErrorOfTheLiteralReadingIsTheSphForceThatReachesT
 }
 
 TEST(FluidDensity, UnderTheWallTractionTheFluidCarriesNoPressureToPass) {
-  Model m;
-  State s;
-  initialise(load_params("apple"), Resolution::Coarse, m, s);
-  Simulation sim(m, s);
-  sim.set_moisture(1.0);
-  ASSERT_TRUE(sim.run_to_steady().steady);
+  RunOutcome outcome;
+  const Simulation sim = fresh_apple({}, &outcome);
+  ASSERT_TRUE(outcome.steady);
   const FluidConsistency f = fluid_consistency(sim.model(), sim.state(), 0, wall_geometry(sim.model(), sim.state(), 0));
   EXPECT_LT(std::abs(f.bulk_pressure), 1e-3 * sim.state().cells[0].turgor);
   EXPECT_TRUE(std::isnan(f.fluid_side_mce));

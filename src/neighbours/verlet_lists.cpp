@@ -100,10 +100,9 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
   slot_pairs(nf, L);
   // fluid -> site, site -> fluid, within each cell, over the force's range only (the pairs left
   // out contribute exactly zero)
-  // each cell's fluid particles against its points [first, first + count) of `points` within
-  // `reach` of the cell, into `rows` (system indices)
+  // each cell's fluid particles against the cell's range (range_of) of `points` within reach_of
+  // of it, appended to `rows` (system indices)
   const auto fluid_to_points = [&](const std::vector<Vec3>& points, auto&& range_of, auto&& reach_of) {
-    for (auto& r : rows) r.clear();
     for (const auto& c : cells) {
       const Range own_range = range_of(c);
       const double reach = reach_of(c);
@@ -115,24 +114,20 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
         L.site_cells.for_each_within(xf[i], reach, own, [&](int k, const Vec3&, double) { rows[i].push_back(k + point0); });
     }
   };
-  if (with_sites) {
+  for (auto& r : rows) r.clear();
+  if (with_sites)
     fluid_to_points(sites, [](const ListCell& c) { return c.sites; },
                     [&](const ListCell& c) { return c.site_range + skin_over_h * c.h; });
-  } else {
-    for (auto& r : rows) r.clear();
-  }
   flatten_rows(rows, L.fs_offset, L.fs);
   transpose(nf, L.fs_offset, L.fs, static_cast<int>(sites.size()), L.sf_offset, L.sf);
   nonempty_rows(L.fs_offset, L.fs_rows);
   nonempty_rows(L.sf_offset, L.sf_rows);
   // fluid -> wall particle, within each cell, over the kernel's support
+  for (auto& r : rows) r.clear();
   L.kernel_walls = with_kernel_walls;
-  if (with_kernel_walls) {
+  if (with_kernel_walls)
     fluid_to_points(xw, [](const ListCell& c) { return c.wall; },
                     [&](const ListCell& c) { return 2.0 * c.h + skin_over_h * c.h; });
-  } else {
-    for (auto& r : rows) r.clear();
-  }
   flatten_rows(rows, L.fk_offset, L.fk);
 }
 

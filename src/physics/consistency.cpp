@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 
 #include "analysis/metrics.hpp"
 #include "neighbours/cell_list.hpp"
+#include "physics/forces.hpp"
 #include "physics/pressure.hpp"
 #include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
@@ -55,12 +57,10 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
     out.bulk_pressure = pressure / out.bulk_particles;
   }
   // the wall's force on every fluid particle: every site of the cell (its wall particles, then its
-  // bond midpoints), by the wall-fluid law now
-  std::vector<Vec3> sites;
-  for (int v = cm.wall.begin; v < cm.wall.end; ++v) sites.push_back(s.xw[v]);
-  if (m.virtual_sites)
-    for (int k = cm.bonds.begin; k < cm.bonds.end; ++k)
-      sites.push_back((s.xw[m.top.bonds[k][0]] + s.xw[m.top.bonds[k][1]]) * 0.5);
+  // bond midpoints, as the force computation places them), by the wall-fluid law now
+  std::vector<Vec3> system_sites;
+  update_sites(m, s, system_sites);
+  const std::span<const Vec3> sites(system_sites.data() + cm.sites.begin, static_cast<std::size_t>(cm.sites.size()));
   const law::WallFluidLJ law = wall_fluid_now(cm, s.cells[cell].h);
   CellList site_cells;  // only the sites within the force's range of a particle act on it
   site_cells.build(sites, law.range());

@@ -21,11 +21,9 @@ struct Sums {
 Sums sums(std::span<const Vec3> x, const CellList& fluid_cells, const CellList& wall_cells, std::span<const Vec3> xw,
           std::span<const Vec3> normal, double h, double volume) {
   Sums out{std::vector<double>(x.size()), std::vector<Vec3>(x.size())};
-  std::vector<int> near;
+  std::vector<int> scratch;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    near.clear();
-    wall_cells.for_each_within(x[i], 2.0 * h, xw, [&](int k, const Vec3&, double) { near.push_back(k); });
-    const WallPlane plane = nearest_wall_plane(x[i], near, xw.data(), normal.data(), h);
+    const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, h, scratch);
     double c = SummationDensity::self(volume, x[i], plane, h);
     Vec3 g{};
     const auto add_gradient = [&](const Vec3& r, double factor) {  // factor x the gradient of W(|r|), r = x_i - y
@@ -63,14 +61,6 @@ void deviations(const std::vector<double>& c, double& rms, double& worst) {
 
 }  // namespace
 
-std::vector<double> concentration(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
-                                  double h, double volume) {
-  CellList fluid_cells, wall_cells;
-  fluid_cells.build(x, 2.0 * h);
-  wall_cells.build(xw, 2.0 * h);
-  return sums(x, fluid_cells, wall_cells, xw, normal, h, volume).c;
-}
-
 PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
                          double volume, double gap, int iterations) {
   PackingResult res;
@@ -80,13 +70,12 @@ PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::sp
   // the shift -D grad C, D = 0.1 h^2 (stable for the cubic spline at h/spacing about 1), each
   // shift capped at a tenth of the spacing
   const double D = 0.1 * h * h, cap = 0.1 * spacing;
-  std::vector<int> near;
+  std::vector<int> scratch;
   for (int it = 0; it <= iterations; ++it) {
     fluid_cells.build(x, 2.0 * h);
     const Sums s = sums(x, fluid_cells, wall_cells, xw, normal, h, volume);
     if (it == 0) deviations(s.c, res.rms_deviation_start, res.max_deviation_start);
     deviations(s.c, res.rms_deviation, res.max_deviation);
-    res.iterations = it;
     if (it == iterations) break;
     for (std::size_t i = 0; i < x.size(); ++i) {
       Vec3 shift = s.grad[i] * -D;
@@ -94,9 +83,7 @@ PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::sp
       if (len > cap) shift = shift * (cap / len);
       x[i] += shift;
       // no closer than `gap` to the wall's tangent plane at the nearest wall point
-      near.clear();
-      wall_cells.for_each_within(x[i], 2.0 * h, xw, [&](int k, const Vec3&, double) { near.push_back(k); });
-      const WallPlane plane = nearest_wall_plane(x[i], near, xw.data(), normal.data(), h);
+      const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, h, scratch);
       if (plane.found && dot(plane.point - x[i], plane.normal) < gap)
         x[i] -= plane.normal * (gap - dot(plane.point - x[i], plane.normal));
     }

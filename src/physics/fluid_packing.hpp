@@ -6,7 +6,6 @@
 // concentration, with the images across the wall that the summation density uses
 // (law::SummationDensity).
 #pragma once
-#include <array>
 #include <span>
 #include <vector>
 
@@ -15,7 +14,6 @@
 namespace celldry::law {
 
 struct PackingResult {
-  int iterations = 0;
   double rms_deviation = 0, max_deviation = 0;  // relative, of the concentration from its mean, at the end
   double rms_deviation_start = 0, max_deviation_start = 0;
 };
@@ -27,9 +25,5 @@ struct PackingResult {
 /// Serial and deterministic.
 PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
                          double volume, double gap, int iterations);
-
-/// The concentration V sum_j W_ij of every point, the images included (for the packing's test).
-std::vector<double> concentration(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
-                                  double h, double volume);
 
 }  // namespace celldry::law

@@ -155,9 +155,7 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
   const auto& top = m.top;
 #pragma omp for schedule(static) nowait
   for (int v = 0; v < nv; ++v)
-    w.wall_normal[v] = law::vertex_normal(s.xw.data(), top.triangles,
-                                          std::span<const int>(top.vertex_tri.data() + top.vertex_tri_offset[v],
-                                                               top.vertex_tri.data() + top.vertex_tri_offset[v + 1]));
+    w.wall_normal[v] = law::vertex_normal(s.xw.data(), top, v);
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i)

@@ -33,11 +33,7 @@ std::vector<Vec3> site_positions(const Model& m, const State& s) {
 /// with the images across each particle's wall plane from every wall particle of its cell.
 std::vector<double> summation_densities(const Model& m, const State& s) {
   std::vector<double> rho(s.xf.size());
-  std::vector<Vec3> normal(s.xw.size());
-  for (int v = 0; v < s.n_wall(); ++v)
-    normal[v] = law::vertex_normal(s.xw.data(), m.top.triangles,
-                                   std::vector<int>(m.top.vertex_tri.begin() + m.top.vertex_tri_offset[v],
-                                                    m.top.vertex_tri.begin() + m.top.vertex_tri_offset[v + 1]));
+  const std::vector<Vec3> normal = law::vertex_normals(s.xw, m.top);
   for (int c = 0; c < m.n_cells(); ++c) {
     const CellModel& cell = m.cells[c];
     const double h = s.cells[c].h;

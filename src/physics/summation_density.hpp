@@ -18,7 +18,9 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "neighbours/cell_list.hpp"
 #include "physics/sph_kernel.hpp"
+#include "state/state.hpp"
 
 namespace celldry::law {
 
@@ -47,16 +49,27 @@ WallPlane nearest_wall_plane(const Vec3& x, const Indices& candidates, const Vec
   return nearest < 0 ? WallPlane{} : WallPlane{xw[nearest], normal[nearest], true};
 }
 
-/// The unit outward normal at a wall particle: the sum of the area vectors of its triangles
-/// (`tris`, counter-clockwise from outside, in increasing order), normalised.
-template <class Triangles, class Indices>
-Vec3 vertex_normal(const Vec3* xw, const Triangles& triangles, const Indices& tris) {
+/// nearest_wall_plane among the wall particles that `wall_cells` (a cell list of xw, cells of at
+/// least 2h) finds within 2h of x; `scratch` holds them.
+WallPlane nearest_wall_plane(const Vec3& x, const CellList& wall_cells, std::span<const Vec3> xw,
+                             std::span<const Vec3> normal, double h, std::vector<int>& scratch);
+
+/// The unit outward normal at wall particle v: the sum of the area vectors of its triangles
+/// (top.vertex_tri, counter-clockwise from outside, in increasing order), normalised.
+inline Vec3 vertex_normal(const Vec3* xw, const WallTopology& top, int v) {
   Vec3 sum{};
-  for (const int t : tris) {
-    const auto& tri = triangles[t];
+  for (int e = top.vertex_tri_offset[v]; e < top.vertex_tri_offset[v + 1]; ++e) {
+    const auto& tri = top.triangles[top.vertex_tri[e]];
     sum += cross(xw[tri[1]] - xw[tri[0]], xw[tri[2]] - xw[tri[0]]);
   }
   return sum / norm(sum);
+}
+
+/// vertex_normal of every wall particle.
+inline std::vector<Vec3> vertex_normals(const std::vector<Vec3>& xw, const WallTopology& top) {
+  std::vector<Vec3> out(xw.size());
+  for (std::size_t v = 0; v < xw.size(); ++v) out[v] = vertex_normal(xw.data(), top, static_cast<int>(v));
+  return out;
 }
 
 struct SummationDensity {

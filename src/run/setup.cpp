@@ -87,11 +87,8 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   s.vf.assign(s.xf.size(), Vec3{});
   s.rho.assign(s.xf.size(), p.density);
   s.mass.assign(s.xf.size(), c.fluid_mass0);
-  std::vector<Vec3> normal(s.xw.size());
-  for (std::size_t v = 0; v < s.xw.size(); ++v)
-    normal[v] = law::vertex_normal(s.xw.data(), b.top.triangles,
-                                   std::vector<int>(b.top.vertex_tri.begin() + b.top.vertex_tri_offset[v],
-                                                    b.top.vertex_tri.begin() + b.top.vertex_tri_offset[v + 1]));
+  const std::vector<Vec3> normal =
+      p.fluid_packing > 0 || p.density_method == DensityMethod::summation ? law::vertex_normals(s.xw, b.top) : std::vector<Vec3>{};
   if (p.fluid_packing > 0) {
     // kept at least half the gap from the wall (the images hold them near the gap itself)
     const auto packing = law::pack_fluid(s.xf, s.xw, normal, c.h0, lat.volume_per_particle,
