@@ -109,6 +109,19 @@ TEST(Config, RefusesUnknownKeyWithSuggestion) {
 TEST(Config, RefusesContradictoryTurgorAndOsmoticPotential) {
   const std::string msg = refusal([] { load_params("apple", {"cell.turgor_kpa=150"}); });
   EXPECT_NE(msg.find("cell.osmotic_potential_kpa"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("coupling.pressure_boundary = mirror"), std::string::npos) << msg;
+  // an osmotic offset is allowed where the fluid passes the pressure to the wall, up to the wall's
+  // limit pressure (apple: 1784.7 kPa)
+  const std::vector<std::string> mirror = {"fluid.density_method=summation", "coupling.pressure_boundary=mirror"};
+  auto with = [&](const std::string& osmotic) {
+    auto sets = mirror;
+    sets.push_back("cell.osmotic_potential_kpa=" + osmotic);
+    return refusal([&] { load_params("apple", sets); });
+  };
+  EXPECT_EQ(with("-300"), "");
+  const std::string above = with("-1800");
+  EXPECT_NE(above.find("limit pressure"), std::string::npos) << above;
+  EXPECT_NE(above.find("-1800"), std::string::npos) << above;
 }
 
 TEST(Config, RefusesTurgorAboveWallLimitPressure) {
@@ -170,7 +183,9 @@ TEST(Config, EveryOptionNameParsesBackToItsValue) {
     if (s.kind != ParamSpec::Kind::Option) continue;
     ASSERT_FALSE(s.choices.empty()) << s.key;
     for (const auto& name : s.choices) {
-      Params p = load_params("apple", {s.key + "=" + name});
+      std::vector<std::string> sets = {s.key + "=" + name};
+      if (s.key == "coupling.pressure_boundary") sets.emplace_back("fluid.density_method=summation");  // mirror needs it
+      Params p = load_params("apple", sets);
       EXPECT_EQ(s.get_text(p), name) << s.key;
       EXPECT_EQ(params_to_json(p)[s.key], name) << s.key;
     }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "config/params.hpp"
 #include "physics/consistency.hpp"
@@ -114,4 +115,62 @@ TEST(FluidDensity, UnderTheWallTractionTheFluidCarriesNoPressureToPass) {
   const FluidConsistency f = fluid_consistency(sim.model(), sim.state(), 0, wall_geometry(sim.model(), sim.state(), 0));
   EXPECT_LT(std::abs(f.bulk_pressure), 1e-3 * sim.state().cells[0].turgor);
   EXPECT_TRUE(std::isnan(f.fluid_side_mce));
+}
+
+namespace {
+/// The options under which the fluid passes its pressure to the wall (docs/model.md 4.8).
+std::vector<std::string> passing(std::vector<std::string> sets) {
+  for (const char* s : {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                        "coupling.pressure_boundary=mirror", "fluid.renormalised_pressure_gradient=true"})
+    sets.emplace_back(s);
+  return sets;
+}
+
+/// P(lambda) = 2 G t0 (1 - lambda^-6) / (lambda R0) of the stiff-bond membrane, solved for lambda.
+double membrane_stretch(const Params& p, double pressure) {
+  double lo = 1.0, hi = std::pow(7.0, 1.0 / 6.0);
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double P = 2.0 * p.shear_modulus * p.wall_thickness * (1.0 - std::pow(mid, -6.0)) / (mid * p.radius);
+    (P < pressure ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+TEST(FluidDensity, TheMirrorBoundaryPassesTheLiteralReadingsPressureToTheWall) {
+  // the literal reading with the mirror images and the renormalised gradient (coarse apple, 40000
+  // steps; the fluid keeps moving at a few mm/s, so no steady state is declared): the wall's
+  // tension carries P pi R^2 to a few per cent (measured -0.6% with the fluid's radius, -2.1%
+  // with the wall's), against -22% without them (docs/model-choices.md)
+  const Simulation sim = fresh_apple(passing({"coupling.turgor_load=fluid_particles", "numerics.max_steps=40000"}));
+  const Consistency c = model_consistency(sim.model(), sim.state(), 0);
+  EXPECT_NEAR(c.mce, 0.0, 0.03);
+  EXPECT_NEAR(c.mce_wall_radius, 0.0, 0.04);
+  const FluidConsistency f = fluid_consistency(sim.model(), sim.state(), 0, wall_geometry(sim.model(), sim.state(), 0));
+  EXPECT_GT(f.bulk_pressure, 0.95 * sim.state().cells[0].turgor);
+  EXPECT_NEAR(f.fluid_side_mce, 0.0, 0.05);
+}
+
+TEST(FluidDensity, AnOsmoticOffsetReachesTheWallThroughTheFluid) {
+  // Pi = -1.5 P_T under the wall traction: the steady pressure is -Pi = 300 kPa, the traction
+  // applies P_T = 200 kPa and the fluid must pass the other 100 kPa to the wall through the mirror
+  // images. The radius then grows from its Pi = -P_T value as the membrane law says it grows
+  // from 200 to 300 kPa (coarse apple, until steady or 60000 steps)
+  RunOutcome at_turgor, offset;
+  const Simulation base = fresh_apple(passing({"numerics.max_steps=60000"}), &at_turgor);
+  const Simulation sim = fresh_apple(passing({"cell.osmotic_potential_kpa=-300", "numerics.max_steps=60000"}), &offset);
+  const FluidConsistency f = fluid_consistency(sim.model(), sim.state(), 0, wall_geometry(sim.model(), sim.state(), 0));
+  EXPECT_NEAR(f.bulk_pressure / 100e3, 1.0, 0.01);  // the gauge pressure P - P_T
+  const double R0 = std::cbrt(wall_geometry(base.model(), base.state(), 0).volume);
+  const double R1 = std::cbrt(wall_geometry(sim.model(), sim.state(), 0).volume);
+  const Params& p = sim.model().cells[0].p;
+  const double want = membrane_stretch(p, 300e3) / membrane_stretch(p, 200e3) - 1.0;
+  EXPECT_NEAR((R1 / R0 - 1.0) / want, 1.0, 0.1) << "radius ratio " << R1 / R0 << ", membrane law " << 1.0 + want;
+  // the wall's tension carries the traction's P_T pi R^2 and what the fluid passes: the gauge
+  // pressure's (P - P_T) pi R^2 to a few per cent at this resolution (measured -3.4%)
+  const Consistency c = model_consistency(sim.model(), sim.state(), 0);
+  EXPECT_NEAR(c.pressure / 300e3, 1.0, 0.01);
+  const double area = std::numbers::pi * c.radius * c.radius, turgor = sim.state().cells[0].turgor;
+  EXPECT_NEAR((c.model_hoop - turgor * area) / ((c.pressure - turgor) * area), 1.0, 0.05);
 }

@@ -68,6 +68,7 @@ ForceSwitches only(const std::string& term) {
   sw.sph = term == "sph";
   sw.coupling = term == "wall-fluid";
   sw.transfer = term == "mass transfer";
+  sw.images = term == "wall images";
   sw.wall = true;
   sw.stiff = term == "stiff bond";
   sw.contraction = term == "contraction";
@@ -115,8 +116,10 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
   const ReferenceForces ref = reference_forces(sys.m, sys.s);
   const auto& s = sys.s;
   const int nf = s.n_fluid();
-  for (const std::string term : {"sph", "wall-fluid", "stiff bond", "contraction", "dashpot", "bending",
-                                 "turgor traction", "mass transfer"}) {
+  std::vector<std::string> terms = {"sph", "wall-fluid", "stiff bond", "contraction", "dashpot", "bending",
+                                    "turgor traction", "mass transfer"};
+  if (sys.m.p.pressure_boundary == PressureBoundary::mirror) terms.push_back("wall images");
+  for (const std::string& term : terms) {
     const std::string what = label + ", " + term;
     Workspace w;
     compute_forces(sys.m, s, w, only(term));
@@ -131,6 +134,13 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
       ASSERT_GT(fscale, 0.0) << what << ": no fluid particle within the wall-fluid range";
       expect_close(on_fluid, ref.coupling_on_fluid, [&](int) { return fscale; }, 1e-11, what + " on fluid");
       expect_close(w.fw, ref.coupling_on_wall, [&](int) { return wscale; }, 1e-11, what + " on wall");
+    } else if (term == "wall images") {
+      std::vector<Vec3> on_fluid(nf);
+      for (int i = 0; i < nf; ++i) on_fluid[i] = w.af[i] * s.mass[i];
+      const double fscale = largest(ref.images_on_fluid), wscale = largest(ref.images_on_wall);
+      ASSERT_GT(fscale, 0.0) << what << ": no fluid particle has an image";
+      expect_close(on_fluid, ref.images_on_fluid, [&](int) { return fscale; }, 1e-11, what + " on fluid");
+      expect_close(w.fw, ref.images_on_wall, [&](int) { return wscale; }, 1e-11, what + " on wall");
     } else if (term == "mass transfer") {
       const double mscale = largest(ref.transfer_dmass), dscale = largest(ref.transfer_drho);
       ASSERT_GT(mscale, 0.0) << what;
@@ -176,7 +186,15 @@ TEST(Reference, EveryKernelEqualsTheReferenceTermByTerm) {
 TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
   const KernelIsa before_isa = kernel_isa();
   const int before_threads = omp_get_max_threads();
-  for (const System& sys : systems({"fluid.density_method=summation"})) {
+  std::vector<System> all = systems({"fluid.density_method=summation"});
+  // and the wall's mirror images with the renormalised gradient (the images carry the gauge
+  // pressure of the perturbed densities)
+  for (System& sys : systems({"fluid.density_method=summation", "coupling.pressure_boundary=mirror",
+                              "fluid.renormalised_pressure_gradient=true"})) {
+    sys.name += ", mirror";
+    all.push_back(std::move(sys));
+  }
+  for (const System& sys : all) {
     const ReferenceForces ref = reference_forces(sys.m, sys.s);
     // the state is one where the images count: some particles lie within 2h of the wall
     int near_wall = 0;
@@ -205,20 +223,32 @@ TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
 // The reference implementation is itself checked where it can be: its internal forces cancel
 // (Newton's third law) and every term is present in the state the comparison uses.
 TEST(Reference, InternalForcesCancelAndNoTermIsZero) {
-  for (const System& sys : systems({})) {
+  std::vector<System> all = systems({});
+  for (System& sys : systems({"fluid.density_method=summation", "coupling.pressure_boundary=mirror",
+                              "fluid.renormalised_pressure_gradient=true"})) {
+    sys.name += ", mirror";
+    all.push_back(std::move(sys));
+  }
+  for (const System& sys : all) {
     const ReferenceForces r = reference_forces(sys.m, sys.s);
     Vec3 total{};
     double scale = 0;
     for (int i = 0; i < sys.s.n_fluid(); ++i) {
-      total += r.sph_acceleration[i] * sys.s.mass[i] + r.coupling_on_fluid[i];
-      scale += norm(r.sph_acceleration[i] * sys.s.mass[i]) + norm(r.coupling_on_fluid[i]);
+      total += r.sph_acceleration[i] * sys.s.mass[i] + r.coupling_on_fluid[i] + r.images_on_fluid[i];
+      scale += norm(r.sph_acceleration[i] * sys.s.mass[i]) + norm(r.coupling_on_fluid[i]) + norm(r.images_on_fluid[i]);
     }
     for (int i = 0; i < sys.s.n_wall(); ++i) {
-      total += r.coupling_on_wall[i] + r.stiff[i] + r.contraction[i] + r.dashpot[i] + r.bending[i];
+      total += r.coupling_on_wall[i] + r.images_on_wall[i] + r.stiff[i] + r.contraction[i] + r.dashpot[i] + r.bending[i];
       scale += norm(r.stiff[i]) + norm(r.contraction[i]) + norm(r.dashpot[i]) + norm(r.bending[i]);
     }
     EXPECT_LT(norm(total), 1e-12 * scale) << sys.name;
     for (const auto* term : {&r.stiff, &r.contraction, &r.dashpot, &r.bending, &r.traction, &r.coupling_on_wall})
       EXPECT_GT(largest(*term), 0.0) << sys.name;
+    if (sys.m.p.pressure_boundary == PressureBoundary::mirror) {
+      EXPECT_GT(largest(r.images_on_wall), 0.0) << sys.name;
+      double spread = 0;  // the gradient moments are computed, near 0.9 in the bulk
+      for (double g : r.gradient_moment) spread = std::max(spread, std::abs(g - 1.0));
+      EXPECT_GT(spread, 0.01) << sys.name;
+    }
   }
 }

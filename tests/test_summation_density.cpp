@@ -23,12 +23,15 @@ TEST(WallPlane, ImagesAreReflectionsAcrossTheTangentPlane) {
   EXPECT_DOUBLE_EQ(image.z, 1.75);
   EXPECT_EQ(plane.depth(Vec3{0, 0, 2}), 0.0);  // past the plane: its own image
   EXPECT_EQ(plane.image(Vec3{0, 0, 2}).z, 2.0);
-  // the nearest of several wall particles within 2h, the lower index on a tie
+  // the wall particles within 2h, weighted; walls facing each other: the nearest particle's plane,
+  // the lower index on a tie
   const std::vector<Vec3> xw{{0, 0, 5}, {0, 0, 1}, {0, 0, -1}};
   const std::vector<Vec3> n{{0, 0, 1}, {0, 0, 1}, {0, 0, -1}};
   const std::vector<int> all{2, 1, 0};
-  EXPECT_EQ(law::nearest_wall_plane(Vec3{}, all, xw.data(), n.data(), 1.0).point.z, 1.0);
-  EXPECT_FALSE(law::nearest_wall_plane(Vec3{}, all, xw.data(), n.data(), 0.4).found);
+  const law::WallPlane facing = law::nearest_wall_plane(Vec3{}, all, xw.data(), n.data(), nullptr, 1.0);
+  EXPECT_EQ(facing.point.z, 1.0);
+  EXPECT_EQ(facing.vertex, 1);
+  EXPECT_FALSE(law::nearest_wall_plane(Vec3{}, all, xw.data(), n.data(), nullptr, 0.4).found);
 }
 
 TEST(SummationDensity, TheOwnImageAddsTheKernelAtTwiceTheDepth) {
@@ -87,8 +90,9 @@ TEST(SummationDensity, MassesForTheDensityReachItEverywhere) {
 TEST(FluidPacking, FillsTheCellAndEvensTheConcentration) {
   // the coarse apple's clipped cubic lattice leaves gaps between its corners and the wall; packed,
   // the particles spread to the wall (the fluid's mass sum then fills nearly the whole sphere)
-  // and their concentration is more even (measured: rms deviation 0.110 -> 0.057 after 300
-  // iterations, mass sum / rho0 over the sphere 0.817 -> 0.975)
+  // and their concentration is more even (measured with the curved mirror: mass sum / rho0 over
+  // the sphere 0.817 -> 0.947 after 300 iterations; with a flat mirror at the nearest wall
+  // particle, celldry 0.6.0, 0.975: the masses made up for the lens its images missed)
   Params p = load_params("apple");
   p.density_method = DensityMethod::summation;
   const auto build = [&](int iterations) {
@@ -109,7 +113,7 @@ TEST(FluidPacking, FillsTheCellAndEvensTheConcentration) {
   EXPECT_LT(c.packing_rms_after, 0.7 * c.packing_rms_before);
   EXPECT_LT(c.packing_max_after, c.packing_max_before);
   EXPECT_LT(fill(m0, s0), 0.85);
-  EXPECT_GT(fill(m1, s1), 0.95);
+  EXPECT_GT(fill(m1, s1), 0.93);
   EXPECT_LT(fill(m1, s1), 1.0);
   // no particle left the cell, or came nearer to the wall than half the gap
   for (const Vec3& x : s1.xf) EXPECT_LT(norm(x), c.R0 - 0.5 * c.r0 + 1e-12);

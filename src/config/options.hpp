@@ -60,6 +60,11 @@ CELLDRY_OPTION_NAMES(SphPrecision, "double", "single");
 enum class DensityMethod { continuity, summation };
 CELLDRY_OPTION_NAMES(DensityMethod, "continuity", "summation");
 
+/// What the SPH pressure force sees at the wall: nothing (a half-empty kernel; the wall-fluid
+/// repulsion alone holds the fluid), or the mirror images of the particles across the wall.
+enum class PressureBoundary { none, mirror };
+CELLDRY_OPTION_NAMES(PressureBoundary, "none", "mirror");
+
 /// How a state reaches its steady state.
 enum class SteadyMethod { relaxation, dynamic };
 CELLDRY_OPTION_NAMES(SteadyMethod, "relaxation", "dynamic");

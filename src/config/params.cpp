@@ -364,10 +364,27 @@ void validate(const Params& p, const std::string& source) {
     throw InputError(fmt::format("{}: cell.contraction_a = {} exceeds cell.contraction_b = {}; allowed: a <= b "
                                  "(the target bond length L0'(1-(a/b)(1-X/X0)) must stay positive)",
                                  source, p.contraction_a, p.contraction_b));
-  if (std::abs(p.osmotic_potential + p.turgor) > 1e-9 * std::max(1.0, p.turgor))
-    throw InputError(fmt::format("{}: cell.osmotic_potential_kpa = {} is not allowed with cell.turgor_kpa = {}; "
-                                 "allowed: -turgor (the model's steady state needs P + Pi = 0 in every state)",
-                                 source, p.osmotic_potential / 1e3, p.turgor / 1e3));
+  // Pi != -P_T: the steady pressure P = -Pi differs from the turgor the wall traction or the
+  // repulsion's strength is set for, and the difference must reach the wall through the fluid,
+  // which only the mirror boundary delivers (docs/model.md 4.8)
+  if (std::abs(p.osmotic_potential + p.turgor) > 1e-9 * std::max(1.0, p.turgor)) {
+    if (p.pressure_boundary != PressureBoundary::mirror)
+      throw InputError(fmt::format("{}: cell.osmotic_potential_kpa = {} is not allowed with cell.turgor_kpa = {} and "
+                                   "coupling.pressure_boundary = {}; allowed: -turgor, or another value with "
+                                   "coupling.pressure_boundary = mirror (the steady pressure is then -Pi, and the fluid "
+                                   "must pass its difference from the turgor to the wall)",
+                                   source, p.osmotic_potential / 1e3, p.turgor / 1e3, option_name(p.pressure_boundary)));
+    if (-p.osmotic_potential >= pmax)
+      throw InputError(fmt::format("{}: cell.osmotic_potential_kpa = {} is not allowed (the steady pressure -Pi = {} kPa "
+                                   "has no inflated equilibrium above the wall's limit pressure {:.4g} kPa); allowed: "
+                                   "above {:.4g} kPa",
+                                   source, p.osmotic_potential / 1e3, -p.osmotic_potential / 1e3, pmax / 1e3, -pmax / 1e3));
+  }
+  if (p.pressure_boundary == PressureBoundary::mirror && p.density_method != DensityMethod::summation)
+    throw InputError(fmt::format("{}: coupling.pressure_boundary = mirror is not allowed with fluid.density_method = {}; "
+                                 "allowed: fluid.density_method = summation (the images' pressures need the densities "
+                                 "summed with the same images)",
+                                 source, option_name(p.density_method)));
   if (p.coarse_n_wall > p.n_wall)
     throw InputError(fmt::format("{}: numerics.coarse_n_wall = {} exceeds cell.n_wall = {}; allowed: <= cell.n_wall",
                                  source, p.coarse_n_wall, p.n_wall));

@@ -65,9 +65,20 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
   CellList site_cells;  // only the sites within the force's range of a particle act on it
   site_cells.build(sites, law.range());
   std::vector<Vec3> on_fluid(static_cast<std::size_t>(cm.n_fluid()));
+  // under coupling.pressure_boundary = mirror the wall also pushes through the images: their
+  // forces as the force computation gives them, with every other term switched off
+  std::vector<Vec3> image_force;
+  if (m.p.pressure_boundary == PressureBoundary::mirror && m.p.density_method == DensityMethod::summation) {
+    Workspace w;
+    ForceSwitches only_images;
+    only_images.sph = only_images.coupling = only_images.transfer = only_images.wall = false;
+    compute_forces(m, s, w, only_images);
+    image_force.resize(static_cast<std::size_t>(s.n_fluid()));
+    for (int i = 0; i < s.n_fluid(); ++i) image_force[i] = w.af[i] * s.mass[i];
+  }
   double volume = 0;
   for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
-    Vec3 f{};
+    Vec3 f = image_force.empty() ? Vec3{} : image_force[i];
     site_cells.for_each_within(s.xf[i], law.range(), sites, [&](int, const Vec3& d, double r2) { f += d * law.f_over_r(r2); });
     on_fluid[i - cm.fluid.begin] = f;
     volume += s.mass[i] / s.rho[i];

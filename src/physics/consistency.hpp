@@ -36,7 +36,8 @@ Consistency model_consistency(const Model& m, const State& s, int cell);
 /// pressure over the cut, p pi R_f^2 (R_f the fluid's volume-equivalent radius, p the bulk's mean
 /// pressure as the SPH force uses it: P - P_T under coupling.turgor_load = wall_traction, P in the
 /// literal reading). The push is the wall-fluid force of every wall site on the fluid particles
-/// above the plane, along the plane's normal, averaged over analysis.mce_planes planes.
+/// above the plane, and under coupling.pressure_boundary = mirror the force of their images,
+/// along the plane's normal, averaged over analysis.mce_planes planes.
 struct FluidConsistency {
   int bulk_particles = 0;
   double bulk_density = 0;            // mean density the model carries, of the bulk particles [kg/m^3]

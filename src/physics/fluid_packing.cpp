@@ -19,11 +19,11 @@ struct Sums {
 /// Each point's concentration C_i = V sum_j W_ij with the images across its wall plane
 /// (law::SummationDensity), and its gradient with respect to x_i.
 Sums sums(std::span<const Vec3> x, const CellList& fluid_cells, const CellList& wall_cells, std::span<const Vec3> xw,
-          std::span<const Vec3> normal, double h, double volume) {
+          std::span<const Vec3> normal, std::span<const double> curvature, double h, double volume) {
   Sums out{std::vector<double>(x.size()), std::vector<Vec3>(x.size())};
   std::vector<int> scratch;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, h, scratch);
+    const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, curvature, h, scratch);
     double c = SummationDensity::self(volume, x[i], plane, h);
     Vec3 g{};
     const auto add_gradient = [&](const Vec3& r, double factor) {  // factor x the gradient of W(|r|), r = x_i - y
@@ -31,12 +31,18 @@ Sums sums(std::span<const Vec3> x, const CellList& fluid_cells, const CellList& 
       if (d > 0) g += r * (factor * volume * CubicSpline::dW(d, h) / d);
     };
     // the own image moves with x_i, twice as fast along the normal: d|x_i - x_i'|/dx_i = 2 (x_i - x_i')/|x_i - x_i'|
-    if (plane.found) add_gradient(x[i] - plane.image(x[i]), 2.0);
+    if (plane.found) {
+      const Image own = plane.mirror(x[i]);
+      add_gradient(x[i] - own.x, 2.0 * own.weight);
+    }
     fluid_cells.for_each_within(x[i], 2.0 * h, x, [&](int j, const Vec3& r, double r2) {
       if (static_cast<std::size_t>(j) == i) return;
       c += volume * SummationDensity::weight(CubicSpline::W(std::sqrt(r2), h), x[i], x[j], plane, h);
       add_gradient(r, 1.0);
-      if (plane.found) add_gradient(x[i] - plane.image(x[j]), 1.0);
+      if (plane.found) {
+        const Image im = plane.mirror(x[j]);
+        add_gradient(x[i] - im.x, im.weight);
+      }
     });
     out.c[i] = c;
     out.grad[i] = g;
@@ -61,7 +67,8 @@ void deviations(const std::vector<double>& c, double& rms, double& worst) {
 
 }  // namespace
 
-PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
+PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal,
+                         std::span<const double> curvature, double h,
                          double volume, double gap, int iterations) {
   PackingResult res;
   CellList fluid_cells, wall_cells;
@@ -73,7 +80,7 @@ PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::sp
   std::vector<int> scratch;
   for (int it = 0; it <= iterations; ++it) {
     fluid_cells.build(x, 2.0 * h);
-    const Sums s = sums(x, fluid_cells, wall_cells, xw, normal, h, volume);
+    const Sums s = sums(x, fluid_cells, wall_cells, xw, normal, curvature, h, volume);
     if (it == 0) deviations(s.c, res.rms_deviation_start, res.max_deviation_start);
     deviations(s.c, res.rms_deviation, res.max_deviation);
     if (it == iterations) break;
@@ -83,9 +90,8 @@ PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::sp
       if (len > cap) shift = shift * (cap / len);
       x[i] += shift;
       // no closer than `gap` to the wall's tangent plane at the nearest wall point
-      const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, h, scratch);
-      if (plane.found && dot(plane.point - x[i], plane.normal) < gap)
-        x[i] -= plane.normal * (gap - dot(plane.point - x[i], plane.normal));
+      const WallPlane plane = nearest_wall_plane(x[i], wall_cells, xw, normal, curvature, h, scratch);
+      if (plane.found && plane.signed_depth(x[i]) < gap) x[i] -= plane.normal * (gap - plane.signed_depth(x[i]));
     }
   }
   return res;

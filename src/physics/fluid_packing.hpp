@@ -19,11 +19,12 @@ struct PackingResult {
 };
 
 /// Moves the fluid points x (each of volume `volume`, smoothing length h) inside the closed wall
-/// (points xw, unit outward normals, fixed) towards a uniform concentration C_i = V sum_j W_ij
-/// (the images included; its level is the points' number over the cell's volume, not necessarily
-/// 1), keeping every point at least `gap` from the tangent plane of its nearest wall point.
+/// (points xw, unit outward normals and curvatures, fixed) towards a uniform concentration
+/// C_i = V sum_j W_ij (the images included; its level is the points' number over the cell's
+/// volume, not necessarily 1), keeping every point at least `gap` inside its wall mirror.
 /// Serial and deterministic.
-PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal, double h,
+PackingResult pack_fluid(std::vector<Vec3>& x, std::span<const Vec3> xw, std::span<const Vec3> normal,
+                         std::span<const double> curvature, double h,
                          double volume, double gap, int iterations);
 
 }  // namespace celldry::law

@@ -22,10 +22,11 @@ using WallBatch = simd::Batch<double, kWallLanes, Isa>;
 constexpr int kW = kWallLanes;
 
 /// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and each
-/// particle's record for the SPH pairs (P/rho^2 and 1/rho among its fields).
+/// particle's record for the SPH pairs (P/rho^2, divided by the gradient moment gamma_i under
+/// fluid.renormalised_pressure_gradient, and 1/rho among its fields).
 void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, const Team& team) {
   const bool single = sph && m.p.sph_precision == SphPrecision::single_precision;
-  const bool traction = m.p.turgor_load == TurgorLoad::wall_traction;
+  const bool traction = m.p.turgor_load == TurgorLoad::wall_traction, renormalised = m.p.renormalised_gradient;
   const double* const rho = fluid_density(m, s, w);
   for (int c = 0; c < m.n_cells(); ++c) {
     const law::TaitEos& eos = w.terms[c].eos;
@@ -35,14 +36,14 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, cons
     for (int i = first; i < last; ++i) {
       const double P = eos.pressure(rho[i], turgor) - gauge_offset;
       w.pressure[i] = P;
-      const double ir = 1.0 / rho[i];
+      const double ir = 1.0 / rho[i], a = renormalised ? P * ir * ir / w.gradient_moment[i] : P * ir * ir;
       if (single) {  // rounded to float from the double values
         const auto f = [](double x) { return static_cast<float>(x); };
-        w.fluid_record_single[i] = {{f(s.xf[i].x), f(s.xf[i].y), f(s.xf[i].z), f(P * ir * ir), f(s.vf[i].x),
+        w.fluid_record_single[i] = {{f(s.xf[i].x), f(s.xf[i].y), f(s.xf[i].z), f(a), f(s.vf[i].x),
                                      f(s.vf[i].y), f(s.vf[i].z), f(ir)}};
         w.mass_single[i] = f(s.mass[i]);
       } else if (sph) {
-        w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, P * ir * ir, s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
+        w.fluid_record[i] = {{s.xf[i].x, s.xf[i].y, s.xf[i].z, a, s.vf[i].x, s.vf[i].y, s.vf[i].z, ir}};
       }
     }
   }
@@ -451,7 +452,7 @@ void wall_vertices(const Model& m, const State& s, Workspace& w, const ImposedPr
                    const ForceSwitches& sw, int cell) {
   const auto& top = m.top;
   const CellModel& cm = m.cells[cell];
-  const bool sites = !w.fsite.empty();
+  const bool sites = !w.fsite.empty(), images = !w.fimage.empty();
   double pressure = imposed.active ? imposed.pressure : 0.0;
   if (sw.traction && m.p.turgor_load == TurgorLoad::wall_traction && s.n_fluid() > 0) pressure += s.cells[cell].turgor;
   const law::TurgorTraction traction{pressure};
@@ -459,6 +460,7 @@ void wall_vertices(const Model& m, const State& s, Workspace& w, const ImposedPr
 #pragma omp for schedule(static) nowait
   for (int i = first; i < last; ++i) {
     Vec3 f = sites ? w.fsite[i + site_shift] : Vec3{};
+    if (images) f += w.fimage[i];
     for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e)
       f += Vec3{w.edge_force[0][top.vertex_hinge_slot[e]], w.edge_force[1][top.vertex_hinge_slot[e]],
                 w.edge_force[2][top.vertex_hinge_slot[e]]};
@@ -559,6 +561,7 @@ void force_phases(const PhaseArgs& a, const Team& team) {
     team.sync();
   }
   if (a.sph) fluid_fluid(m, s, w, team);
+  if (a.images) wall_image_forces(m, s, w, team);
   lap(w.times.sph);
   if (a.coupling) wall_fluid(m, s, w, team);
   lap(w.times.coupling);

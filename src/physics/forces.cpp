@@ -19,6 +19,7 @@
 #include "physics/stiff_bond.hpp"
 #include "physics/summation_density.hpp"
 #include "physics/turgor_traction.hpp"
+#include "physics/wall_images.hpp"
 
 namespace celldry {
 namespace {
@@ -33,8 +34,10 @@ struct PhaseArgs {
   Workspace& w;
   const ForceSwitches& sw;
   const ImposedPressure& imposed;
-  bool sph, coupling, transfer;
+  bool sph, coupling, transfer, images;
 };
+
+void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team);
 
 // The force phases (force_kernels.inc), compiled three times: for baseline x86-64, for AVX2 and
 // for AVX-512 (the x86-64-v4 subset, 512-bit vectors preferred). The CPU, or CELLDRY_ISA, picks
@@ -154,13 +157,16 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
   const int n = s.n_fluid(), nv = s.n_wall(), G = L.lanes;
   const auto& top = m.top;
 #pragma omp for schedule(static) nowait
-  for (int v = 0; v < nv; ++v)
+  for (int v = 0; v < nv; ++v) {
     w.wall_normal[v] = law::vertex_normal(s.xw.data(), top, v);
+    w.wall_curvature[v] = law::vertex_curvature(s.xw.data(), top, v, w.wall_normal[v]);
+  }
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i)
     w.wall_plane[i] = law::nearest_wall_plane(s.xf[i], std::span<const int>(L.fk.data() + L.fk_offset[i], L.fk.data() + L.fk_offset[i + 1]),
-                                              s.xw.data(), w.wall_normal.data(), s.cells[m.fluid_cell[i]].h);
+                                              s.xw.data(), w.wall_normal.data(), w.wall_curvature.data(),
+                                              s.cells[m.fluid_cell[i]].h);
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
@@ -182,6 +188,149 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
     double sum = w.density[i];
     for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += w.ff_second_density[L.ff_second_pair[e]];
     w.density[i] = sum;
+  }
+  team.sync();
+}
+
+/// The pressure forces of the wall's mirror images (coupling.pressure_boundary = mirror,
+/// law::MirrorPressure) on every fluid particle, added to its acceleration, and their reactions on
+/// the wall particles (Workspace::fimage). Pair (i, j) of a row gives i's force from j's image
+/// across i's plane, its reaction going with j, and j's force from i's image across j's plane, its
+/// reaction going with i; each particle's own image too. The row adds its own shares in list order
+/// and leaves j's in the pair's slot, gathered by j in order, as the summed density does; then one
+/// thread shares each particle's reactions among the wall particles near it, in fluid order. So every sum
+/// has the same bits for any team size. Plain double code, compiled once for every instruction set.
+void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team) {
+  const auto& L = w.lists;
+  const int n = s.n_fluid(), G = L.lanes;
+  const std::vector<law::WallPlane>& plane = w.wall_plane;
+  // P_i / rho_i^2, as the SPH pair force uses it (divided by gamma_i when renormalised)
+  const bool renormalised = m.p.renormalised_gradient;
+  const auto a = [&](int i) {
+    const double ai = w.pressure[i] / (w.density[i] * w.density[i]);
+    return renormalised ? ai / w.gradient_moment[i] : ai;
+  };
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    const double h = s.cells[m.fluid_cell[i]].h;
+    const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
+    const law::WallPlane& pi = plane[i];
+    const double ai = a(i);
+    Vec3 force{}, reaction{};
+    if (pi.found) {
+      const law::Image own = pi.mirror(s.xf[i]);
+      const Vec3 f = law::MirrorPressure::force(s.mass[i], s.mass[i] * own.weight, ai, ai, s.xf[i], own.x, h);
+      force += f;
+      reaction -= f;
+    }
+    for (int k = 0; k < length; ++k) {
+      const int slot = base + k * G, j = L.ff_slot_j[slot];
+      const law::WallPlane& pj = plane[j];
+      Vec3 fj{}, rj{};
+      if ((pi.found || pj.found) && norm2(s.xf[i] - s.xf[j]) < 4.0 * h * h) {  // neighbours within 2h
+        const double aj = a(j);
+        if (pi.found) {  // i from j's image; the reaction with j (with i where j has no plane)
+          const law::Image im = pi.mirror(s.xf[j]);
+          const Vec3 f = law::MirrorPressure::force(s.mass[i], s.mass[j] * im.weight, ai, aj, s.xf[i], im.x, h);
+          force += f;
+          if (pj.found) rj -= f;
+          else reaction -= f;
+        }
+        if (pj.found) {  // j from i's image; the reaction with i (with j where i has no plane)
+          const law::Image im = pj.mirror(s.xf[i]);
+          const Vec3 f = law::MirrorPressure::force(s.mass[j], s.mass[i] * im.weight, aj, ai, s.xf[j], im.x, h);
+          fj += f;
+          if (pi.found) reaction -= f;
+          else rj -= f;
+        }
+      }
+      w.image_force_second[slot] = fj;
+      w.image_reaction_second[slot] = rj;
+    }
+    w.af[i] += force / s.mass[i];
+    w.image_reaction[i] = reaction;
+  }
+  team.sync();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    Vec3 force{}, reaction = w.image_reaction[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
+      force += w.image_force_second[L.ff_second_pair[e]];
+      reaction += w.image_reaction_second[L.ff_second_pair[e]];
+    }
+    w.af[i] += force / s.mass[i];
+    w.image_reaction[i] = reaction;
+  }
+  team.sync();
+  // each particle's reactions shared among the wall particles within 2h of it by the weights its
+  // mirror was taken with (law::nearest_wall_plane), so that they move continuously with it
+  if (team.rank == 0) {
+    std::fill(w.fimage.begin(), w.fimage.end(), Vec3{});
+    for (int i = 0; i < n; ++i) {
+      if (!plane[i].found) continue;
+      const double h = s.cells[m.fluid_cell[i]].h, support2 = 4.0 * h * h;
+      double total = 0;
+      for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) {
+        const double r2 = norm2(s.xw[L.fk[e]] - s.xf[i]);
+        if (r2 < support2) total += law::CubicSpline::W(std::sqrt(r2), h);
+      }
+      for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) {
+        const double r2 = norm2(s.xw[L.fk[e]] - s.xf[i]);
+        if (r2 < support2) w.fimage[L.fk[e]] += w.image_reaction[i] * (law::CubicSpline::W(std::sqrt(r2), h) / total);
+      }
+    }
+  }
+  team.sync();
+}
+
+/// Every fluid particle's kernel-gradient moment gamma_i (fluid.renormalised_pressure_gradient,
+/// law::gradient_moment over its neighbours within 2h, each of volume m_j/rho_j, and under
+/// coupling.pressure_boundary = mirror over its own and its neighbours' images across its mirror,
+/// their volumes scaled by the images' mass factors), in the pattern of the summed density: the
+/// row adds its pairs in list order and leaves the second particle's share in the pair's slot.
+void gradient_moments(const Model& m, const State& s, Workspace& w, bool images, const Team& team) {
+  const auto& L = w.lists;
+  const int n = s.n_fluid(), G = L.lanes;
+  const double* const rho = fluid_density(m, s, w);
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    const double h = s.cells[m.fluid_cell[i]].h, support2 = 4.0 * h * h;
+    const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
+    const double vi = s.mass[i] / rho[i];
+    const law::WallPlane* pi = images && w.wall_plane[i].found ? &w.wall_plane[i] : nullptr;
+    double sum = 0;
+    if (pi) {
+      const law::Image own = pi->mirror(s.xf[i]);
+      const double r = norm(s.xf[i] - own.x);
+      if (r > 0) sum += law::gradient_moment(vi * own.weight, r, h);
+    }
+    for (int k = 0; k < length; ++k) {
+      const int slot = base + k * G, j = L.ff_slot_j[slot];
+      const double r2 = norm2(s.xf[i] - s.xf[j]);
+      double second = 0;
+      if (r2 < support2) {
+        const double r = std::sqrt(r2), vj = s.mass[j] / rho[j];
+        sum += law::gradient_moment(vj, r, h);
+        second = law::gradient_moment(vi, r, h);
+        if (pi) {
+          const law::Image im = pi->mirror(s.xf[j]);
+          sum += law::gradient_moment(vj * im.weight, norm(s.xf[i] - im.x), h);
+        }
+        if (images && w.wall_plane[j].found) {
+          const law::Image im = w.wall_plane[j].mirror(s.xf[i]);
+          second += law::gradient_moment(vi * im.weight, norm(s.xf[j] - im.x), h);
+        }
+      }
+      w.ff_second_moment[slot] = second;
+    }
+    w.gradient_moment[i] = sum;
+  }
+  team.sync();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    double sum = w.gradient_moment[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += w.ff_second_moment[L.ff_second_pair[e]];
+    w.gradient_moment[i] = sum;
   }
   team.sync();
 }
@@ -221,6 +370,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   const bool sph = sw.sph && nf > 0, coupling = sw.coupling && nf > 0;
   const bool transfer = sw.transfer && any_transfer && nf > 0;
   const bool summation = m.p.density_method == DensityMethod::summation && nf > 0;
+  const bool images = summation && sw.images && m.p.pressure_boundary == PressureBoundary::mirror;
   auto& L = w.lists;
   auto& shared = w.team_shared;
   const bool leader = team.rank == 0;  // sizes the buffers and times the phases
@@ -264,7 +414,20 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
       w.density.resize(nf);
       w.wall_plane.resize(nf);
       w.wall_normal.resize(nv);
+      w.wall_curvature.resize(nv);
       w.ff_second_density.resize(L.ff_slot_j.size());
+    }
+    if (m.p.renormalised_gradient) {
+      w.gradient_moment.resize(nf);
+      w.ff_second_moment.resize(L.ff_slot_j.size());
+    }
+    if (images) {
+      w.image_force_second.resize(L.ff_slot_j.size());
+      w.image_reaction_second.resize(L.ff_slot_j.size());
+      w.image_reaction.resize(nf);
+      w.fimage.resize(nv);
+    } else {
+      w.fimage.clear();
     }
     prepare_sph_constants(m, s, w);
     if (sph && m.p.sph_precision == SphPrecision::single_precision) {
@@ -298,7 +461,12 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     summation_density(m, s, w, team);
     if (leader) w.times.sph += seconds_since(t_sum);
   }
-  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer};
+  if (m.p.renormalised_gradient && nf > 0) {
+    const auto t_moment = Clock::now();
+    gradient_moments(m, s, w, summation && m.p.pressure_boundary == PressureBoundary::mirror, team);
+    if (leader) w.times.sph += seconds_since(t_moment);
+  }
+  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images};
 #ifdef CELLDRY_HAVE_X86_KERNELS
   const KernelIsa isa = kernel_isa();
   const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases

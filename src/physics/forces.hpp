@@ -56,6 +56,7 @@ struct ForceSwitches {
   bool sph = true;         // fluid-fluid pressure, viscosity and continuity
   bool coupling = true;    // wall-fluid forces
   bool transfer = true;    // mass transfer across the wall
+  bool images = true;      // the wall's mirror images in the SPH pressure force (coupling.pressure_boundary)
   bool wall = true;        // every wall term below (false: none of them)
   bool stiff = true, contraction = true, dashpot = true, bending = true, traction = true;
 };
@@ -77,6 +78,15 @@ struct Workspace {
   std::vector<double> density, ff_second_density;
   std::vector<law::WallPlane> wall_plane;  // per fluid particle: the wall's plane its images use
   std::vector<Vec3> wall_normal;           // per wall particle: unit outward normal
+  std::vector<double> wall_curvature;      // per wall particle: mean curvature [1/m]
+  // coupling.pressure_boundary = mirror: per fluid-fluid pair slot of pair (i, j), the force on j
+  // from i's image and the reaction that goes with j's row (scratch); per fluid particle the
+  // reactions on its nearest wall particle (scratch); per wall particle the images' reactions [N]
+  std::vector<Vec3> image_force_second, image_reaction_second, image_reaction;
+  // fluid.renormalised_pressure_gradient: per fluid particle its gradient moment gamma_i, and per
+  // pair slot the pair's share of the second particle's (scratch)
+  std::vector<double> gradient_moment, ff_second_moment;
+  std::vector<Vec3> fimage;
   std::vector<FluidRecord> fluid_record;  // per fluid particle (double SPH)
   SphConstants<double> sph_double;        // per cell, for the double and single SPH kernels
   SphConstants<float> sph_single;

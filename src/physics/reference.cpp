@@ -9,6 +9,7 @@
 #include "physics/summation_density.hpp"
 #include "physics/terms.hpp"
 #include "physics/turgor_traction.hpp"
+#include "physics/wall_images.hpp"
 
 namespace celldry {
 
@@ -29,21 +30,29 @@ std::vector<Vec3> site_positions(const Model& m, const State& s) {
   return sites;
 }
 
-/// The summation density of every fluid particle: its own share, then every pair of its cell,
-/// with the images across each particle's wall plane from every wall particle of its cell.
-std::vector<double> summation_densities(const Model& m, const State& s) {
-  std::vector<double> rho(s.xf.size());
+/// Every fluid particle's wall mirror, from every wall particle of its cell.
+std::vector<law::WallPlane> wall_mirrors(const Model& m, const State& s) {
   const std::vector<Vec3> normal = law::vertex_normals(s.xw, m.top);
+  const std::vector<double> curvature = law::vertex_curvatures(s.xw, m.top, normal);
+  std::vector<law::WallPlane> plane(s.xf.size());
+  for (int c = 0; c < m.n_cells(); ++c) {
+    const CellModel& cell = m.cells[c];
+    std::vector<int> wall;
+    for (int v = cell.wall.begin; v < cell.wall.end; ++v) wall.push_back(v);
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
+      plane[i] = law::nearest_wall_plane(s.xf[i], wall, s.xw.data(), normal.data(), curvature.data(), s.cells[c].h);
+  }
+  return plane;
+}
+
+/// The summation density of every fluid particle: its own share, then every pair of its cell,
+/// with the images across each particle's wall mirror.
+std::vector<double> summation_densities(const Model& m, const State& s, const std::vector<law::WallPlane>& plane) {
+  std::vector<double> rho(s.xf.size());
   for (int c = 0; c < m.n_cells(); ++c) {
     const CellModel& cell = m.cells[c];
     const double h = s.cells[c].h;
-    std::vector<int> wall;
-    for (int v = cell.wall.begin; v < cell.wall.end; ++v) wall.push_back(v);
-    std::vector<law::WallPlane> plane(s.xf.size());
-    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) {
-      plane[i] = law::nearest_wall_plane(s.xf[i], wall, s.xw.data(), normal.data(), h);
-      rho[i] = law::SummationDensity::self(s.mass[i], s.xf[i], plane[i], h);
-    }
+    for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) rho[i] = law::SummationDensity::self(s.mass[i], s.xf[i], plane[i], h);
     for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
       for (int j = i + 1; j < cell.fluid.end; ++j) {
         const double W = law::CubicSpline::W(norm(s.xf[i] - s.xf[j]), h);
@@ -59,9 +68,11 @@ std::vector<double> summation_densities(const Model& m, const State& s) {
 ReferenceForces reference_forces(const Model& m, const State& state, const ImposedPressure& imposed) {
   // under summation the terms see the state with its summed densities
   State summed;
+  std::vector<law::WallPlane> mirror;
   if (m.p.density_method == DensityMethod::summation) {
     summed = state;
-    summed.rho = summation_densities(m, state);
+    mirror = wall_mirrors(m, state);
+    summed.rho = summation_densities(m, state, mirror);
   }
   const State& s = m.p.density_method == DensityMethod::summation ? summed : state;
   const int nf = s.n_fluid(), nv = s.n_wall();
@@ -73,10 +84,12 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
   r.sph_acceleration_scale.assign(nf, 0.0);
   r.sph_drho_scale.assign(nf, 0.0);
   r.coupling_on_fluid.assign(nf, Vec3{});
+  r.images_on_fluid.assign(nf, Vec3{});
+  r.gradient_moment.assign(nf, 1.0);
   r.transfer_dmass.assign(nf, 0.0);
   r.transfer_drho.assign(nf, 0.0);
   r.coupling_on_sites.assign(static_cast<std::size_t>(m.n_sites()), Vec3{});
-  for (auto* v : {&r.coupling_on_wall, &r.stiff, &r.contraction, &r.dashpot, &r.bending, &r.traction}) v->assign(nv, Vec3{});
+  for (auto* v : {&r.images_on_wall, &r.coupling_on_wall, &r.stiff, &r.contraction, &r.dashpot, &r.bending, &r.traction}) v->assign(nv, Vec3{});
   const std::vector<double> absolute = fluid_pressures(m, s);
   const std::vector<Vec3> sites = site_positions(m, s);
 
@@ -86,6 +99,27 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
     terms.wall_fluid = wall_fluid_now(cell, s.cells[c].h);
     const CellState& cs = s.cells[c];
     const double gauge = traction_load ? cs.turgor : 0.0;
+    // fluid.renormalised_pressure_gradient: every particle's gradient moment over every other
+    // particle of the cell within 2h, and over the images across its mirror under the mirror boundary
+    std::vector<double>& moment = r.gradient_moment;
+    const bool with_images = !mirror.empty() && m.p.pressure_boundary == PressureBoundary::mirror;
+    if (m.p.renormalised_gradient) {
+      const double h = cs.h;
+      for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) {
+        double sum = 0;
+        for (int j = cell.fluid.begin; j < cell.fluid.end; ++j) {
+          const double rij = norm(s.xf[i] - s.xf[j]), vj = s.mass[j] / s.rho[j];
+          if (j != i && rij >= 2.0 * h) continue;
+          if (j != i) sum += law::gradient_moment(vj, rij, h);
+          if (with_images && mirror[i].found) {
+            const law::Image im = mirror[i].mirror(s.xf[j]);
+            const double ri = norm(s.xf[i] - im.x);
+            if (ri > 0) sum += law::gradient_moment(vj * im.weight, ri, h);
+          }
+        }
+        moment[i] = sum;
+      }
+    }
     // SPH: every pair of the cell's fluid particles, i < j, by law::sph_pair
     const auto dW = kernel_of(s, c);
     const double two_mu = 2.0 * terms.viscosity;
@@ -95,7 +129,8 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
         const double r2 = norm2(d);
         if (!(r2 < dW.support2)) continue;
         const Vec3 v = s.vf[i] - s.vf[j];
-        const double pi = (absolute[i] - gauge) / (s.rho[i] * s.rho[i]), pj = (absolute[j] - gauge) / (s.rho[j] * s.rho[j]);
+        const double pi = (absolute[i] - gauge) / (s.rho[i] * s.rho[i]) / moment[i],
+                     pj = (absolute[j] - gauge) / (s.rho[j] * s.rho[j]) / moment[j];
         const auto rates = law::sph_pair(d.x, d.y, d.z, v.x, v.y, v.z, dW.over_r(r2), two_mu / s.rho[i], 1.0 / s.rho[j], pi, pj);
         const Vec3 C{rates.cx, rates.cy, rates.cz};
         r.sph_acceleration[i] += C * s.mass[j];
@@ -105,6 +140,31 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
         r.sph_acceleration_scale[i] += norm(C) * s.mass[j], r.sph_acceleration_scale[j] += norm(C) * s.mass[i];
         r.sph_drho_scale[i] += std::abs(rates.s) * s.mass[j], r.sph_drho_scale[j] += std::abs(rates.s) * s.mass[i];
       }
+    // the wall's mirror images (coupling.pressure_boundary = mirror): every particle of the cell
+    // against its own image and every other particle's image across its mirror, the reaction
+    // shared among the wall particles within 2h of the imaged particle (of the particle itself
+    // when the imaged one has no mirror) by their kernel weights
+    if (with_images) {
+      const double h = cs.h;
+      const auto a = [&](int i) { return (absolute[i] - gauge) / (s.rho[i] * s.rho[i]) / moment[i]; };
+      const auto react = [&](int k, const Vec3& f) {
+        double total = 0;
+        for (int v = cell.wall.begin; v < cell.wall.end; ++v) total += law::CubicSpline::W(norm(s.xw[v] - s.xf[k]), h);
+        for (int v = cell.wall.begin; v < cell.wall.end; ++v)
+          r.images_on_wall[v] -= f * (law::CubicSpline::W(norm(s.xw[v] - s.xf[k]), h) / total);
+      };
+      for (int i = cell.fluid.begin; i < cell.fluid.end; ++i) {
+        if (!mirror[i].found) continue;
+        for (int j = cell.fluid.begin; j < cell.fluid.end; ++j) {
+          if (j != i && !(norm2(s.xf[i] - s.xf[j]) < 4.0 * h * h)) continue;  // the neighbours within 2h
+          const law::Image im = mirror[i].mirror(s.xf[j]);
+          const Vec3 f = law::MirrorPressure::force(s.mass[i], s.mass[j] * im.weight, a(i), a(j), s.xf[i], im.x, h);
+          if (norm2(f) == 0.0) continue;
+          r.images_on_fluid[i] += f;
+          react(mirror[j].found ? j : i, f);
+        }
+      }
+    }
     // wall-fluid: every fluid particle of the cell against every site of the cell
     for (int i = cell.fluid.begin; i < cell.fluid.end; ++i)
       for (int k = cell.sites.begin; k < cell.sites.end; ++k) {

@@ -23,12 +23,15 @@ struct ReferenceForces {
   // rounding, for tolerances (the sums cancel, so the result itself can be much smaller)
   std::vector<double> sph_acceleration_scale, sph_drho_scale;
   std::vector<Vec3> coupling_on_fluid;  // wall-fluid force [N]
+  std::vector<Vec3> images_on_fluid;    // the wall's mirror images' pressure force [N]
+  std::vector<double> gradient_moment;  // gamma_i (1 unless fluid.renormalised_pressure_gradient)
   std::vector<double> transfer_dmass;   // mass transfer [kg/s]
   std::vector<double> transfer_drho;    // its share of the continuity equation [kg m^-3 s^-1]
   // per wall site (wall particles, then bond midpoints): the wall-fluid force [N]
   std::vector<Vec3> coupling_on_sites;
   // per wall particle [N]
   std::vector<Vec3> coupling_on_wall;   // the sites' wall-fluid forces, a midpoint's shared by its two ends
+  std::vector<Vec3> images_on_wall;     // the reactions of the mirror images' forces
   std::vector<Vec3> stiff, contraction, dashpot, bending, traction;
 };
 

@@ -30,19 +30,20 @@ std::vector<double> summation_density(std::span<const Vec3> x, std::span<const d
 }
 
 WallPlane nearest_wall_plane(const Vec3& x, const CellList& wall_cells, std::span<const Vec3> xw,
-                             std::span<const Vec3> normal, double h, std::vector<int>& scratch) {
+                             std::span<const Vec3> normal, std::span<const double> curvature, double h,
+                             std::vector<int>& scratch) {
   scratch.clear();
   wall_cells.for_each_within(x, 2.0 * h, xw, [&](int k, const Vec3&, double) { scratch.push_back(k); });
-  return nearest_wall_plane(x, scratch, xw.data(), normal.data(), h);
+  return nearest_wall_plane(x, scratch, xw.data(), normal.data(), curvature.empty() ? nullptr : curvature.data(), h);
 }
 
 std::vector<WallPlane> wall_planes(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
-                                   double h) {
+                                   std::span<const double> curvature, double h) {
   CellList cells;
   cells.build(xw, 2.0 * h);
   std::vector<WallPlane> planes(x.size());
   std::vector<int> scratch;
-  for (std::size_t i = 0; i < x.size(); ++i) planes[i] = nearest_wall_plane(x[i], cells, xw, normal, h, scratch);
+  for (std::size_t i = 0; i < x.size(); ++i) planes[i] = nearest_wall_plane(x[i], cells, xw, normal, curvature, h, scratch);
   return planes;
 }
 

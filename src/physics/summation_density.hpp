@@ -24,35 +24,101 @@
 
 namespace celldry::law {
 
-/// The wall's tangent plane at the wall particle nearest a fluid particle: a point on it, its unit
-/// outward normal; `found` false when no wall particle is within 2h (the kernel then reaches no
-/// wall, and there are no images).
+/// A particle's mirror image across the wall: its position, and the factor by which its mass is
+/// scaled (the Jacobian of the reflection: 1 across a plane).
+struct Image {
+  Vec3 x;
+  double weight = 1;
+};
+
+/// The wall's local mirror for a fluid particle: a point on the wall, the wall's unit outward
+/// normal and its mean curvature there (1/m, positive where the wall is convex, as a sphere seen
+/// from inside); `found` false when no wall particle is within 2h (the kernel then reaches no wall,
+/// and there are no images). With curvature k the mirror is the sphere of radius 1/|k| through the
+/// point (centre c = point - normal / k), and a particle at distance r from c has its image at
+/// 2/|k| - r along the same ray, its mass scaled by ((2/|k| - r)/r)^2 so that the image of a
+/// uniform fluid is uniform: a spherical shell of fluid inside the wall maps onto the shell outside
+/// it, and the kernel of a particle near a curved wall is complete to second order in h |k| (a flat
+/// mirror leaves a lens between the wall and its tangent plane, an error of first order). With
+/// k = 0 the mirror is the tangent plane.
 struct WallPlane {
   Vec3 point, normal;
   bool found = false;
-  /// How far x lies inside the plane (0 when on or past it).
-  double depth(const Vec3& x) const { return std::max(0.0, dot(point - x, normal)); }
-  /// x reflected across the plane (a point past it is its own image).
-  Vec3 image(const Vec3& x) const { return x + normal * (2.0 * depth(x)); }
+  int vertex = -1;       // the nearest wall particle (-1 when none)
+  double curvature = 0;  // 1/m
+  /// How far x lies inside the mirror (negative past it).
+  double signed_depth(const Vec3& x) const {
+    if (curvature == 0.0) return dot(point - x, normal);
+    const double radius = 1.0 / std::abs(curvature), r = norm(x - centre());
+    return curvature > 0 ? radius - r : r - radius;
+  }
+  /// How far x lies inside the mirror (0 when on or past it).
+  double depth(const Vec3& x) const { return std::max(0.0, signed_depth(x)); }
+  /// x reflected across the mirror, with its mass factor (a point past it is its own image).
+  Image mirror(const Vec3& x) const {
+    if (curvature == 0.0) return {x + normal * (2.0 * depth(x)), 1.0};
+    const Vec3 c = centre(), u = x - c;
+    const double radius = 1.0 / std::abs(curvature), r = norm(u);
+    if (!(curvature > 0 ? r < radius : r > radius) || !(r > 0)) return {x, 1.0};
+    const double ratio = (2.0 * radius - r) / r;
+    return {c + u * ratio, ratio * ratio};
+  }
+  Vec3 image(const Vec3& x) const { return mirror(x).x; }
+  Vec3 centre() const { return point - normal / curvature; }
 };
 
-/// The plane of particle x: at its nearest wall particle among `candidates` (indices into xw)
-/// within 2h, the lower index on a tie; n the unit outward normals of the wall particles.
+/// The mirror's curvature is kept within 1/(4h) in magnitude (a radius of at least 4h, so that
+/// every point within 2h of the wall has its image on the same side of the centre), and a
+/// curvature below 1e-9/h is taken as a plane.
+inline double mirror_curvature(double k, double h) {
+  const double cap = 0.25 / h;
+  if (std::abs(k) < 1e-9 / h) return 0.0;
+  return std::clamp(k, -cap, cap);
+}
+
+/// The wall's mirror at particle x, from the wall particles among `candidates` (indices into xw)
+/// within 2h, each with its unit outward normal n and curvature k (k null: planes): the normalised
+/// kernel-weighted sum of their normals, the kernel-weighted mean of their curvatures
+/// (law::mirror_curvature of it), and the point at x's kernel-weighted mean depth below their
+/// osculating spheres along that normal (the mean of their positions would lie inside a curved
+/// wall, by the sag of the wall over 2h). The weights W(|x - x_k|, h) vanish at 2h, so the mirror moves
+/// continuously with x (a plane at the nearest wall particle alone jumps where the nearest one
+/// changes, and the images' forces with it). Where the weighted normals cancel to less than half
+/// their weight (walls facing each other within 2h), the mirror is the nearest particle's tangent
+/// sphere alone. `vertex` is the nearest of them (the lower index on a tie).
 template <class Indices>
-WallPlane nearest_wall_plane(const Vec3& x, const Indices& candidates, const Vec3* xw, const Vec3* normal, double h) {
+WallPlane nearest_wall_plane(const Vec3& x, const Indices& candidates, const Vec3* xw, const Vec3* normal,
+                             const double* curvature, double h) {
   int nearest = -1;
-  double best = 4.0 * h * h;
-  for (const int k : candidates) {
-    const double r2 = norm2(xw[k] - x);
-    if (r2 < best || (r2 == best && nearest >= 0 && k < nearest)) best = r2, nearest = k;
+  double best = 4.0 * h * h, weight = 0, k = 0, depth = 0;
+  Vec3 direction{};
+  for (const int v : candidates) {
+    const Vec3 d = xw[v] - x;
+    const double r2 = norm2(d);
+    if (!(r2 < 4.0 * h * h)) continue;
+    const double wv = CubicSpline::W(std::sqrt(r2), h), kv = curvature ? curvature[v] : 0.0;
+    // x's depth below v's osculating sphere, to second order: the normal distance to v's tangent
+    // plane less the sphere's fall k t^2 / 2 over the tangential offset t
+    const double along = dot(normal[v], d);
+    depth += wv * (along - 0.5 * kv * (r2 - along * along));
+    weight += wv;
+    direction += normal[v] * wv;
+    k += kv * wv;
+    if (r2 < best || (r2 == best && nearest >= 0 && v < nearest)) best = r2, nearest = v;
   }
-  return nearest < 0 ? WallPlane{} : WallPlane{xw[nearest], normal[nearest], true};
+  if (nearest < 0 || !(weight > 0)) return WallPlane{};
+  // where the normals disagree (walls facing each other within 2h), the nearest particle's own
+  if (norm(direction) < 0.5 * weight)
+    return WallPlane{xw[nearest], normal[nearest], true, nearest, curvature ? mirror_curvature(curvature[nearest], h) : 0.0};
+  const Vec3 n = direction / norm(direction);
+  return WallPlane{x + n * (depth / weight), n, true, nearest, mirror_curvature(k / weight, h)};
 }
 
 /// nearest_wall_plane among the wall particles that `wall_cells` (a cell list of xw, cells of at
 /// least 2h) finds within 2h of x; `scratch` holds them.
 WallPlane nearest_wall_plane(const Vec3& x, const CellList& wall_cells, std::span<const Vec3> xw,
-                             std::span<const Vec3> normal, double h, std::vector<int>& scratch);
+                             std::span<const Vec3> normal, std::span<const double> curvature, double h,
+                             std::vector<int>& scratch);
 
 /// The unit outward normal at wall particle v: the sum of the area vectors of its triangles
 /// (top.vertex_tri, counter-clockwise from outside, in increasing order), normalised.
@@ -65,6 +131,30 @@ inline Vec3 vertex_normal(const Vec3* xw, const WallTopology& top, int v) {
   return sum / norm(sum);
 }
 
+/// The mean curvature at wall particle v (unit outward normal n): the mean over the corners u of
+/// its triangles of 2 n.(x_v - x_u) / |x_v - x_u|^2, the inverse radius of the sphere through x_u
+/// that touches the wall at x_v (exact on a sphere; positive where the wall is convex).
+inline double vertex_curvature(const Vec3* xw, const WallTopology& top, int v, const Vec3& n) {
+  double sum = 0;
+  int count = 0;
+  for (int e = top.vertex_tri_offset[v]; e < top.vertex_tri_offset[v + 1]; ++e)
+    for (const int u : top.triangles[top.vertex_tri[e]]) {
+      if (u == v) continue;
+      const Vec3 d = xw[v] - xw[u];
+      sum += 2.0 * dot(n, d) / norm2(d);
+      ++count;
+    }
+  return count > 0 ? sum / count : 0.0;
+}
+
+/// vertex_curvature of every wall particle.
+inline std::vector<double> vertex_curvatures(const std::vector<Vec3>& xw, const WallTopology& top,
+                                             const std::vector<Vec3>& normal) {
+  std::vector<double> out(xw.size());
+  for (std::size_t v = 0; v < xw.size(); ++v) out[v] = vertex_curvature(xw.data(), top, static_cast<int>(v), normal[v]);
+  return out;
+}
+
 /// vertex_normal of every wall particle.
 inline std::vector<Vec3> vertex_normals(const std::vector<Vec3>& xw, const WallTopology& top) {
   std::vector<Vec3> out(xw.size());
@@ -73,16 +163,22 @@ inline std::vector<Vec3> vertex_normals(const std::vector<Vec3>& xw, const WallT
 }
 
 struct SummationDensity {
-  /// Particle i's own share: m_i [W(0) + W(|x_i - x_i'|)].
+  /// Particle i's own share: m_i [W(0) + J W(|x_i - x_i'|)], J its image's mass factor.
   static double self(double mass, const Vec3& x, const WallPlane& plane, double h) {
     double w = CubicSpline::W(0.0, h);
-    if (plane.found) w += CubicSpline::W(2.0 * plane.depth(x), h);
+    if (plane.found) {
+      const Image im = plane.mirror(x);
+      w += im.weight * CubicSpline::W(norm(x - im.x), h);
+    }
     return mass * w;
   }
-  /// The kernel weight of neighbour j for particle i, W_ij = W(r_ij) known: W_ij + W(|x_i - x_j'|),
-  /// x_j' the image of x_j across i's plane.
+  /// The kernel weight of neighbour j for particle i, W_ij = W(r_ij) known: W_ij + J W(|x_i - x_j'|),
+  /// x_j' the image of x_j across i's mirror, J its mass factor. Only a neighbour within 2h has an
+  /// image for i (across a flat or convex mirror no other image comes within 2h).
   static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, double h) {
-    return plane_i.found ? W_ij + CubicSpline::W(norm(xi - plane_i.image(xj)), h) : W_ij;
+    if (!plane_i.found || W_ij == 0.0) return W_ij;
+    const Image im = plane_i.mirror(xj);
+    return W_ij + im.weight * CubicSpline::W(norm(xi - im.x), h);
   }
 };
 
@@ -94,7 +190,7 @@ std::vector<double> summation_density(std::span<const Vec3> x, std::span<const d
 /// The planes of every fluid point x against the wall particles xw (unit outward normals n),
 /// from a cell list of the wall.
 std::vector<WallPlane> wall_planes(std::span<const Vec3> x, std::span<const Vec3> xw, std::span<const Vec3> normal,
-                                   double h);
+                                   std::span<const double> curvature, double h);
 
 /// The masses for which the summation density of every point is rho0: starting from `mass`, the
 /// fixed point of m_i <- m_i rho0 / rho_i, iterated until max |rho_i / rho0 - 1| < tolerance or

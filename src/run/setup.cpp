@@ -24,7 +24,8 @@ bool is_system_key(const std::string& key) {
     if (key.rfind(prefix, 0) == 0) return true;
   for (const char* k : {"numerics.time_step_s", "numerics.neighbour_skin_over_h", "numerics.sph_precision",
                         "numerics.max_steps", "numerics.check_interval", "procedure.ramp_time_s",
-                        "coupling.turgor_load", "coupling.virtual_particles", "fluid.density_method"})
+                        "coupling.turgor_load", "coupling.virtual_particles", "coupling.pressure_boundary",
+                        "fluid.density_method", "fluid.renormalised_pressure_gradient"})
     if (key == k) return true;
   return false;
 }
@@ -89,9 +90,10 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   s.mass.assign(s.xf.size(), c.fluid_mass0);
   const std::vector<Vec3> normal =
       p.fluid_packing > 0 || p.density_method == DensityMethod::summation ? law::vertex_normals(s.xw, b.top) : std::vector<Vec3>{};
+  const std::vector<double> curvature = normal.empty() ? std::vector<double>{} : law::vertex_curvatures(s.xw, b.top, normal);
   if (p.fluid_packing > 0) {
     // kept at least half the gap from the wall (the images hold them near the gap itself)
-    const auto packing = law::pack_fluid(s.xf, s.xw, normal, c.h0, lat.volume_per_particle,
+    const auto packing = law::pack_fluid(s.xf, s.xw, normal, curvature, c.h0, lat.volume_per_particle,
                                          0.5 * p.gap_over_spacing * c.fluid_spacing, p.fluid_packing);
     c.packing_rms_before = packing.rms_deviation_start, c.packing_max_before = packing.max_deviation_start;
     c.packing_rms_after = packing.rms_deviation, c.packing_max_after = packing.max_deviation;
@@ -99,7 +101,7 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   if (p.density_method == DensityMethod::summation) {
     // the masses whose summation density is rho0 at every lattice point, so that the fluid starts
     // at the turgor; the planes as the force computation finds them (law::nearest_wall_plane)
-    const auto planes = law::wall_planes(s.xf, s.xw, normal, c.h0);
+    const auto planes = law::wall_planes(s.xf, s.xw, normal, curvature, c.h0);
     s.mass = law::masses_for_density(s.xf, std::move(s.mass), planes, c.h0, p.density, 1e-9, 1000);
     s.rho = law::summation_density(s.xf, s.mass, planes, c.h0);
   }
