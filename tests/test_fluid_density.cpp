@@ -141,8 +141,8 @@ double membrane_stretch(const Params& p, double pressure) {
 TEST(FluidDensity, TheMirrorBoundaryPassesTheLiteralReadingsPressureToTheWall) {
   // the literal reading with the mirror images and the renormalised gradient (coarse apple, 40000
   // steps; the fluid keeps moving at a few mm/s, so no steady state is declared): the wall's
-  // tension carries P pi R^2 to a few per cent (measured -0.6% with the fluid's radius, -2.1%
-  // with the wall's), against -22% without them (docs/model-choices.md)
+  // tension carries P pi R^2 to a few per cent (measured -1.2% with the fluid's radius, -2.7%
+  // with the wall's, the fluid side -2.1%), against -22% without them (docs/model-choices.md)
   const Simulation sim = fresh_apple(passing({"coupling.turgor_load=fluid_particles", "numerics.max_steps=40000"}));
   const Consistency c = model_consistency(sim.model(), sim.state(), 0);
   EXPECT_NEAR(c.mce, 0.0, 0.03);
