@@ -27,7 +27,7 @@ struct CubicSpline {
 };
 
 /// The kernel-gradient moment of one neighbour at distance r of volume V: V r |dW/dr| / 3. Summed
-/// over a particle's neighbours it is gamma_i = -(1/3) sum_j V_j (x_j - x_i) . grad_i W_ij, which
+/// over a particle's neighbours it is gamma_i = -(1/3) sum_j V_j (x_i - x_j) . grad_i W_ij, which
 /// is 1 for the continuous kernel and measures how much of a pressure difference the particle
 /// approximation passes (fluid.renormalised_pressure_gradient).
 inline double gradient_moment(double volume, double r, double h) { return volume * r * -CubicSpline::dW(r, h) / 3.0; }
