@@ -127,20 +127,18 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
       expect_close(w.af, ref.sph_acceleration, [&](int i) { return ref.sph_acceleration_scale[i]; }, sph_tol,
                    what + " acceleration");
       expect_close(w.drho, ref.sph_drho, [&](int i) { return ref.sph_drho_scale[i]; }, sph_tol, what + " drho/dt");
-    } else if (term == "wall-fluid") {
+    } else if (term == "wall-fluid" || term == "wall images") {
+      // a force between the fluid and the wall: on each fluid particle and on each wall particle
+      const bool coupling = term == "wall-fluid";
+      const std::vector<Vec3>& on_fluid_ref = coupling ? ref.coupling_on_fluid : ref.images_on_fluid;
+      const std::vector<Vec3>& on_wall_ref = coupling ? ref.coupling_on_wall : ref.images_on_wall;
       std::vector<Vec3> on_fluid(nf);
       for (int i = 0; i < nf; ++i) on_fluid[i] = w.af[i] * s.mass[i];
-      const double fscale = largest(ref.coupling_on_fluid), wscale = largest(ref.coupling_on_wall);
-      ASSERT_GT(fscale, 0.0) << what << ": no fluid particle within the wall-fluid range";
-      expect_close(on_fluid, ref.coupling_on_fluid, [&](int) { return fscale; }, 1e-11, what + " on fluid");
-      expect_close(w.fw, ref.coupling_on_wall, [&](int) { return wscale; }, 1e-11, what + " on wall");
-    } else if (term == "wall images") {
-      std::vector<Vec3> on_fluid(nf);
-      for (int i = 0; i < nf; ++i) on_fluid[i] = w.af[i] * s.mass[i];
-      const double fscale = largest(ref.images_on_fluid), wscale = largest(ref.images_on_wall);
-      ASSERT_GT(fscale, 0.0) << what << ": no fluid particle has an image";
-      expect_close(on_fluid, ref.images_on_fluid, [&](int) { return fscale; }, 1e-11, what + " on fluid");
-      expect_close(w.fw, ref.images_on_wall, [&](int) { return wscale; }, 1e-11, what + " on wall");
+      const double fscale = largest(on_fluid_ref), wscale = largest(on_wall_ref);
+      ASSERT_GT(fscale, 0.0) << what << (coupling ? ": no fluid particle within the wall-fluid range"
+                                                  : ": no fluid particle has an image");
+      expect_close(on_fluid, on_fluid_ref, [&](int) { return fscale; }, 1e-11, what + " on fluid");
+      expect_close(w.fw, on_wall_ref, [&](int) { return wscale; }, 1e-11, what + " on wall");
     } else if (term == "mass transfer") {
       const double mscale = largest(ref.transfer_dmass), dscale = largest(ref.transfer_drho);
       ASSERT_GT(mscale, 0.0) << what;

@@ -145,6 +145,14 @@ void prepare_sph_constants(const Model& m, const State& s, Workspace& w) {
   fill(w.sph_single);
 }
 
+/// `sum` plus the slots in which fluid particle i is its pair's second particle, added in list
+/// order: the second half of every sum in the slot pattern below.
+template <class T>
+T add_second_slots(T sum, const NeighbourLists& L, int i, const std::vector<T>& slots) {
+  for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += slots[L.ff_second_pair[e]];
+  return sum;
+}
+
 /// The summation density of every fluid particle (fluid.density_method = summation) from the
 /// fluid-fluid half lists, in the pattern of the SPH sums: each row adds its own share and its
 /// pairs' in list order and leaves m_i times j's weight of i in the pair's slot for the second
@@ -184,11 +192,7 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
   }
   team.sync();
 #pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i) {
-    double sum = w.density[i];
-    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += w.ff_second_density[L.ff_second_pair[e]];
-    w.density[i] = sum;
-  }
+  for (int i = 0; i < n; ++i) w.density[i] = add_second_slots(w.density[i], L, i, w.ff_second_density);
   team.sync();
 }
 
@@ -229,19 +233,20 @@ void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team&
       Vec3 fj{}, rj{};
       if ((pi.found || pj.found) && norm2(s.xf[i] - s.xf[j]) < 4.0 * h * h) {  // neighbours within 2h
         const double aj = a(j);
+        // the force on particle t from the image of particle o across t's mirror
+        const auto from_image = [&](int t, int o, const law::WallPlane& mirror_t, double at, double ao) {
+          const law::Image im = mirror_t.mirror(s.xf[o]);
+          return law::MirrorPressure::force(s.mass[t], s.mass[o] * im.weight, at, ao, s.xf[t], im.x, h);
+        };
         if (pi.found) {  // i from j's image; the reaction with j (with i where j has no plane)
-          const law::Image im = pi.mirror(s.xf[j]);
-          const Vec3 f = law::MirrorPressure::force(s.mass[i], s.mass[j] * im.weight, ai, aj, s.xf[i], im.x, h);
+          const Vec3 f = from_image(i, j, pi, ai, aj);
           force += f;
-          if (pj.found) rj -= f;
-          else reaction -= f;
+          (pj.found ? rj : reaction) -= f;
         }
         if (pj.found) {  // j from i's image; the reaction with i (with j where i has no plane)
-          const law::Image im = pj.mirror(s.xf[i]);
-          const Vec3 f = law::MirrorPressure::force(s.mass[j], s.mass[i] * im.weight, aj, ai, s.xf[j], im.x, h);
+          const Vec3 f = from_image(j, i, pj, aj, ai);
           fj += f;
-          if (pi.found) reaction -= f;
-          else rj -= f;
+          (pi.found ? reaction : rj) -= f;
         }
       }
       w.image_force_second[slot] = fj;
@@ -253,31 +258,27 @@ void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team&
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
-    Vec3 force{}, reaction = w.image_reaction[i];
-    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
-      force += w.image_force_second[L.ff_second_pair[e]];
-      reaction += w.image_reaction_second[L.ff_second_pair[e]];
-    }
-    w.af[i] += force / s.mass[i];
-    w.image_reaction[i] = reaction;
+    w.af[i] += add_second_slots(Vec3{}, L, i, w.image_force_second) / s.mass[i];
+    w.image_reaction[i] = add_second_slots(w.image_reaction[i], L, i, w.image_reaction_second);
   }
   team.sync();
   // each particle's reactions shared among the wall particles within 2h of it by the weights its
   // mirror was taken with (law::nearest_wall_plane), so that they move continuously with it
   if (team.rank == 0) {
     std::fill(w.fimage.begin(), w.fimage.end(), Vec3{});
+    std::vector<double> weight;  // of each wall particle in i's fluid-wall list (0 beyond 2h)
     for (int i = 0; i < n; ++i) {
       if (!plane[i].found) continue;
       const double h = s.cells[m.fluid_cell[i]].h, support2 = 4.0 * h * h;
+      const int first = L.fk_offset[i], count = L.fk_offset[i + 1] - first;
+      weight.assign(static_cast<std::size_t>(count), 0.0);
       double total = 0;
-      for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) {
-        const double r2 = norm2(s.xw[L.fk[e]] - s.xf[i]);
-        if (r2 < support2) total += law::CubicSpline::W(std::sqrt(r2), h);
+      for (int e = 0; e < count; ++e) {
+        const double r2 = norm2(s.xw[L.fk[first + e]] - s.xf[i]);
+        if (r2 < support2) total += weight[e] = law::CubicSpline::W(std::sqrt(r2), h);
       }
-      for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) {
-        const double r2 = norm2(s.xw[L.fk[e]] - s.xf[i]);
-        if (r2 < support2) w.fimage[L.fk[e]] += w.image_reaction[i] * (law::CubicSpline::W(std::sqrt(r2), h) / total);
-      }
+      for (int e = 0; e < count; ++e)
+        if (weight[e] != 0.0) w.fimage[L.fk[first + e]] += w.image_reaction[i] * (weight[e] / total);
     }
   }
   team.sync();
@@ -327,11 +328,7 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
   }
   team.sync();
 #pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i) {
-    double sum = w.gradient_moment[i];
-    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) sum += w.ff_second_moment[L.ff_second_pair[e]];
-    w.gradient_moment[i] = sum;
-  }
+  for (int i = 0; i < n; ++i) w.gradient_moment[i] = add_second_slots(w.gradient_moment[i], L, i, w.ff_second_moment);
   team.sync();
 }
 
@@ -370,7 +367,8 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   const bool sph = sw.sph && nf > 0, coupling = sw.coupling && nf > 0;
   const bool transfer = sw.transfer && any_transfer && nf > 0;
   const bool summation = m.p.density_method == DensityMethod::summation && nf > 0;
-  const bool images = summation && sw.images && m.p.pressure_boundary == PressureBoundary::mirror;
+  const bool mirror = summation && m.p.pressure_boundary == PressureBoundary::mirror;  // the images exist
+  const bool images = mirror && sw.images;  // and their forces act
   auto& L = w.lists;
   auto& shared = w.team_shared;
   const bool leader = team.rank == 0;  // sizes the buffers and times the phases
@@ -463,7 +461,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   }
   if (m.p.renormalised_gradient && nf > 0) {
     const auto t_moment = Clock::now();
-    gradient_moments(m, s, w, summation && m.p.pressure_boundary == PressureBoundary::mirror, team);
+    gradient_moments(m, s, w, mirror, team);
     if (leader) w.times.sph += seconds_since(t_moment);
   }
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images};

@@ -80,13 +80,13 @@ struct Workspace {
   std::vector<Vec3> wall_normal;           // per wall particle: unit outward normal
   std::vector<double> wall_curvature;      // per wall particle: mean curvature [1/m]
   // coupling.pressure_boundary = mirror: per fluid-fluid pair slot of pair (i, j), the force on j
-  // from i's image and the reaction that goes with j's row (scratch); per fluid particle the
-  // reactions on its nearest wall particle (scratch); per wall particle the images' reactions [N]
+  // from i's image and the reaction that goes with j (scratch); per fluid particle the reactions
+  // that go with it, shared among the wall particles near it (scratch)
   std::vector<Vec3> image_force_second, image_reaction_second, image_reaction;
   // fluid.renormalised_pressure_gradient: per fluid particle its gradient moment gamma_i, and per
   // pair slot the pair's share of the second particle's (scratch)
   std::vector<double> gradient_moment, ff_second_moment;
-  std::vector<Vec3> fimage;
+  std::vector<Vec3> fimage;  // per wall particle: the images' reactions [N] (empty without the mirror)
   std::vector<FluidRecord> fluid_record;  // per fluid particle (double SPH)
   SphConstants<double> sph_double;        // per cell, for the double and single SPH kernels
   SphConstants<float> sph_single;
