@@ -479,7 +479,9 @@ PYBIND11_MODULE(_celldry, mod) {
           py::dict d;
           d["name"] = cm.p.cell_name;
           d["x_over_x0"] = cs.x_over_x0;
-          d["turgor_pa"] = cs.turgor;
+          d["turgor_pa"] = cs.holds_water ? cs.traction : cs.turgor;  // now, during a ramp too
+          d["holds_water"] = cs.holds_water;
+          d["fluid_mass_factor"] = cs.mass_factor;
           d["osmotic_potential_pa"] = cs.osmotic;
           d["contraction_factor"] = cs.contraction_factor;
           d["smoothing_length_m"] = cs.h;

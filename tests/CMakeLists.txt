@@ -21,6 +21,7 @@ celldry_test(test_mass_transfer unit)
 celldry_test(test_fluid_consistency unit)
 celldry_test(test_summation_density unit)
 celldry_test(test_wall_images unit)
+celldry_test(test_water_loss unit)
 # the optimised kernels against the reference implementation
 celldry_test(test_reference unit)
 celldry_test(test_neighbours unit)

@@ -184,7 +184,8 @@ TEST(Config, EveryOptionNameParsesBackToItsValue) {
     ASSERT_FALSE(s.choices.empty()) << s.key;
     for (const auto& name : s.choices) {
       std::vector<std::string> sets = {s.key + "=" + name};
-      if (s.key == "coupling.pressure_boundary") sets.emplace_back("fluid.density_method=summation");  // mirror needs it
+      // the mirror and water-loss drying need the summed density
+      if (s.key == "coupling.pressure_boundary" || s.key == "procedure.drying") sets.emplace_back("fluid.density_method=summation");
       Params p = load_params("apple", sets);
       EXPECT_EQ(s.get_text(p), name) << s.key;
       EXPECT_EQ(params_to_json(p)[s.key], name) << s.key;

@@ -10,6 +10,7 @@
 #include "config/params.hpp"
 #include "physics/consistency.hpp"
 #include "physics/sph_fluid.hpp"
+#include "physics/water_loss.hpp"
 #include "run/simulation.hpp"
 #include "run/series.hpp"
 #include "run/setup.hpp"
@@ -128,7 +129,7 @@ std::vector<std::string> passing(std::vector<std::string> sets) {
 
 /// P(lambda) = 2 G t0 (1 - lambda^-6) / (lambda R0) of the stiff-bond membrane, solved for lambda.
 double membrane_stretch(const Params& p, double pressure) {
-  double lo = 1.0, hi = std::pow(7.0, 1.0 / 6.0);
+  double lo = 0.9, hi = std::pow(7.0, 1.0 / 6.0);
   for (int it = 0; it < 200; ++it) {
     const double mid = 0.5 * (lo + hi);
     const double P = 2.0 * p.shear_modulus * p.wall_thickness * (1.0 - std::pow(mid, -6.0)) / (mid * p.radius);
@@ -173,4 +174,45 @@ TEST(FluidDensity, AnOsmoticOffsetReachesTheWallThroughTheFluid) {
   EXPECT_NEAR(c.pressure / 300e3, 1.0, 0.01);
   const double area = std::numbers::pi * c.radius * c.radius, turgor = sim.state().cells[0].turgor;
   EXPECT_NEAR((c.model_hoop - turgor * area) / ((c.pressure - turgor) * area), 1.0, 0.05);
+}
+
+TEST(FluidDensity, UnderWaterLossTheTurgorIsWhatTheHeldFluidAndTheWallBalanceAt) {
+  // procedure.drying = water_loss, coarse apple, X/X0 = 0.97: the cell keeps 97% of its water,
+  // no contraction force and no mass transfer act, and the turgor is an output. A sphere of the
+  // membrane law around a fluid of that mass predicts it: the turgor P at which the wall's volume
+  // V_fresh (lambda(P) / lambda(P_T0))^3 holds the fluid-free layer plus M / rho(P). Measured
+  // 66.96 kPa, 0.9% below the prediction of 67.58 kPa (P falls 44.5 kPa per 1% of the water)
+  Model m;
+  State s;
+  initialise(load_params("apple", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                                   "procedure.drying=water_loss"}),
+             Resolution::Coarse, m, s);
+  const SeriesResult r = run_series(m, s, {1.0, 0.97});
+  ASSERT_TRUE(r.all_ok()) << r.states[1].outcome.message;
+  const StateResult& dried = r.states[1];
+  const Params& p = m.p;
+  const CellMeasurements& fresh = r.fresh.metrics.one_cell();
+  const CellMeasurements& now = dried.metrics.one_cell();
+  const double factor = law::WaterLoss::from(p).fluid_mass_factor(0.97);
+  EXPECT_NEAR(now.fluid.total_mass / fresh.fluid.total_mass, factor, 1e-12);
+  EXPECT_NEAR(dried.osmotic / (p.osmotic_potential / 0.97), 1.0, 1e-12);
+  const double layer = fresh.wall.volume - fresh.fluid.volume;
+  const auto eos = law::TaitEos::from(p);
+  const auto room_left = [&](double P) {  // wall volume at P less what the fluid needs at P
+    const double stretch = membrane_stretch(p, P) / membrane_stretch(p, p.turgor);
+    const double rho = eos.rho0 * std::pow((P - p.turgor) / eos.K + 1.0, 1.0 / eos.n);
+    return fresh.wall.volume * stretch * stretch * stretch - layer - now.fluid.total_mass / rho;
+  };
+  double lo = 0.0, hi = p.turgor;
+  ASSERT_LT(room_left(lo), 0.0);
+  ASSERT_GT(room_left(hi), 0.0);
+  for (int it = 0; it < 100; ++it) (room_left(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+  const double predicted = 0.5 * (lo + hi);
+  EXPECT_GT(dried.turgor, 0.0);
+  EXPECT_LT(dried.turgor, 0.5 * p.turgor);
+  EXPECT_NEAR(dried.turgor / predicted, 1.0, 0.03) << "simulated " << dried.turgor << " Pa, predicted " << predicted;
+  // the fluid fills the room the wall leaves it, and the wall carries the turgor
+  EXPECT_NEAR((now.wall.volume - layer) / now.fluid.volume, 1.0, 2e-3);
+  EXPECT_LT(std::abs(now.consistency.mce), 0.01);
+  EXPECT_NEAR(now.fluid.mean_pressure / dried.turgor, 1.0, 0.01);
 }

@@ -15,6 +15,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -24,6 +25,7 @@
 
 #include "core/isa.hpp"
 #include "physics/forces.hpp"
+#include "physics/pressure.hpp"
 #include "physics/reference.hpp"
 #include "run/setup.hpp"
 #include "test_util.hpp"
@@ -141,6 +143,12 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
       expect_close(w.fw, on_wall_ref, [&](int) { return wscale; }, 1e-11, what + " on wall");
     } else if (term == "mass transfer") {
       const double mscale = largest(ref.transfer_dmass), dscale = largest(ref.transfer_drho);
+      if (std::all_of(s.cells.begin(), s.cells.end(), [](const CellState& c) { return c.holds_water; })) {
+        // a cell that holds its water exchanges none
+        for (int i = 0; i < nf; ++i) ASSERT_EQ(w.dmass[i], 0.0) << what << ", particle " << i;
+        ASSERT_EQ(mscale, 0.0) << what << ": the reference moves mass";
+        continue;
+      }
       ASSERT_GT(mscale, 0.0) << what;
       expect_close(w.dmass, ref.transfer_dmass, [&](int) { return mscale; }, 1e-11, what + " dm/dt");
       expect_close(w.drho, ref.transfer_drho, [&](int) { return dscale; }, 1e-11, what + " drho/dt");
@@ -190,6 +198,22 @@ TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
   for (System& sys : systems({"fluid.density_method=summation", "coupling.pressure_boundary=mirror",
                               "fluid.renormalised_pressure_gradient=true"})) {
     sys.name += ", mirror";
+    all.push_back(std::move(sys));
+  }
+  // and a cell that holds its water (procedure.drying = water_loss): the wall's traction and the
+  // gauge's reference are the held fluid's pressure, which the reference computes from the
+  // geometry; here 0.1% more room than the fluid's volume, so it differs from the turgor
+  for (System& sys : systems({"fluid.density_method=summation", "procedure.drying=water_loss"})) {
+    sys.name += ", holding its water";
+    for (int c = 0; c < sys.m.n_cells(); ++c) {
+      CellState& cs = sys.s.cells[c];
+      double fluid = 0;
+      for (int i = sys.m.cells[c].fluid.begin; i < sys.m.cells[c].fluid.end; ++i) fluid += sys.s.mass[i] / sys.m.p.density;
+      cs.holds_water = true;
+      cs.fluid_free_volume = wall_geometry(sys.m, sys.s, c).volume - 1.001 * fluid;
+      cs.traction = held_water_pressure(sys.m, sys.s, c);  // as the integrator sets it
+      ASSERT_LT(cs.traction, cs.turgor - 100e3);
+    }
     all.push_back(std::move(sys));
   }
   for (const System& sys : all) {

@@ -47,6 +47,12 @@ CELLDRY_OPTION_NAMES(TurgorLoad, "wall_traction", "fluid_particles");
 enum class DriedFluidMass { fresh, scaled };
 CELLDRY_OPTION_NAMES(DriedFluidMass, "fresh", "scaled");
 
+/// How a dryness state X/X0 dries the cell: the paper's contraction law (the wall's bonds pulled
+/// towards a target length, turgor and osmotic potential prescribed), or the loss of the water
+/// itself (the fluid's mass set by X/X0, the turgor an output; docs/model.md 4.9).
+enum class Drying { contraction, water_loss };
+CELLDRY_OPTION_NAMES(Drying, "contraction", "water_loss");
+
 /// The initial lattice of the fluid particles.
 enum class LatticeKind { cubic, fcc };
 CELLDRY_OPTION_NAMES(LatticeKind, "cubic", "fcc");

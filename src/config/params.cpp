@@ -385,6 +385,11 @@ void validate(const Params& p, const std::string& source) {
                                  "allowed: fluid.density_method = summation (the images' pressures need the densities "
                                  "summed with the same images)",
                                  source, option_name(p.density_method)));
+  if (p.drying == Drying::water_loss && p.density_method != DensityMethod::summation)
+    throw InputError(fmt::format("{}: procedure.drying = water_loss is not allowed with fluid.density_method = {}; "
+                                 "allowed: fluid.density_method = summation (the water the cell holds sets its volume "
+                                 "only if the fluid's volume sum m/rho follows the particle positions)",
+                                 source, option_name(p.density_method)));
   if (p.coarse_n_wall > p.n_wall)
     throw InputError(fmt::format("{}: numerics.coarse_n_wall = {} exceeds cell.n_wall = {}; allowed: <= cell.n_wall",
                                  source, p.coarse_n_wall, p.n_wall));

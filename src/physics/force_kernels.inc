@@ -21,7 +21,8 @@
 using WallBatch = simd::Batch<double, kWallLanes, Isa>;
 constexpr int kW = kWallLanes;
 
-/// Pressure (P, or the gauge pressure P - P_T when the turgor acts as a wall traction), and each
+/// Pressure (P, or the gauge pressure P - P_w when the wall carries the traction P_w: the turgor,
+/// or the fluid's mean pressure in a cell that holds its water), and each
 /// particle's record for the SPH pairs (P/rho^2, divided by the gradient moment gamma_i under
 /// fluid.renormalised_pressure_gradient, and 1/rho among its fields).
 void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, const Team& team) {
@@ -30,7 +31,7 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, cons
   const double* const rho = fluid_density(m, s, w);
   for (int c = 0; c < m.n_cells(); ++c) {
     const law::TaitEos& eos = w.terms[c].eos;
-    const double turgor = s.cells[c].turgor, gauge_offset = traction ? turgor : 0.0;
+    const double turgor = s.cells[c].turgor, gauge_offset = traction ? s.cells[c].traction : 0.0;
     const int first = m.cells[c].fluid.begin, last = m.cells[c].fluid.end;
 #pragma omp for schedule(static) nowait
     for (int i = first; i < last; ++i) {
@@ -454,7 +455,7 @@ void wall_vertices(const Model& m, const State& s, Workspace& w, const ImposedPr
   const CellModel& cm = m.cells[cell];
   const bool sites = !w.fsite.empty(), images = !w.fimage.empty();
   double pressure = imposed.active ? imposed.pressure : 0.0;
-  if (sw.traction && m.p.turgor_load == TurgorLoad::wall_traction && s.n_fluid() > 0) pressure += s.cells[cell].turgor;
+  if (sw.traction && m.p.turgor_load == TurgorLoad::wall_traction && s.n_fluid() > 0) pressure += s.cells[cell].traction;
   const law::TurgorTraction traction{pressure};
   const int first = cm.wall.begin, last = cm.wall.end, site_shift = cm.sites.begin - cm.wall.begin;
 #pragma omp for schedule(static) nowait
@@ -498,7 +499,7 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<dou
     // for the Tait law, and k_i dt is kept <= 0.5 (forward Euler is stable below 2).
     for (int c = 0; c < m.n_cells(); ++c) {
       const law::TaitEos& eos = w.terms[c].eos;
-      const double base = (traction ? s.cells[c].turgor : 0.0) - s.cells[c].turgor + eos.K;
+      const double base = (traction ? s.cells[c].traction : 0.0) - s.cells[c].turgor + eos.K;
       const int first = m.cells[c].fluid.begin, last = m.cells[c].fluid.end;
       double mine = 0;
 #pragma omp for schedule(static) nowait
@@ -517,8 +518,8 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<dou
       lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
     }
     const double coef = law::MassTransfer::coefficient(w.wall_area[c], lp, n);
-    const double gauge_offset = traction ? s.cells[c].turgor : 0.0, osmotic = s.cells[c].osmotic;
-    if (!w.terms[c].mass_transfer) {
+    const double gauge_offset = traction ? s.cells[c].traction : 0.0, osmotic = s.cells[c].osmotic;
+    if (!w.terms[c].mass_transfer || s.cells[c].holds_water) {
 #pragma omp for schedule(static) nowait
       for (int i = first; i < last; ++i) w.dmass[i] = 0.0;
       continue;

@@ -3,7 +3,9 @@
 #pragma once
 #include <vector>
 
+#include "analysis/metrics.hpp"
 #include "physics/sph_fluid.hpp"
+#include "physics/water_loss.hpp"
 #include "state/model.hpp"
 
 namespace celldry {
@@ -15,6 +17,26 @@ inline std::vector<double> fluid_pressures(const Model& m, const State& s) {
     for (int i = m.cells[c].fluid.begin; i < m.cells[c].fluid.end; ++i) p[i] = eos.pressure(s.rho[i], s.cells[c].turgor);
   }
   return p;
+}
+
+/// The pressure on the wall of a cell that holds its water (CellState::holds_water): under
+/// coupling.turgor_load = wall_traction the held fluid's pressure in the volume inside the wall
+/// (law::HeldWater); under fluid_particles the fluid's volume-weighted mean pressure, sums in
+/// particle and triangle order.
+inline double held_water_pressure(const Model& m, const State& s, int cell) {
+  const CellModel& cm = m.cells[cell];
+  const CellState& cs = s.cells[cell];
+  const auto eos = law::TaitEos::from(cm.p);
+  double mass = 0, pv = 0, v = 0;
+  for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
+    const double vol = s.mass[i] / s.rho[i];
+    mass += s.mass[i];
+    pv += eos.pressure(s.rho[i], cs.turgor) * vol;
+    v += vol;
+  }
+  if (m.p.turgor_load == TurgorLoad::fluid_particles) return v > 0 ? pv / v : cs.turgor;
+  const law::HeldWater held{eos, cs.turgor, mass, cs.fluid_free_volume};
+  return held.pressure(wall_geometry(m, s, cell).volume);
 }
 
 }  // namespace celldry

@@ -98,7 +98,10 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
     CellTerms terms = CellTerms::of(cell);
     terms.wall_fluid = wall_fluid_now(cell, s.cells[c].h);
     const CellState& cs = s.cells[c];
-    const double gauge = traction_load ? cs.turgor : 0.0;
+    // the wall's load: the turgor, or the pressure of a cell that holds its water, computed here
+    // from the geometry rather than read from CellState::traction
+    const double load = cs.holds_water ? held_water_pressure(m, s, c) : cs.turgor;
+    const double gauge = traction_load ? load : 0.0;
     // fluid.renormalised_pressure_gradient: every particle's gradient moment over every other
     // particle of the cell within 2h, and over the images across its mirror under the mirror boundary
     std::vector<double>& moment = r.gradient_moment;
@@ -203,7 +206,7 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
     }
     // the pressure load on the triangles
     double pressure = imposed.active ? imposed.pressure : 0.0;
-    if (traction_load && nf > 0) pressure += cs.turgor;
+    if (traction_load && nf > 0) pressure += load;
     const law::TurgorTraction traction{pressure};
     for (int k = cell.triangles.begin; k < cell.triangles.end && pressure != 0.0; ++k) {
       const auto& t = m.top.triangles[k];
@@ -211,7 +214,7 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
       for (int v : t) r.traction[v] += corner;
     }
     // mass transfer
-    if (terms.mass_transfer) {
+    if (terms.mass_transfer && !cs.holds_water) {
       double area = 0;
       for (int k = cell.triangles.begin; k < cell.triangles.end; ++k) {
         const auto& t = m.top.triangles[k];

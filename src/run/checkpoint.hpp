@@ -14,7 +14,7 @@ namespace celldry {
 
 /// The version of the layout; a file of another is refused. 4: systems of several cells (per-cell
 /// drying state, smoothing length and monitor samples).
-constexpr std::uint32_t kCheckpointFormat = 4;
+constexpr std::uint32_t kCheckpointFormat = 5;
 
 struct Checkpoint {
   std::string celldry_version;

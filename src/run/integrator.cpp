@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "physics/contraction.hpp"
+#include "physics/pressure.hpp"
 #include "run/health.hpp"
 
 namespace celldry {
@@ -54,10 +55,20 @@ void Integrator::update_smoothing_length(const Team& team) {
 }
 
 void Integrator::update_drying() {
-  for (auto& c : s_.cells) {
+  for (int k = 0; k < m_.n_cells(); ++k) {
+    CellState& c = s_.cells[k];
     c.turgor = law::ramped(c.turgor_from, c.turgor_to, s_.time, s_.ramp_time);
     c.osmotic = law::ramped(c.osmotic_from, c.osmotic_to, s_.time, s_.ramp_time);
     c.contraction_factor = law::ramped(c.factor_from, c.factor_to, s_.time, s_.ramp_time);
+    // water-loss drying: the fluid's masses follow the mass factor (all by the same ratio)
+    const double mass_factor = law::ramped(c.mass_factor_from, c.mass_factor_to, s_.time, s_.ramp_time);
+    if (mass_factor != c.mass_factor) {
+      const double r = mass_factor / c.mass_factor;
+      for (int i = m_.cells[k].fluid.begin; i < m_.cells[k].fluid.end; ++i) s_.mass[i] *= r;
+      c.mass_factor = mass_factor;
+    }
+    // the wall's load: the turgor, or the pressure of a cell that holds its water
+    c.traction = c.holds_water ? held_water_pressure(m_, s_, k) : c.turgor;
   }
 }
 

@@ -42,9 +42,15 @@ StateResult run_state(Simulation& sim, const std::string& label, const LogFn& lo
   StateResult r;
   r.x_over_x0 = sim.state().cells.front().x_over_x0;
   r.turgor = sim.state().cells.front().turgor_to;
-  if (log) log(fmt::format("{}: X/X0 = {:g}, turgor {:g} kPa, {} fluid + {} wall particles, dt = {:g} s", label,
-                           r.x_over_x0, r.turgor / 1e3, sim.state().n_fluid(), sim.state().n_wall(), sim.model().dt));
+  const CellState& cs = sim.state().cells.front();
+  const std::string load = cs.holds_water
+                               ? fmt::format("fluid mass {:.4g} of the fresh, the turgor an output", cs.mass_factor_to)
+                               : fmt::format("turgor {:g} kPa", r.turgor / 1e3);
+  if (log) log(fmt::format("{}: X/X0 = {:g}, {}, {} fluid + {} wall particles, dt = {:g} s", label, r.x_over_x0, load,
+                           sim.state().n_fluid(), sim.state().n_wall(), sim.model().dt));
   r.outcome = sim.run_to_steady([&](const Progress& p) { if (progress) progress(label, p); }, resume);
+  r.turgor = sim.state().cells.front().state_turgor();
+  r.osmotic = sim.state().cells.front().osmotic;
   r.metrics = measure(sim);
   if (log) log(fmt::format("{}: {} after {} steps ({:.3g} s simulated, {:.1f} s wall): {}", label, r.outcome.stop_reason,
                            r.outcome.steps, r.outcome.simulated_time, r.outcome.wall_time, r.outcome.message));

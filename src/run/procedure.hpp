@@ -34,7 +34,11 @@ Measurements measure(const Simulation& sim);
 
 struct StateResult {
   double x_over_x0 = 1;
-  double turgor = 0;  // [Pa]
+  double turgor = 0;   // [Pa]: the drying law's, or (a cell that holds its water) the fluid's
+  double osmotic = 0;  // the osmotic potential Pi [Pa]
+  /// The water potential Psi = P + Pi [Pa]: the potential of the surroundings the cell would be in
+  /// equilibrium with (0 under the paper's drying, where P = -Pi).
+  double water_potential() const { return turgor + osmotic; }
   RunOutcome outcome;
   Measurements metrics;
   bool ok() const { return outcome.steady; }

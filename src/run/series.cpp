@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <limits>
 
 #include <omp.h>
 
@@ -41,7 +42,8 @@ StateResult run_checkpointed(Simulation& sim, double x, const std::string& label
     sim.restore(c.state, c.lists);
     StateResult r;
     r.x_over_x0 = x;
-    r.turgor = sim.state().cells.front().turgor_to;
+    r.turgor = sim.state().cells.front().state_turgor();
+    r.osmotic = sim.state().cells.front().osmotic;
     r.outcome = c.outcome;
     r.metrics = measure(sim);
     if (log) log(fmt::format("{}: finished earlier ({}), loaded from {}", label, r.outcome.stop_reason, final_path));
@@ -103,7 +105,8 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
     } else if (!r.fresh.ok()) {
       StateResult& failed = r.states[k];
       failed.x_over_x0 = x;
-      failed.turgor = model.p.turgor * x;
+      failed.turgor = std::numeric_limits<double>::quiet_NaN();
+      failed.osmotic = std::numeric_limits<double>::quiet_NaN();
       failed.outcome.stop_reason = "fresh_state_failed";
       failed.outcome.message = "not run: the fresh state did not reach a steady state (" + r.fresh.outcome.stop_reason + ")";
     } else {
@@ -140,7 +143,8 @@ std::string series_csv(const SeriesResult& r, const Params& p) {
   out += "x_over_x0,turgor_kpa,area_ratio,diameter_ratio,perimeter_ratio,roundness_ratio,mce,steady,stop_reason,steps,"
          "simulated_time_s,wall_time_s,area_ratio_spread,diameter_ratio_spread,perimeter_ratio_spread,"
          "roundness_ratio_spread,volume_ratio,wall_area_ratio,diameter_um,projected_area_um2,perimeter_um,volume_um3,"
-         "wall_area_um2,mean_pressure_kpa,leaked_fluid_particles\n";
+         "wall_area_um2,mean_pressure_kpa,leaked_fluid_particles,fluid_mass_ratio,osmotic_potential_kpa,"
+         "water_potential_kpa\n";
   const auto& f = r.fresh.metrics.one_cell().projected.mean;
   const auto& fw = r.fresh.metrics.one_cell().wall;
   for (const auto& s : r.states) {
@@ -152,12 +156,14 @@ std::string series_csv(const SeriesResult& r, const Params& p) {
                        num(m.area / f.area), num(m.diameter / f.diameter), num(m.perimeter / f.perimeter),
                        num(m.roundness / f.roundness), num(s.metrics.one_cell().consistency.mce), s.ok() ? "true" : "false",
                        s.outcome.stop_reason, s.outcome.steps, s.outcome.simulated_time, s.outcome.wall_time);
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", num(sp.area / f.area), num(sp.diameter / f.diameter),
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},", num(sp.area / f.area), num(sp.diameter / f.diameter),
                        num(sp.perimeter / f.perimeter), num(sp.roundness / f.roundness),
                        num(s.metrics.one_cell().wall.volume / fw.volume), num(s.metrics.one_cell().wall.area / fw.area),
                        num(m.diameter * 1e6, 4), num(m.area * 1e12, 2), num(m.perimeter * 1e6, 3),
                        num(s.metrics.one_cell().wall.volume * 1e18, 1), num(s.metrics.one_cell().wall.area * 1e12, 2),
                        num(s.metrics.one_cell().fluid.mean_pressure / 1e3, 3), s.metrics.one_cell().leaked_fluid);
+    out += fmt::format("{},{},{}\n", num(s.metrics.one_cell().fluid.total_mass / r.fresh.metrics.one_cell().fluid.total_mass),
+                       num(s.osmotic / 1e3, 3), num(s.water_potential() / 1e3, 3));
   }
   return out;
 }

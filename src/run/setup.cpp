@@ -107,7 +107,7 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   }
   CellState cs;
   cs.h = c.h0;
-  cs.turgor = cs.turgor_from = cs.turgor_to = p.turgor;
+  cs.turgor = cs.turgor_from = cs.turgor_to = cs.traction = p.turgor;
   cs.osmotic = cs.osmotic_from = cs.osmotic_to = p.osmotic_potential;
   s.cells = {cs};
   // coupling

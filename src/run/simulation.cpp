@@ -28,6 +28,12 @@ void Simulation::record_fresh_reference() {
   State& s = mutable_state();
   s.bond_ref.resize(top.bonds.size());
   for (std::size_t k = 0; k < top.bonds.size(); ++k) s.bond_ref[k] = norm(s.xw[top.bonds[k][1]] - s.xw[top.bonds[k][0]]);
+  // the fluid-free layer at the wall, which a cell that holds its water keeps (law::HeldWater)
+  for (int c = 0; c < model().n_cells(); ++c) {
+    double fluid = 0;
+    for (int i = model().cells[c].fluid.begin; i < model().cells[c].fluid.end; ++i) fluid += s.mass[i] / s.rho[i];
+    s.cells[c].fluid_free_volume = wall_geometry(model(), s, c).volume - fluid;
+  }
 }
 
 void Simulation::set_moisture(double X) {
@@ -39,20 +45,37 @@ void Simulation::set_moisture(double X) {
   const double ramp = m.relaxation() ? m.p.relaxation_ramp_time : m.p.ramp_time;
   s.ramp_time = X < 1.0 && ramp > 0 ? ramp : 0.0;
   for (int c = 0; c < m.n_cells(); ++c) {
-    const law::DryingLaw drying = law::DryingLaw::from(m.cells[c].p);
+    const Params& p = m.cells[c].p;
+    const law::DryingLaw drying = law::DryingLaw::from(p);
     CellState& cs = s.cells[c];
     const double old_factor = cs.contraction_factor;
     cs.x_over_x0 = X;
-    cs.turgor_from = cs.turgor_to = drying.turgor(X);
-    cs.osmotic_from = cs.osmotic_to = drying.osmotic(X);
-    cs.factor_from = cs.factor_to = drying.target_factor(X);
+    // water-loss drying's dried state holds its water; its fresh state is the paper's
+    cs.holds_water = p.drying == Drying::water_loss && X < 1.0;
+    if (cs.holds_water) {
+      const law::WaterLoss loss = law::WaterLoss::from(p);
+      cs.turgor_to = drying.turgor(1.0);  // the equation of state stays the fresh one
+      cs.osmotic_to = loss.osmotic(X);
+      cs.factor_to = 1.0;  // no contraction force
+      cs.mass_factor_to = loss.fluid_mass_factor(X);
+    } else {
+      cs.turgor_to = drying.turgor(X);
+      cs.osmotic_to = drying.osmotic(X);
+      cs.factor_to = drying.target_factor(X);
+      cs.mass_factor_to = 1.0;
+    }
+    cs.turgor_from = cs.turgor_to;
+    cs.osmotic_from = cs.osmotic_to;
+    cs.factor_from = cs.factor_to;
+    cs.mass_factor_from = cs.mass_factor_to;
     if (s.ramp_time > 0) {
       // start from the current (fresh) values and move to the state's values over the ramp
       cs.turgor_from = cs.turgor;
       cs.osmotic_from = cs.osmotic;
       cs.factor_from = cs.contraction_factor;
+      cs.mass_factor_from = cs.mass_factor;
     }
-    if (m.cells[c].p.dried_fluid_mass == DriedFluidMass::scaled) {
+    if (p.dried_fluid_mass == DriedFluidMass::scaled && !cs.holds_water) {
       const double r = cs.factor_to / old_factor;
       for (int i = m.cells[c].fluid.begin; i < m.cells[c].fluid.end; ++i) s.mass[i] *= r * r * r;
     }

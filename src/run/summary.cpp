@@ -54,6 +54,8 @@ nlohmann::json state_json(const StateResult& r) {
   nlohmann::json j;
   j["x_over_x0"] = r.x_over_x0;
   j["turgor_pa"] = r.turgor;
+  j["osmotic_potential_pa"] = r.osmotic;
+  j["water_potential_pa"] = r.water_potential();
   j["steady"] = r.outcome.steady;
   j["stop_reason"] = r.outcome.stop_reason;
   {

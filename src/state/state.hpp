@@ -33,13 +33,32 @@ struct WallTopology {
 /// next, and during a state's ramp.
 struct CellState {
   double x_over_x0 = 1.0;  // dryness state X/X0
-  double turgor = 0;       // P_T now [Pa]
+  // P_T now [Pa]: the equation of state's pressure at rho0. Under the paper's drying the state's
+  // turgor; under water-loss drying P_T0 in every state (the turgor is then `traction`)
+  double turgor = 0;
   double osmotic = 0;      // Pi now [Pa]
   double contraction_factor = 1.0;  // contraction target = bond_ref * factor
-  // turgor, Pi and the contraction factor move linearly from their *_from to their *_to values
-  // over the state's first State::ramp_time
+  // the fluid's mass over its fresh steady mass (water-loss drying; 1 otherwise)
+  double mass_factor = 1.0;
+  // turgor, Pi, the contraction factor and the mass factor move linearly from their *_from to
+  // their *_to values over the state's first State::ramp_time
   double turgor_from = 0, turgor_to = 0, osmotic_from = 0, osmotic_to = 0, factor_from = 1, factor_to = 1;
+  double mass_factor_from = 1, mass_factor_to = 1;
+  // the pressure on the wall triangles under coupling.turgor_load = wall_traction, and the
+  // reference of the SPH force's gauge pressure [Pa]: the turgor P_T, or in a state that holds its
+  // water the fluid's mean pressure at the last step (Integrator::update_drying)
+  double traction = 0;
+  // the fluid-free layer at the wall, V - sum m/rho in the fresh steady state [m^3]
+  // (Simulation::record_fresh_reference; law::HeldWater)
+  double fluid_free_volume = 0;
+  // water-loss drying's dried state: the fluid's mass is fixed (no mass transfer) and the turgor
+  // is the fluid's mean pressure
+  bool holds_water = false;
   double h = 0;  // current smoothing length [m]
+
+  /// The state's turgor [Pa]: the drying law's P_T, or the fluid's mean pressure in a cell that
+  /// holds its water.
+  double state_turgor() const { return holds_water ? traction : turgor_to; }
 };
 
 /// Everything that evolves in time.
