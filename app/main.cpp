@@ -303,7 +303,8 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
 }
 
 int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, int jobs,
-              const std::string& states, bool alternatives, const OutputOptions& oo, const std::string& out_dir) {
+              const std::string& states, bool alternatives, bool water_loss, const OutputOptions& oo,
+              const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
   opt.jobs = jobs > 0 ? jobs : std::min(4, omp_get_max_threads());
@@ -312,6 +313,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.states = parse_states(states);
   opt.out_dir = out_dir;
   opt.alternatives = alternatives;
+  opt.water_loss = water_loss;
   opt.dump_every = oo.dump_every;
   opt.checkpoint_every = oo.checkpoint_every;
   opt.resume = !oo.no_resume;
@@ -434,6 +436,12 @@ int main(int argc, char** argv) {
   paper->add_flag("--no-alternatives", no_alternatives,
                   "skip the alternative readings (fresh + X/X0 = 0.1 of every cell at coarse resolution under "
                   "two-sided contraction, scaled dried fluid mass, no mass transfer)");
+  bool paper_water_loss = false;
+  paper->add_flag("--water-loss", paper_water_loss,
+                  "also dry every cell by water loss (procedure.drying = water_loss with the summed density and the mirror "
+                  "boundary, at coarse resolution, X/X0 = 1, 0.98, 0.96, 0.95, 0.9, 0.7, 0.5, 0.3, 0.1: "
+                  "DIR/water_loss/<cell>/) and report its shapes and turgor beside the paper model's (about 20 minutes "
+                  "more on 2 cores; docs/model.md 4.9)");
 
   CommonOptions check_o;
   auto* check = app.add_subcommand("check", "validate a configuration and print the derived quantities without running");
@@ -478,7 +486,8 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_jobs, series_out);
-    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives, paper_oo, paper_out);
+    if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
+                                       paper_water_loss, paper_oo, paper_out);
     if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats, plot_jobs);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());

@@ -96,6 +96,21 @@ TEST(Cell, InvertedWallTriangleIsDetected) {
   EXPECT_EQ(h.criterion, "inverted_triangle");
 }
 
+TEST(Cell, ADentedWallIsNotMistakenForInvertedTriangles) {
+  // the wall's cap above z = R/2 reflected inwards across that plane: a dimple whose triangles face
+  // the cell's centre, as a buckled wall's do, but none folded over at an edge
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  const double R = m.cells[0].R0;
+  for (auto& x : s.xw)
+    if (x.z > 0.5 * R) x.z = R - x.z;
+  Simulation sim(m, s);
+  const auto h = sim.check_health();
+  EXPECT_NE(h.criterion, "inverted_triangle") << h.message;
+  EXPECT_NE(h.criterion, "degenerate_triangle") << h.message;
+}
+
 // Carrot's contracted wall above its damped stability limit falls into a period-2 oscillation
 // that keeps the full-step velocities small (found in the first paper-resolution replication,
 // where it gave MCE = -421%). It must be detected and named, never reported as a steady state.

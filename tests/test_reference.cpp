@@ -202,7 +202,8 @@ TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
   }
   // and a cell that holds its water (procedure.drying = water_loss): the wall's traction and the
   // gauge's reference are the held fluid's pressure, which the reference computes from the
-  // geometry; here 0.1% more room than the fluid's volume, so it differs from the turgor
+  // geometry (here 0.1% more room than the fluid's volume, so it differs from the turgor), and the
+  // wall's rest lengths have shrunk
   for (System& sys : systems({"fluid.density_method=summation", "procedure.drying=water_loss"})) {
     sys.name += ", holding its water";
     for (int c = 0; c < sys.m.n_cells(); ++c) {
@@ -210,6 +211,7 @@ TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
       double fluid = 0;
       for (int i = sys.m.cells[c].fluid.begin; i < sys.m.cells[c].fluid.end; ++i) fluid += sys.s.mass[i] / sys.m.p.density;
       cs.holds_water = true;
+      cs.rest_factor = 0.97;  // wall.hygro_shrinkage: the stiff bonds' rest lengths shrunk
       cs.fluid_free_volume = wall_geometry(sys.m, sys.s, c).volume - 1.001 * fluid;
       cs.traction = held_water_pressure(sys.m, sys.s, c);  // as the integrator sets it
       ASSERT_LT(cs.traction, cs.turgor - 100e3);

@@ -9,6 +9,7 @@
 #include <regex>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "run/paper.hpp"
@@ -176,6 +177,35 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
 // `paper --jobs`: the cells and the alternative runs side by side, each on its share of the
 // threads, give the very files of one-after-the-other (every state is identical for any thread
 // count); only the wall times differ.
+TEST(Paper, TheWaterLossRunsAreReportedBesideThePaperModel) {
+  // --water-loss: every cell's water-loss series in DIR/water_loss/<cell>, and a report section with
+  // its turgor and shapes beside the paper model's D/D0 (X/X0 = 0.97: every cell keeps a turgor)
+  const fs::path dir = fresh_dir("paper_water_loss");
+  PaperOptions opt;
+  opt.resolution = Resolution::Coarse;
+  opt.states = {1.0, 0.97, 0.1};
+  opt.out_dir = dir.string();
+  opt.alternatives = false;
+  opt.link_figures = false;
+  opt.water_loss = true;
+  opt.water_loss_states = {1.0, 0.97};
+  opt.jobs = 2;
+  const PaperResult r = run_paper(opt);
+  EXPECT_TRUE(r.all_ok);
+  ASSERT_EQ(r.water_loss.size(), 4u);
+  const std::string rep = read(dir / "report.md");
+  EXPECT_NE(rep.find("## Drying by water loss"), std::string::npos) << rep;
+  for (const auto& [cell, sr] : r.water_loss) {
+    ASSERT_TRUE(sr.all_ok()) << cell;
+    EXPECT_TRUE(fs::exists(dir / "water_loss" / cell / "series.csv")) << cell;
+    const StateResult& dried = sr.states[1];
+    EXPECT_GT(dried.turgor, 0.0) << cell;
+    EXPECT_LT(dried.turgor, sr.fresh.turgor) << cell;
+    EXPECT_NE(rep.find(fmt::format("| {} | 0.97 | steady_state | {:.1f} |", cell, dried.turgor / 1e3)), std::string::npos)
+        << cell << "\n" << rep;
+  }
+}
+
 TEST(Paper, SameFilesForAnyNumberOfJobs) {
   auto run = [](int jobs) {
     const fs::path dir = fresh_dir("paper_jobs_" + std::to_string(jobs));

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "physics/forces.hpp"
 #include "physics/pressure.hpp"
+#include "physics/stiff_bond.hpp"
 #include "physics/water_loss.hpp"
 #include "run/setup.hpp"
 #include "run/simulation.hpp"
@@ -145,6 +146,30 @@ TEST(WaterLoss, TheFreshStateIsThePapers) {
     ASSERT_EQ(a.mass[i], b.mass[i]) << i;
   }
   for (int i = 0; i < a.n_wall(); ++i) ASSERT_EQ(a.xw[i].z, b.xw[i].z) << i;
+}
+
+TEST(WaterLoss, TheWallsRestLengthsShrinkWithTheWater) {
+  // the hygro-eigenstrain: a bond of the shrunk wall is stress-free at its shrunk rest length, its
+  // tension is dU/dl of its energy, and it pulls as the unshrunk bond does at the same stretch
+  const law::StiffBond bond{3e-4, 5e-6};
+  const law::StiffBond shrunk = bond.shrunk(0.85);
+  EXPECT_NEAR(shrunk.tension(0.85 * 5e-6), 0.0, 1e-18);
+  EXPECT_NEAR(shrunk.tension(0.85 * 5.2e-6) / bond.tension(5.2e-6), 0.85, 1e-13);
+  for (const double l : {3.9e-6, 4.4e-6, 4.8e-6}) {
+    const double dU = celldry::testing::central([&](double x) { return shrunk.energy(x); }, l, 1e-6 * l);
+    EXPECT_NEAR(dU / shrunk.tension(l), 1.0, 1e-6) << l;
+  }
+  // a state: the rest factor 1 - beta (1 - X), reached over the ramp; only under water-loss drying
+  Simulation sim = dried_apple(0.5, {"wall.hygro_shrinkage=0.3", "relaxation.ramp_time_s=0"});
+  EXPECT_DOUBLE_EQ(sim.state().cells[0].rest_factor, 0.85);
+  Model m;
+  State s;
+  initialise(load_params("apple", {"wall.hygro_shrinkage=0.3"}), Resolution::Coarse, m, s);
+  Simulation paper(m, s);
+  paper.set_moisture(1.0);
+  paper.record_fresh_reference();
+  paper.set_moisture(0.5);
+  EXPECT_DOUBLE_EQ(paper.state().cells[0].rest_factor, 1.0);
 }
 
 TEST(WaterLoss, NeedsTheSummedDensity) {

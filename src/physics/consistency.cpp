@@ -116,7 +116,7 @@ Consistency model_consistency(const Model& m, const State& s, int cell) {
       const Vec3 d = s.xw[b] - s.xw[a];
       const double l = norm(d);
       const Vec3 n = d / l;
-      double T = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.tension(l);
+      double T = law::StiffBond{m.bond_coeff[k], top.bond_l0[k]}.shrunk(s.cells[cell].rest_factor).tension(l);
       if (contraction) T += terms.drying.bond(s.bond_ref[k], factor).tension(l);
       const Vec3 fa = n * T + terms.dashpot.force(n, s.vw[a] - s.vw[b]);
       // force on the vertex above the plane, pulling it back across: hoop = -(force on upper) . n

@@ -313,6 +313,7 @@ void wall_bonds(const Model& m, const State& s, Workspace& w, const ForceSwitche
   const double kb = sw.bending ? terms.bending.kb : 0.0;
   const bool metric = terms.bending.metric;
   const double stiff_scale = sw.stiff ? 1.0 : 0.0;
+  const double rest = s.cells[cell].rest_factor;  // wall.hygro_shrinkage (1: the initial rest lengths)
   const bool mid_sites = !w.fsite.empty() && m.virtual_sites;
   // the site of bond k's midpoint is first_midpoint + k
   const int first_midpoint = cm.sites.begin + cm.n_wall() - cm.bonds.begin;
@@ -370,7 +371,8 @@ void wall_bonds(const Model& m, const State& s, Workspace& w, const ForceSwitche
         const double nx = ex * il, ny = ey * il, nz = ez * il;  // from a to b
         // stiff_scale (1 or 0) switches the term off without a branch or a select, which GCC 12
         // would not vectorise here (c * 1 is c, bit for bit)
-        const double tension = law::StiffBond{m.bond_coeff[k] * stiff_scale, top.bond_l0[k]}.tension(l) +
+        // (x * 1.0 is x, bit for bit: the rest factor of an unshrunk wall changes nothing)
+        const double tension = law::StiffBond{m.bond_coeff[k] * stiff_scale * rest, top.bond_l0[k] * rest}.tension(l) +
                                law::Contraction{kc, target[q], one_sided}.tension(l);
         const double vx = vab[0][q], vy = vab[1][q], vz = vab[2][q];
         const double vn = dashpot.normal_rate(nx, ny, nz, vx, vy, vz);

@@ -190,7 +190,7 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
       const Vec3 d = s.xw[b] - s.xw[a];
       const double l = norm(d);
       const Vec3 n = d / l;  // from a to b
-      const Vec3 stiff = n * law::StiffBond{m.bond_coeff[k], m.top.bond_l0[k]}.tension(l);
+      const Vec3 stiff = n * law::StiffBond{m.bond_coeff[k], m.top.bond_l0[k]}.shrunk(cs.rest_factor).tension(l);
       const Vec3 contraction = contracting ? n * terms.drying.bond(s.bond_ref[k], cs.contraction_factor).tension(l) : Vec3{};
       const Vec3 dashpot = terms.dashpot.force(n, s.vw[a] - s.vw[b]);
       r.stiff[a] += stiff, r.stiff[b] -= stiff;

@@ -17,6 +17,10 @@ struct StiffBond {
     return c * (lam - 1.0 / (lam2 * lam2 * lam));
   }
   double energy(double l) const { const double lam = l / l0; return c * l0 * (0.5 * lam * lam + 0.25 * std::pow(lam, -4)); }
+  /// The bond of a wall whose rest lengths have shrunk by `rest` (a hygro-eigenstrain,
+  /// wall.hygro_shrinkage): the membrane, uniformly smaller, keeps its tension per unit length, so
+  /// both l0 and c (proportional to a length for every bond coefficient) scale by `rest`.
+  StiffBond shrunk(double rest) const { return {c * rest, l0 * rest}; }
 };
 
 /// The prefactor c of one bond with shear modulus G, thickness t0 and initial length l0:

@@ -128,22 +128,44 @@ HealthReport check_health(const Model& m, const State& s, const std::vector<doub
     fail("density_out_of_band", fmt::format("fluid density outside rho0 (1 +- {}) for particles {}", band, ids_text(h.particle_ids)));
     return h;
   }
-  // wall triangles: inverted (normal pointing at the cell's centre) or degenerate (area collapsed)
+  // wall triangles: turned inside out, or degenerate (area collapsed). A triangle is inverted when
+  // the wall folds over at one of its edges: its normal and its neighbour's across the edge more
+  // than 120 degrees apart (a crease no wall mesh resolves). This holds for a flipped triangle
+  // whatever the wall's shape, and a dented or buckled wall's triangles that face the centre are not
+  // mistaken for it.
   std::vector<int> inverted, degenerate;
-  for (const auto& c : m.cells) {
-    const Vec3 centre = wall_centroid(s, c);
-    for (int k = c.triangles.begin; k < c.triangles.end; ++k) {
-      const auto& t = m.top.triangles[k];
-      const Vec3 N = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]);
-      const Vec3 ctr = (s.xw[t[0]] + s.xw[t[1]] + s.xw[t[2]]) / 3.0;
-      if (dot(N, ctr - centre) <= 0) inverted.push_back(k);
-      else if (0.5 * norm(N) < 1e-3 * tri_area0[k]) degenerate.push_back(k);
-    }
+  const auto& top = m.top;
+  std::vector<Vec3> normal(top.triangles.size());
+  for (std::size_t k = 0; k < top.triangles.size(); ++k) {
+    const auto& t = top.triangles[k];
+    normal[k] = cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]);
   }
+  // the triangle other than k on the edge (a, b)
+  const auto across = [&](int k, int a, int b) {
+    for (int e = top.vertex_tri_offset[a]; e < top.vertex_tri_offset[a + 1]; ++e) {
+      const int j = top.vertex_tri[e];
+      const auto& t = top.triangles[j];
+      if (j != k && (t[0] == b || t[1] == b || t[2] == b)) return j;
+    }
+    return k;
+  };
+  for (const auto& c : m.cells)
+    for (int k = c.triangles.begin; k < c.triangles.end; ++k) {
+      const auto& t = top.triangles[k];
+      bool folded = false;
+      for (int e = 0; e < 3; ++e) {
+        const Vec3& other = normal[across(k, t[e], t[(e + 1) % 3])];
+        folded = folded || dot(normal[k], other) < -0.5 * norm(normal[k]) * norm(other);
+      }
+      if (folded) inverted.push_back(k);
+      else if (0.5 * norm(normal[k]) < 1e-3 * tri_area0[k]) degenerate.push_back(k);
+    }
   if (!inverted.empty()) {
     h.particle_ids = inverted;
     h.id_kind = "triangle";
-    fail("inverted_triangle", fmt::format("wall triangles turned inside out: {}", ids_text(inverted)));
+    fail("inverted_triangle", fmt::format("wall triangles turned inside out (the wall folded over at an edge, its two "
+                                         "triangles' normals more than 120 degrees apart): {}",
+                                         ids_text(inverted)));
     return h;
   }
   if (!degenerate.empty()) {

@@ -60,6 +60,7 @@ void Integrator::update_drying() {
     c.turgor = law::ramped(c.turgor_from, c.turgor_to, s_.time, s_.ramp_time);
     c.osmotic = law::ramped(c.osmotic_from, c.osmotic_to, s_.time, s_.ramp_time);
     c.contraction_factor = law::ramped(c.factor_from, c.factor_to, s_.time, s_.ramp_time);
+    c.rest_factor = law::ramped(c.rest_factor_from, c.rest_factor_to, s_.time, s_.ramp_time);
     // water-loss drying: the fluid's masses follow the mass factor (all by the same ratio)
     const double mass_factor = law::ramped(c.mass_factor_from, c.mass_factor_to, s_.time, s_.ramp_time);
     if (mass_factor != c.mass_factor) {

@@ -114,6 +114,15 @@ const std::vector<Alternative>& paper_alternatives() {
   return alts;
 }
 
+const std::vector<std::string>& water_loss_sets() {
+  // the mirror boundary passes the fluid's local tension to the wall once the turgor is lost (without
+  // it the wall's buckling tears it from the fluid: docs/model-choices.md, "Drying by water loss")
+  static const std::vector<std::string> sets = {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                                                "procedure.drying=water_loss", "coupling.pressure_boundary=mirror",
+                                                "fluid.renormalised_pressure_gradient=true"};
+  return sets;
+}
+
 namespace {
 
 struct Ratios {
@@ -171,7 +180,8 @@ std::string predicted_section(const PaperResult& res, const std::vector<std::str
       "Under the paper's contraction law a dried cell's size is set by a and b: a balance of the wall alone, "
       "without any fluid (the turgor's membrane tension P R / 2 against the neo-Hookean tension G t0 (1 - lambda^-6) "
       "and the contraction's sqrt(3) k_wc (s - f) / s, s = R / R_fresh, f = 1 - (a/b)(1 - X/X0)), gives D/D0 "
-      "from the parameters alone. The fluid, the turgor and the mass transfer add the difference.\n\n"
+      "from the parameters alone. The fluid, the turgor and the mass transfer add the difference. Under drying by "
+      "water loss (`celldry paper --water-loss`: its section below) no target is set and the shape is an output.\n\n"
       "| cell | X/X0 | target factor f | wall-alone balance D/D0 | simulated D/D0 | simulated - balance |\n"
       "|---|---|---|---|---|---|\n";
   for (const auto& [cell, r] : res.cells) {
@@ -220,6 +230,45 @@ std::string fluid_section(const PaperResult& res) {
   return out;
 }
 
+/// report.md: the water-loss series (PaperOptions::water_loss) beside the paper model's D/D0.
+std::string water_loss_section(const PaperResult& res, Resolution resolution) {
+  std::string out = fmt::format(
+      "\n## Drying by water loss (docs/model.md 4.9), {} resolution\n\n"
+      "The same cells with `procedure.drying = water_loss` (with the summed, packed fluid and the mirror boundary): a "
+      "state X/X0 holds X/X0 of "
+      "the fresh water and all the dry matter, no contraction force acts and no mass crosses the wall, so the turgor "
+      "is an output. Ratios against the water-loss run's fresh state; P/P0 the perimeter, R/R0 the roundness; the "
+      "water potential Psi = P + Pi0 / X; the last column the paper model's D/D0 at the same X/X0 (main run). A "
+      "state that ends in a numerical failure is named, and its numbers are not reported "
+      "(docs/model-choices.md, \"Drying by water loss\").\n\n"
+      "| cell | X/X0 | stop reason | turgor [kPa] | A/A0 | D/D0 | P/P0 | R/R0 | V/V0 | fluid mass / fresh | "
+      "water potential [kPa] | MCE [%] | paper model's D/D0 |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      to_string(resolution));
+  for (const auto& [cell, r] : res.water_loss) {
+    const SeriesResult* paper = nullptr;
+    for (const auto& [name, sr] : res.cells)
+      if (name == cell) paper = &sr;
+    const double fresh_mass = r.fresh.ok() ? r.fresh.metrics.one_cell().fluid.total_mass : 0.0;
+    for (const auto& st : r.states) {
+      const StateResult* main = paper ? find_state(*paper, st.x_over_x0) : nullptr;
+      const Ratios pq = main ? ratios(paper->fresh, *main) : Ratios{};
+      const std::string paper_d = pq.ok ? fmt::format("{:.4f}", pq.D) : "-";
+      if (!st.ok() || !r.fresh.ok()) {
+        out += fmt::format("| {} | {:g} | {} | - | - | - | - | - | - | - | - | - | {} |\n", cell, st.x_over_x0,
+                           st.outcome.stop_reason, paper_d);
+        continue;
+      }
+      const Ratios q = ratios(r.fresh, st);
+      out += fmt::format("| {} | {:g} | {} | {:.1f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.1f} | {:+.3f} | {} |\n",
+                         cell, st.x_over_x0, st.outcome.stop_reason, st.turgor / 1e3, q.A, q.D, q.P, q.R, q.V,
+                         fresh_mass > 0 ? st.metrics.one_cell().fluid.total_mass / fresh_mass : 0.0,
+                         st.water_potential() / 1e3, 100 * q.mce, paper_d);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 PaperResult run_paper(const PaperOptions& opt) {
@@ -262,7 +311,8 @@ PaperResult run_paper(const PaperOptions& opt) {
   std::vector<AltRow> alt_rows(alt_items.size());
 
   const int n_cells = static_cast<int>(t3.size());
-  std::vector<SeriesResult> series(t3.size());
+  const int n_water = opt.water_loss ? n_cells : 0;
+  std::vector<SeriesResult> series(t3.size()), water(static_cast<std::size_t>(n_water));
   std::vector<double> series_done(t3.size(), 0.0);  // when each cell's last state finished [s]
   const auto run_cell = [&](int c) {
     const auto& row = t3[static_cast<std::size_t>(c)];
@@ -291,10 +341,31 @@ PaperResult run_paper(const PaperOptions& opt) {
     ar.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
     alt_rows[static_cast<std::size_t>(k)] = ar;
   };
-  const int n_items = n_cells + static_cast<int>(alt_items.size());
-  const auto run_item = [&](int i) { i < n_cells ? run_cell(i) : run_alternative(i - n_cells); };
+  const auto run_water_loss = [&](int c) {
+    const auto& row = t3[static_cast<std::size_t>(c)];
+    const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, water loss", row.cell));
+    auto sets = opt.sets;
+    sets.insert(sets.end(), water_loss_sets().begin(), water_loss_sets().end());
+    SeriesOutput so{(fs::path(opt.out_dir) / "water_loss" / row.cell).string(), io.log, io.progress, {}, opt.dump_every,
+                    opt.checkpoint_every, opt.resume};
+    so.pool = pool.get();
+    so.pool_priority = kAlternativePriority;
+    if (io.log) io.log(fmt::format("drying by water loss, {}:", row.cell));
+    water[static_cast<std::size_t>(c)] =
+        write_series(load_params(row.cell, sets), opt.alternatives_resolution, opt.water_loss_states, so);
+  };
+  // the items: the cells, the water-loss series (as long as a cell at coarse resolution), the
+  // alternatives
+  const int n_items = n_cells + n_water + static_cast<int>(alt_items.size());
+  const auto run_item = [&](int i) {
+    if (i < n_cells) run_cell(i);
+    else if (i < n_cells + n_water) run_water_loss(i - n_cells);
+    else run_alternative(i - n_cells - n_water);
+  };
   if (pool) {
-    pool->for_each(n_items, run_item, [&](int i) { return i < n_cells ? kCellPriority : kAlternativePriority; });
+    pool->for_each(n_items, run_item, [&](int i) {
+      return i < n_cells ? kCellPriority : i < n_cells + n_water ? kDriedPriority : kAlternativePriority;
+    });
   } else {
     for (int i = 0; i < n_items; ++i) run_item(i);
   }
@@ -302,6 +373,7 @@ PaperResult run_paper(const PaperOptions& opt) {
     res.cells.emplace_back(t3[c].cell, std::move(series[c]));
     res.all_ok = res.all_ok && res.cells.back().second.all_ok();
   }
+  for (int c = 0; c < n_water; ++c) res.water_loss.emplace_back(t3[static_cast<std::size_t>(c)].cell, std::move(water[static_cast<std::size_t>(c)]));
   const double series_time = *std::max_element(series_done.begin(), series_done.end());
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -390,6 +462,7 @@ PaperResult run_paper(const PaperOptions& opt) {
                      mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable), mark(mce_ok));
   rep += predicted_section(res, opt.sets);
   rep += fluid_section(res);
+  if (!res.water_loss.empty()) rep += water_loss_section(res, opt.alternatives_resolution);
   if (!alt_rows.empty()) {
     rep += fmt::format(
         "\n## Alternative readings (docs/model.md, section 12), {} resolution, X/X0 = 0.1\n\n"

@@ -59,6 +59,11 @@ struct PaperOptions {
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;
   std::vector<std::string> alternative_cells;  // cells re-run under the alternatives (empty: all four)
+  /// Also dry every cell by water loss (procedure.drying = water_loss, with the summed density and the
+  /// packed fluid) at `alternatives_resolution` through `water_loss_states`, in DIR/water_loss/<cell>,
+  /// and report it beside the paper model (docs/model.md 4.9).
+  bool water_loss = false;
+  std::vector<double> water_loss_states = {1.0, 0.98, 0.96, 0.95, 0.9, 0.7, 0.5, 0.3, 0.1};
   std::int64_t dump_every = 0;
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
@@ -77,9 +82,14 @@ struct Alternative {
   std::vector<std::string> sets;
 };
 const std::vector<Alternative>& paper_alternatives();
+/// The --set values of the water-loss runs (PaperOptions::water_loss).
+const std::vector<std::string>& water_loss_sets();
 
 struct PaperResult {
   std::vector<std::pair<std::string, SeriesResult>> cells;
+  /// PaperOptions::water_loss: every cell's water-loss series (its numerical failures are
+  /// reported, and do not count against all_ok: docs/model-choices.md, "Drying by water loss")
+  std::vector<std::pair<std::string, SeriesResult>> water_loss;
   double wall_time = 0;
   bool all_ok = true;
 };

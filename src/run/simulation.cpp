@@ -58,22 +58,26 @@ void Simulation::set_moisture(double X) {
       cs.osmotic_to = loss.osmotic(X);
       cs.factor_to = 1.0;  // no contraction force
       cs.mass_factor_to = loss.fluid_mass_factor(X);
+      cs.rest_factor_to = 1.0 - p.hygro_shrinkage * (1.0 - X);
     } else {
       cs.turgor_to = drying.turgor(X);
       cs.osmotic_to = drying.osmotic(X);
       cs.factor_to = drying.target_factor(X);
       cs.mass_factor_to = 1.0;
+      cs.rest_factor_to = 1.0;
     }
     cs.turgor_from = cs.turgor_to;
     cs.osmotic_from = cs.osmotic_to;
     cs.factor_from = cs.factor_to;
     cs.mass_factor_from = cs.mass_factor_to;
+    cs.rest_factor_from = cs.rest_factor_to;
     if (s.ramp_time > 0) {
       // start from the current (fresh) values and move to the state's values over the ramp
       cs.turgor_from = cs.turgor;
       cs.osmotic_from = cs.osmotic;
       cs.factor_from = cs.contraction_factor;
       cs.mass_factor_from = cs.mass_factor;
+      cs.rest_factor_from = cs.rest_factor;
     }
     if (p.dried_fluid_mass == DriedFluidMass::scaled && !cs.holds_water) {
       const double r = cs.factor_to / old_factor;

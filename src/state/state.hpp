@@ -44,6 +44,8 @@ struct CellState {
   // their *_to values over the state's first State::ramp_time
   double turgor_from = 0, turgor_to = 0, osmotic_from = 0, osmotic_to = 0, factor_from = 1, factor_to = 1;
   double mass_factor_from = 1, mass_factor_to = 1;
+  // the wall's rest lengths over their initial ones (wall.hygro_shrinkage; 1 otherwise)
+  double rest_factor = 1.0, rest_factor_from = 1, rest_factor_to = 1;
   // the pressure on the wall triangles under coupling.turgor_load = wall_traction, and the
   // reference of the SPH force's gauge pressure [Pa]: the turgor P_T, or in a state that holds its
   // water the fluid's mean pressure at the last step (Integrator::update_drying)
