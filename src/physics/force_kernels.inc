@@ -22,7 +22,7 @@ using WallBatch = simd::Batch<double, kWallLanes, Isa>;
 constexpr int kW = kWallLanes;
 
 /// Pressure (P, or the gauge pressure P - P_w when the wall carries the traction P_w: the turgor,
-/// or the fluid's mean pressure in a cell that holds its water), and each
+/// or the held fluid's pressure in a cell that holds its water), and each
 /// particle's record for the SPH pairs (P/rho^2, divided by the gradient moment gamma_i under
 /// fluid.renormalised_pressure_gradient, and 1/rho among its fields).
 void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, const Team& team) {

@@ -27,14 +27,17 @@ inline double held_water_pressure(const Model& m, const State& s, int cell) {
   const CellModel& cm = m.cells[cell];
   const CellState& cs = s.cells[cell];
   const auto eos = law::TaitEos::from(cm.p);
-  double mass = 0, pv = 0, v = 0;
-  for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
-    const double vol = s.mass[i] / s.rho[i];
-    mass += s.mass[i];
-    pv += eos.pressure(s.rho[i], cs.turgor) * vol;
-    v += vol;
+  if (m.p.turgor_load == TurgorLoad::fluid_particles) {
+    double pv = 0, v = 0;
+    for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {
+      const double vol = s.mass[i] / s.rho[i];
+      pv += eos.pressure(s.rho[i], cs.turgor) * vol;
+      v += vol;
+    }
+    return v > 0 ? pv / v : cs.turgor;
   }
-  if (m.p.turgor_load == TurgorLoad::fluid_particles) return v > 0 ? pv / v : cs.turgor;
+  double mass = 0;
+  for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) mass += s.mass[i];
   const law::HeldWater held{eos, cs.turgor, mass, cs.fluid_free_volume};
   return held.pressure(wall_geometry(m, s, cell).volume);
 }

@@ -59,9 +59,10 @@ struct PaperOptions {
   bool alternatives = true;
   Resolution alternatives_resolution = Resolution::Coarse;
   std::vector<std::string> alternative_cells;  // cells re-run under the alternatives (empty: all four)
-  /// Also dry every cell by water loss (procedure.drying = water_loss, with the summed density and the
-  /// packed fluid) at `alternatives_resolution` through `water_loss_states`, in DIR/water_loss/<cell>,
-  /// and report it beside the paper model (docs/model.md 4.9).
+  /// Also dry every cell by water loss (procedure.drying = water_loss with water_loss_sets(): the
+  /// summed density, the packed fluid and the mirror boundary) at `alternatives_resolution` through
+  /// `water_loss_states`, in DIR/water_loss/<cell>, and report it beside the paper model
+  /// (docs/model.md 4.9).
   bool water_loss = false;
   std::vector<double> water_loss_states = {1.0, 0.98, 0.96, 0.95, 0.9, 0.7, 0.5, 0.3, 0.1};
   std::int64_t dump_every = 0;

@@ -48,17 +48,18 @@ struct CellState {
   double rest_factor = 1.0, rest_factor_from = 1, rest_factor_to = 1;
   // the pressure on the wall triangles under coupling.turgor_load = wall_traction, and the
   // reference of the SPH force's gauge pressure [Pa]: the turgor P_T, or in a state that holds its
-  // water the fluid's mean pressure at the last step (Integrator::update_drying)
+  // water the held fluid's pressure (held_water_pressure, set every step by
+  // Integrator::update_drying)
   double traction = 0;
   // the fluid-free layer at the wall, V - sum m/rho in the fresh steady state [m^3]
   // (Simulation::record_fresh_reference; law::HeldWater)
   double fluid_free_volume = 0;
   // water-loss drying's dried state: the fluid's mass is fixed (no mass transfer) and the turgor
-  // is the fluid's mean pressure
+  // is the held fluid's pressure, `traction`
   bool holds_water = false;
   double h = 0;  // current smoothing length [m]
 
-  /// The state's turgor [Pa]: the drying law's P_T, or the fluid's mean pressure in a cell that
+  /// The state's turgor [Pa]: the drying law's P_T, or the held fluid's pressure in a cell that
   /// holds its water.
   double state_turgor() const { return holds_water ? traction : turgor_to; }
 };
