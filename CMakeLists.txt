@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.8.0 LANGUAGES CXX)
+project(celldry VERSION 0.9.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -38,6 +38,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Qhull REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 
 set(CELLDRY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -80,6 +82,8 @@ add_library(celldry_lib
   src/run/procedure.cpp
   src/run/series.cpp
   src/run/paper.cpp
+  src/run/study.cpp
+  src/run/calibrate.cpp
   src/run/concurrent.cpp
   src/run/summary.cpp
   src/run/checkpoint.cpp
@@ -93,7 +97,7 @@ target_compile_definitions(celldry_lib PUBLIC
   CELLDRY_VERSION="${PROJECT_VERSION}"
   CELLDRY_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
 target_link_libraries(celldry_lib PUBLIC OpenMP::OpenMP_CXX Threads::Threads tomlplusplus::tomlplusplus
-  nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r)
+  nlohmann_json::nlohmann_json fmt::fmt Qhull::qhull_r Ceres::ceres Eigen3::Eigen)
 
 add_executable(celldry app/main.cpp)
 target_compile_options(celldry PRIVATE ${CELLDRY_WARNINGS})

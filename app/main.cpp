@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@
 #include "run/procedure.hpp"
 #include "run/run_job.hpp"
 #include "run/paper.hpp"
+#include "run/calibrate.hpp"
+#include "run/study.hpp"
 #include "run/series.hpp"
 #include "run/setup.hpp"
 #include "state/model.hpp"
@@ -339,6 +342,111 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   return plot_rc;
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream is(text);
+  while (std::getline(is, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+int cmd_convergence(const CommonOptions& o, const std::string& levels, const std::string& states, int jobs,
+                    const std::string& out_dir) {
+  set_threads(o.threads);
+  const Params p = load_params(o.cell, o.sets);
+  ConvergenceOptions opt;
+  opt.levels = parse_levels(split_list(levels), p);
+  opt.states = parse_states(states);
+  opt.out_dir = out_dir;
+  opt.jobs = jobs;
+  opt.resume = !o.out.no_resume;
+  opt.log = log_line;
+  opt.progress = print_progress;
+  for (const int l : opt.levels)
+    require_memory_unless(o.out, at_wall_count(p, l), Resolution::Paper, series_states_held(jobs),
+                          fmt::format("the level of {} wall particles", l));
+  const ConvergenceResult r = run_convergence(p, opt);
+  fmt::print("{}: convergence over {} levels in {:.1f} s -> {}/convergence.csv, richardson.csv\n", p.cell_name,
+             r.levels.size(), r.wall_time, out_dir);
+  fmt::print("  n_wall  n_fluid  X/X0  steady  D/D0      V/V0      MCE [%]\n");
+  for (const auto& l : r.levels)
+    for (std::size_t k = 0; k < l.series.states.size(); ++k)
+      fmt::print("  {:<7} {:<8} {:<5g} {:<7} {:.5f}  {:.5f}  {:+.3f}\n", l.n_wall, l.n_fluid, l.series.states[k].x_over_x0,
+                 l.series.states[k].ok() ? "yes" : "no", quantity_at(l.series, k, Quantity::diameter_ratio),
+                 quantity_at(l.series, k, Quantity::volume_ratio), 100 * quantity_at(l.series, k, Quantity::mce));
+  return r.all_ok() ? kExitOk : kExitNumericalFailure;
+}
+
+int cmd_sensitivity(const CommonOptions& o, const std::string& keys, double step, const std::string& states, int jobs,
+                    const std::string& out_dir) {
+  set_threads(o.threads);
+  const Params p = load_params(o.cell, o.sets);
+  SensitivityOptions opt;
+  opt.resolution = parse_resolution(o.resolution);
+  opt.keys = split_list(keys);
+  opt.step = step;
+  opt.states = parse_states(states);
+  opt.out_dir = out_dir;
+  opt.jobs = jobs;
+  opt.log = log_line;
+  opt.progress = print_progress;
+  require_memory_unless(o.out, p, opt.resolution, series_states_held(jobs), "a sensitivity series");
+  const SensitivityResult r = run_sensitivity(p, opt);
+  fmt::print("{}: sensitivity of {} keys ({} series run) in {:.1f} s -> {}/sensitivity.csv\n", p.cell_name,
+             r.entries.size(), r.series_run, r.wall_time, out_dir);
+  fmt::print("  elasticity: relative change of the ratio per relative change of the key\n");
+  fmt::print("  {:<36} {:<6} {:>12} {:>12}\n", "key", "X/X0", "D/D0", "V/V0");
+  bool ok = r.base_ok;
+  for (const auto& e : r.entries) {
+    ok = ok && e.ok;
+    for (std::size_t i = 0; i + 1 < e.at.size(); i += 2)
+      fmt::print("  {:<36} {:<6g} {:>+12.4f} {:>+12.4f}{}\n", e.key, e.at[i].x_over_x0, e.at[i].elasticity,
+                 e.at[i + 1].elasticity, e.ok ? "" : "  (a state failed)");
+  }
+  return ok ? kExitOk : kExitNumericalFailure;
+}
+
+int cmd_calibrate(const CommonOptions& o, const std::string& data_path, const std::string& fit,
+                  const std::vector<std::string>& bounds, const std::string& name, int max_iterations, int jobs,
+                  const std::string& out_dir) {
+  set_threads(o.threads);
+  const Params p = load_params(o.cell, o.sets);
+  const CalibrationData data = read_calibration_data(data_path);
+  CalibrationOptions opt;
+  opt.resolution = parse_resolution(o.resolution);
+  opt.fit = parse_fit_keys(p, split_list(fit), bounds);
+  opt.out_dir = out_dir;
+  opt.preset_name = name;
+  opt.max_iterations = max_iterations;
+  opt.jobs = jobs > 0 ? jobs : omp_get_max_threads();
+  opt.log = log_line;
+  opt.progress = print_progress;
+  // opt.jobs series at once, each holding its fresh state and one dried state
+  require_memory_unless(o.out, p, opt.resolution, opt.jobs * series_states_held(1), "the calibration's series");
+  const CalibrationResult r = run_calibration(p, data, opt);
+  fmt::print("{}: calibrated to {} ({} values) in {:.1f} s: {} iterations, {} evaluations ({} series run), {} ({})\n",
+             p.cell_name, data.path, data.values.size(), r.wall_time, r.iterations, r.evaluations, r.series_run,
+             r.stop_reason, r.solver_message);
+  for (std::size_t i = 0; i < opt.fit.size(); ++i)
+    fmt::print("  {} = {:.6g} +- {:.3g}{} (start {:g}, bounds [{:g}, {:g}])\n", opt.fit[i].key, r.best[i], r.sd[i],
+               find_spec(opt.fit[i].key)->unit == "-" ? "" : " " + find_spec(opt.fit[i].key)->unit, opt.fit[i].start,
+               opt.fit[i].lower, opt.fit[i].upper);
+  if (!r.message.empty()) fmt::print("  {}\n", r.message);
+  fmt::print("  chi2 = {:.6g} ({} degrees of freedom)\n", r.chi2, r.dof);
+  for (std::size_t i = 0; i < data.values.size(); ++i)
+    fmt::print("  X/X0 = {:<5g} {:<16} measured {:.4f}  model {:.4f}  residual {:+.4f}\n", data.values[i].x_over_x0,
+               quantity_name(data.values[i].quantity), data.values[i].value, r.model[i], r.residuals[i]);
+  fmt::print("  wrote {0}/calibration.csv, {0}/calibration.json and the fitted preset {0}/{1}.toml\n", out_dir,
+             name.empty() ? p.cell_name + "-fitted" : name);
+  if (r.stop_reason != "converged") {
+    fmt::print(stderr, "error: the fit did not converge within --max-iterations = {} (its files record the last "
+                       "iterate, stop_reason {} in calibration.json)\n", max_iterations, r.stop_reason);
+    return kExitNumericalFailure;
+  }
+  return kExitOk;
+}
+
 int cmd_check(const CommonOptions& o) {
   const Params p = load_params(o.cell, o.sets);
   const Resolution res = parse_resolution(o.resolution);
@@ -457,6 +565,78 @@ int main(int argc, char** argv) {
   plot->add_option("--jobs", plot_jobs, "worker processes, one series each (default 0: the CPUs this process may use)")
       ->check(CLI::Range(0, 4096));
 
+  CommonOptions conv_o;
+  std::string conv_levels = "coarse,paper,2x", conv_states = "1,0.1", conv_out = "celldry-convergence";
+  int conv_jobs = 1;
+  auto* convergence = app.add_subcommand(
+      "convergence", "run the same states at several resolutions and estimate the converged values (Richardson): "
+                     "DIR/convergence.csv, DIR/richardson.csv, DIR/level_<n_wall>/");
+  add_common(convergence, conv_o, false);
+  convergence->remove_option(convergence->get_option("--resolution"));  // the levels set the resolution
+  convergence->add_flag("--no-resume", conv_o.out.no_resume,
+                        "run every level from scratch even if the output folder holds its finished states");
+  convergence->add_option("--levels", conv_levels,
+                          "comma-separated wall-particle counts, or coarse (numerics.coarse_n_wall), paper (cell.n_wall), "
+                          "2x (twice the paper's linear resolution: 4 cell.n_wall); the fluid count and h are scaled "
+                          "as the coarse resolution scales them (default coarse,paper,2x)");
+  convergence->add_option("--states", conv_states, "comma-separated X/X0 values (default 1,0.1)");
+  convergence->add_option("--jobs", conv_jobs, "dried states of a level run at once (default 1)" + jobs_same)
+      ->check(CLI::Range(1, 4096));
+  convergence->add_option("--out", conv_out, "output folder (default celldry-convergence)");
+
+  CommonOptions sens_o;
+  std::string sens_keys, sens_states = "1,0.1", sens_out = "celldry-sensitivity";
+  double sens_step = 0.05;
+  int sens_jobs = 1;
+  auto* sensitivity = app.add_subcommand(
+      "sensitivity", "the relative change of D/D0 and V/V0 per relative change of each parameter (central differences): "
+                     "DIR/sensitivity.csv; celldry plot DIR draws the tornado figure");
+  add_common(sensitivity, sens_o, false);
+  sensitivity->add_option("--keys", sens_keys,
+                          "comma-separated real-valued keys (default: the cell's physical parameters that are not 0: wall "
+                          "thickness, shear modulus, turgor, compression modulus, bending stiffness, and those of the "
+                          "drying law: contraction a, b and stiffness and the permeability, or under water loss the dry "
+                          "matter's fraction and density and the hygro-shrinkage)");
+  sensitivity->add_option("--step", sens_step, "relative step of each key (default 0.05: each key at 0.95 and 1.05 of its value)");
+  sensitivity->add_option("--states", sens_states, "comma-separated X/X0 values (default 1,0.1)");
+  sensitivity->add_option("--jobs", sens_jobs, "dried states of a series run at once (default 1)" + jobs_same)
+      ->check(CLI::Range(1, 4096));
+  sensitivity->add_option("--out", sens_out, "output folder (default celldry-sensitivity); its runs/ keeps every series, "
+                                             "so that a second run loads them");
+
+  CommonOptions cal_o;
+  std::string cal_data, cal_fit, cal_name, cal_out = "celldry-calibration";
+  std::vector<std::string> cal_bounds;
+  int cal_iterations = 20, cal_jobs = 0;
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "fit parameters to measured shape ratios against X/X0 (least squares, Ceres's Levenberg-Marquardt): "
+                   "DIR/calibration.csv, "
+                   "calibration.json and a fitted preset DIR/<name>.toml");
+  add_common(calibrate, cal_o, false);
+  calibrate->add_option("--data", cal_data,
+                        "CSV file: a column x_over_x0 and any of area_ratio, diameter_ratio, perimeter_ratio, "
+                        "roundness_ratio, volume_ratio, each optionally with its standard uncertainty <name>_sd; "
+                        "'#' lines are comments")
+      ->required();
+  calibrate->add_option("--fit", cal_fit, "comma-separated real-valued keys to fit, e.g. cell.contraction_a")->required();
+  calibrate->add_option("--bounds", cal_bounds,
+                        "key=lower:upper, repeatable (default for each key: half to twice its start value, within its "
+                        "allowed range)");
+  calibrate->add_option("--name", cal_name, "cell.name of the fitted preset (default <cell>-fitted)");
+  calibrate->add_option("--max-iterations", cal_iterations,
+                        "most Levenberg-Marquardt iterations, each at most 1 + 2 (fitted keys) series (default 20)")
+      ->check(CLI::Range(1, 10000));
+  calibrate->add_option("--jobs", cal_jobs,
+                        "series run at once: the 2 (fitted keys) points of a Jacobian's central differences, sharing "
+                        "the threads (default 0: the threads)" + jobs_same)
+      ->check(CLI::Range(0, 4096));
+  calibrate->add_option("--out", cal_out, "output folder (default celldry-calibration); its runs/ keeps every "
+                                          "evaluation's series, so that a second run loads them");
+
+  for (auto* sub : {convergence, sensitivity, calibrate})
+    sub->add_flag("--no-memory-check", (sub == convergence ? conv_o : sub == sensitivity ? sens_o : cal_o).out.no_memory_check,
+                  "run even when the estimated memory ('celldry check' prints it) exceeds what this machine has available");
+
   bool schema_json_flag = false;
   auto* schema = app.add_subcommand("schema", "list every configuration key with unit, default, bounds and description");
   schema->add_flag("--json", schema_json_flag, "print as JSON");
@@ -479,7 +659,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitInputError;
   }
-  for (auto* o : {&run_o, &series_o, &check_o}) apply_paper_faithful(o->paper_faithful, o->sets);
+  for (auto* o : {&run_o, &series_o, &check_o, &conv_o, &sens_o, &cal_o}) apply_paper_faithful(o->paper_faithful, o->sets);
   apply_paper_faithful(paper_faithful, paper_sets);
   try {
     (void)kernel_isa();  // reads and checks CELLDRY_ISA before anything runs or is written
@@ -488,6 +668,10 @@ int main(int argc, char** argv) {
     if (*series) return cmd_series(series_o, states, series_jobs, series_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
                                        paper_water_loss, paper_oo, paper_out);
+    if (*convergence) return cmd_convergence(conv_o, conv_levels, conv_states, conv_jobs, conv_out);
+    if (*sensitivity) return cmd_sensitivity(sens_o, sens_keys, sens_step, sens_states, sens_jobs, sens_out);
+    if (*calibrate)
+      return cmd_calibrate(cal_o, cal_data, cal_fit, cal_bounds, cal_name, cal_iterations, cal_jobs, cal_out);
     if (*plot) return cmd_plot(plot_dir, plot_out, plot_formats, plot_jobs);
     if (*schema) {
       std::cout << (schema_json_flag ? schema_json().dump(2) + "\n" : schema_text());

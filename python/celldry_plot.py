@@ -11,6 +11,12 @@ DIR is the output of `celldry paper` (DIR/<cell>/series.csv, DIR/table3.csv), of
   <cell>_states_3d.*    every dryness state side by side, 3-D view (wall green, fluid blue; Fig. 4)
   <cell>_states_section.*  the same, half the cell cut away (side view of the section; Fig. 5)
   <cell>_convergence.*  kinetic energy, volume and MCE against simulated time for every state
+DIR may also be the output of a study, which gets its own figures instead:
+  <cell>_resolution.*   `celldry convergence`: D/D0, V/V0 and MCE against the wall spacing, the
+                        Richardson estimates marked
+  <cell>_tornado.*      `celldry sensitivity`: the elasticity of D/D0 and V/V0 per key, largest first
+  <cell>_calibration.*  `celldry calibrate`: the measured ratios (with their uncertainties) against the
+                        fitted model's curve
 Needs Debian's python3-matplotlib and python3-numpy.
 """
 import argparse
@@ -250,6 +256,115 @@ def plot_convergence(cell, folder, figdir, formats):
     return save(fig, figdir, f"{cell}_convergence", formats)
 
 
+def comment_cell(path, fallback):
+    """The cell a study's CSV is of (its first comment line names it: '..., cell NAME ...')."""
+    with open(path) as f:
+        first = f.readline()
+    if ", cell " in first:
+        return first.split(", cell ", 1)[1].split(None, 1)[0].rstrip(";,")
+    return fallback
+
+
+def plot_resolution(folder, figdir, formats):
+    path = os.path.join(folder, "convergence.csv")
+    cell = comment_cell(path, "cell")
+    rows = read_csv(path)
+    est = read_csv(os.path.join(folder, "richardson.csv")) if os.path.isfile(os.path.join(folder, "richardson.csv")) else []
+    states = sorted({num(r["x_over_x0"]) for r in rows if num(r["x_over_x0"]) < 1})
+    panels = [("diameter_ratio", "D/D0"), ("volume_ratio", "V/V0"), ("mce", "MCE [%]")]
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    for ax, (key, label) in zip(axes, panels):
+        scale = 100.0 if key == "mce" else 1.0
+        for x in (states if key != "mce" else [1.0] + states):
+            sel = [r for r in rows if num(r["x_over_x0"]) == x]
+            h = np.array([num(r["relative_spacing"]) for r in sel])
+            y = np.array([num(r[key]) * scale if r["steady"] == "true" else math.nan for r in sel])
+            line, = ax.plot(h, y, "o-", label=f"X/X0 = {x:g}")
+            for e in est:
+                if num(e["x_over_x0"]) == x and e["quantity"] == key and e["estimate"]:
+                    ax.plot([0], [num(e["estimate"]) * scale], "*", ms=11, color=line.get_color(),
+                            label=f"Richardson, order {num(e['order']):.2f}")
+        ax.set_xlabel("wall spacing / paper's")
+        ax.set_ylabel(label)
+        ax.set_xlim(left=0)
+        ax.axvline(1.0, color="0.7", lw=0.8, ls=":")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{cell}: resolution convergence (paper's resolution at 1)")
+    fig.tight_layout()
+    return save(fig, figdir, f"{cell}_resolution", formats)
+
+
+def plot_tornado(folder, figdir, formats):
+    path = os.path.join(folder, "sensitivity.csv")
+    cell = comment_cell(path, "cell")
+    rows = read_csv(path)
+    states = sorted({num(r["x_over_x0"]) for r in rows})
+    fig, axes = plt.subplots(len(states), 2, figsize=(11, 0.45 * len({r["key"] for r in rows}) * len(states) + 1.5),
+                             squeeze=False)
+    for i, x in enumerate(states):
+        for j, (key, label) in enumerate([("diameter_ratio", "D/D0"), ("volume_ratio", "V/V0")]):
+            ax = axes[i][j]
+            sel = [r for r in rows if num(r["x_over_x0"]) == x and r["quantity"] == key]
+            sel.sort(key=lambda r: abs(num(r["elasticity"])) if math.isfinite(num(r["elasticity"])) else -1)
+            e = np.array([num(r["elasticity"]) for r in sel])
+            colors = ["#b03a2e" if v < 0 else "#2c6fbb" for v in e]
+            ax.barh(range(len(sel)), np.nan_to_num(e), color=colors)
+            ax.set_yticks(range(len(sel)))
+            ax.set_yticklabels([r["key"] + ("" if r["steady"] == "true" else " (failed)") for r in sel], fontsize=8)
+            ax.axvline(0, color="k", lw=0.8)
+            ax.set_xlabel(f"elasticity of {label}: (d{label} / {label}) / (dp / p)")
+            ax.set_title(f"X/X0 = {x:g}", fontsize=9)
+    step = num(rows[0]["value_plus"]) / num(rows[0]["value"]) - 1.0 if rows else math.nan
+    fig.suptitle(f"{cell}: sensitivity at the dried states (each key scaled by 1 ± {step:.3g})")
+    fig.tight_layout()
+    return save(fig, figdir, f"{cell}_tornado", formats)
+
+
+def plot_calibration(folder, figdir, formats):
+    import json
+    path = os.path.join(folder, "calibration.csv")
+    cell = comment_cell(path, "cell")
+    rows = read_csv(path)
+    with open(os.path.join(folder, "calibration.json")) as f:
+        info = json.load(f)
+    curve = read_csv(os.path.join(folder, info["curve_series"], "series.csv")) if info.get("curve_series") else []
+    keys = [k for k, _ in QUANTITIES] + ["volume_ratio"]
+    used = [k for k in keys if any(r["quantity"] == k for r in rows)]
+    labels = dict(QUANTITIES + [("volume_ratio", "V/V0")])
+    fig, axes = plt.subplots(1, len(used), figsize=(3.6 * len(used), 3.4), squeeze=False)
+    for ax, key in zip(axes[0], used):
+        if curve:
+            cx = np.array([num(r["x_over_x0"]) for r in curve])
+            cy = np.array([num(r[key]) for r in curve])
+            ax.plot(cx, cy, "-", color=WALL_GREEN, label="fitted model")
+        sel = [r for r in rows if r["quantity"] == key]
+        x = np.array([num(r["x_over_x0"]) for r in sel])
+        y = np.array([num(r["measured"]) for r in sel])
+        sd = np.array([num(r["measured_sd"]) if r["measured_sd"] else 0.0 for r in sel])
+        ax.errorbar(x, y, yerr=sd, fmt="o", color="k", ms=4, capsize=3, label="measured")
+        ax.set_xlabel("X/X0")
+        ax.set_ylabel(labels[key])
+        ax.set_xlim(0, 1.05)
+        ax.legend(fontsize=7)
+    fit = ", ".join(f"{f['key']} = {f['value']:.4g}" + (f" ± {f['sd']:.2g}" if f.get("sd") is not None else "")
+                    for f in info["fit"])
+    fig.suptitle(f"{cell}: calibration to {os.path.basename(info['data'])}: {fit}", fontsize=9)
+    fig.tight_layout()
+    return save(fig, figdir, f"{cell}_calibration", formats)
+
+
+def plot_study(folder, figdir, formats):
+    """The figures of a study folder (convergence, sensitivity, calibrate), or [] if it is none."""
+    written = []
+    if os.path.isfile(os.path.join(folder, "convergence.csv")):
+        written += plot_resolution(folder, figdir, formats)
+    if os.path.isfile(os.path.join(folder, "sensitivity.csv")):
+        written += plot_tornado(folder, figdir, formats)
+    if os.path.isfile(os.path.join(folder, "calibration.csv")):
+        written += plot_calibration(folder, figdir, formats)
+    return written
+
+
 def plot_cell(task):
     """Every figure of one series (run in a worker process); returns its rows and the files written."""
     cell, folder, figdir, formats = task
@@ -281,8 +396,12 @@ def main(argv=None):
         return 2
     figdir = a.out or os.path.join(a.dir, "figures")
     os.makedirs(figdir, exist_ok=True)
+    written = plot_study(a.dir, figdir, formats)
+    if written:  # a study folder: its level or evaluation series are not figures of their own
+        for p in written:
+            print(p)
+        return 0
     series = find_series(a.dir)
-    written = []
     loaded = []
     tasks = [(cell, folder, figdir, formats) for cell, folder in series]
     jobs = min(len(tasks), a.jobs or len(os.sched_getaffinity(0)))

@@ -26,6 +26,8 @@
 #include "physics/pressure.hpp"
 #include "run/checkpoint.hpp"
 #include "run/paper.hpp"
+#include "run/calibrate.hpp"
+#include "run/study.hpp"
 #include "run/procedure.hpp"
 #include "run/run_job.hpp"
 #include "run/series.hpp"
@@ -435,6 +437,85 @@ PYBIND11_MODULE(_celldry, mod) {
       py::arg("sets"), py::arg("states"), py::arg("resolution"), py::arg("out"), py::arg("jobs"), py::arg("threads"),
       py::arg("alternatives"), py::arg("progress"), py::arg("log"), py::arg("resume"), py::arg("checkpoint_every"),
       py::arg("memory_check"));
+
+  // the studies (run/study.hpp, run/calibrate.hpp): their files in `out`, loaded by the Python side
+  mod.def(
+      "convergence",
+      [](const std::optional<std::string>& cell, const std::vector<std::string>& sets, const std::vector<std::string>& levels,
+         const std::vector<double>& states, const std::string& out, int jobs, std::optional<int> threads, py::object progress,
+         py::object log, bool resume) {
+        const ThreadScope thread_scope(threads);
+        for (double x : states) check_moisture(x, "states");
+        if (jobs < 1) throw InputError(fmt::format("jobs = {} is not allowed; allowed: an integer >= 1", jobs));
+        const Params p = params_of(cell, sets);
+        ConvergenceOptions opt;
+        opt.levels = parse_levels(levels, p);
+        opt.states = states;
+        opt.out_dir = out;
+        opt.jobs = jobs;
+        opt.resume = resume;
+        opt.progress = python_progress(std::move(progress));
+        opt.log = python_log(std::move(log));
+        py::gil_scoped_release release;
+        return run_convergence(p, opt).all_ok();
+      },
+      py::arg("cell"), py::arg("sets"), py::arg("levels"), py::arg("states"), py::arg("out"), py::arg("jobs"),
+      py::arg("threads"), py::arg("progress"), py::arg("log"), py::arg("resume"));
+
+  mod.def(
+      "sensitivity",
+      [](const std::optional<std::string>& cell, const std::vector<std::string>& sets, const std::vector<std::string>& keys,
+         double step, const std::vector<double>& states, const std::string& resolution, const std::string& out, int jobs,
+         std::optional<int> threads, py::object progress, py::object log) {
+        const ThreadScope thread_scope(threads);
+        for (double x : states) check_moisture(x, "states");
+        if (jobs < 1) throw InputError(fmt::format("jobs = {} is not allowed; allowed: an integer >= 1", jobs));
+        const Params p = params_of(cell, sets);
+        SensitivityOptions opt;
+        opt.resolution = resolution_of(resolution);
+        opt.keys = keys;
+        opt.step = step;
+        opt.states = states;
+        opt.out_dir = out;
+        opt.jobs = jobs;
+        opt.progress = python_progress(std::move(progress));
+        opt.log = python_log(std::move(log));
+        py::gil_scoped_release release;
+        const SensitivityResult r = run_sensitivity(p, opt);
+        bool ok = r.base_ok;
+        for (const auto& e : r.entries) ok = ok && e.ok;
+        return ok;
+      },
+      py::arg("cell"), py::arg("sets"), py::arg("keys"), py::arg("step"), py::arg("states"), py::arg("resolution"),
+      py::arg("out"), py::arg("jobs"), py::arg("threads"), py::arg("progress"), py::arg("log"));
+
+  mod.def(
+      "calibrate",
+      [](const std::optional<std::string>& cell, const std::vector<std::string>& sets, const std::string& data,
+         const std::vector<std::string>& fit, const std::vector<std::string>& bounds, const std::string& name,
+         const std::string& resolution, int max_iterations, const std::string& out, int jobs, std::optional<int> threads,
+         py::object progress, py::object log) {
+        const ThreadScope thread_scope(threads);
+        if (max_iterations < 1)
+          throw InputError(fmt::format("max_iterations = {} is not allowed; allowed: an integer >= 1", max_iterations));
+        if (jobs < 0) throw InputError(fmt::format("jobs = {} is not allowed; allowed: 0 (as many as threads) or more", jobs));
+        const Params p = params_of(cell, sets);
+        const CalibrationData d = read_calibration_data(data);
+        CalibrationOptions opt;
+        opt.resolution = resolution_of(resolution);
+        opt.fit = parse_fit_keys(p, fit, bounds);
+        opt.preset_name = name;
+        opt.max_iterations = max_iterations;
+        opt.out_dir = out;
+        opt.jobs = jobs > 0 ? jobs : omp_get_max_threads();
+        opt.progress = python_progress(std::move(progress));
+        opt.log = python_log(std::move(log));
+        py::gil_scoped_release release;
+        run_calibration(p, d, opt);
+      },
+      py::arg("cell"), py::arg("sets"), py::arg("data"), py::arg("fit"), py::arg("bounds"), py::arg("name"),
+      py::arg("resolution"), py::arg("max_iterations"), py::arg("out"), py::arg("jobs"), py::arg("threads"),
+      py::arg("progress"), py::arg("log"));
 
   py::class_<PySimulation> simulation(mod, "Simulation");
   simulation

@@ -11,7 +11,7 @@ $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends \
   build-essential cmake pkg-config \
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev \
-  libqhull-dev \
+  libqhull-dev libceres-dev libeigen3-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   clang libclang-rt-14-dev \
   python3 python3-matplotlib python3-numpy \

@@ -61,5 +61,25 @@ for want in "100000000 fluid + 100000000 wall (299999994 bonds" "not built" "too
 done
 expect 2 "needs about .* GB of memory" -- run apple "${huge[@]}"
 expect 2 "--no-memory-check" -- series apple "${huge[@]}"
+# the studies: bad levels, keys, steps, data files and bounds, before anything runs
+expect 2 "--levels: 'fine' is not allowed" -- convergence apple --levels coarse,fine
+expect 2 "1 distinct level" -- convergence apple --levels paper,2067
+expect 2 "'cell.radius' is not a configuration key" -- sensitivity apple --keys cell.radius
+expect 2 "'cell.n_wall' is not a real-valued key" -- sensitivity apple --keys cell.n_wall
+expect 2 "--step = 0.7 is not allowed" -- sensitivity apple --step 0.7
+expect 2 "cannot open" -- calibrate apple --data "$tmp/none.csv" --fit cell.contraction_a
+printf 'x_over_x0,diameter_ratio\n0.5,0.9\n0.1,big\n' > "$tmp/bad.csv"
+expect 2 "bad.csv:3: column 2 diameter_ratio = 'big' is not a number" -- calibrate apple --data "$tmp/bad.csv" --fit cell.contraction_a
+printf 'x_over_x0,diameter\n0.1,0.9\n' > "$tmp/col.csv"
+expect 2 "col.csv:1: column 2 'diameter' is not known" -- calibrate apple --data "$tmp/col.csv" --fit cell.contraction_a
+printf 'x_over_x0,diameter_ratio\n1.2,0.9\n' > "$tmp/x.csv"
+expect 2 "x.csv:2: column 1 x_over_x0 = 1.2 is not allowed" -- calibrate apple --data "$tmp/x.csv" --fit cell.contraction_a
+printf 'diameter_ratio\n0.9\n' > "$tmp/nox.csv"
+expect 2 "nox.csv:1: no column x_over_x0" -- calibrate apple --data "$tmp/nox.csv" --fit cell.contraction_a
+printf 'x_over_x0,diameter_ratio\n0.1,0.9\n' > "$tmp/ok.csv"
+expect 2 "'cell.contraction' is not a configuration key" -- calibrate apple --data "$tmp/ok.csv" --fit cell.contraction
+expect 2 "'cell.name' is not a real-valued key" -- calibrate apple --data "$tmp/ok.csv" --fit cell.name
+expect 2 "excludes the start value 0.2" -- calibrate apple --data "$tmp/ok.csv" --fit cell.contraction_a --bounds cell.contraction_a=0.3:0.4
+[ -e "$tmp/out" ] && { echo "FAIL: a refused study wrote $tmp/out"; fail=1; }
 [ $fail -eq 0 ] && echo "cli_errors: all refusals as expected"
 exit $fail

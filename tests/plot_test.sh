@@ -61,6 +61,20 @@ rm -rf "$work"/two/*/figures
 diff <(sed "s|two-jobs2|X|" "$work/plot-jobs2.log") <(sed "s|two-jobs1|X|" "$work/plot-jobs1.log")
 grep -q potato_ratios.png "$work/plot-jobs2.log"
 for f in "$work"/two-jobs1/*.png; do cmp "$f" "$work/two-jobs2/$(basename "$f")"; done
+# the studies' folders get their own figures (and not those of their levels' or runs' series)
+"$celldry" convergence apple --levels 150,300,coarse --out "$work/conv" > "$work/conv.log" 2>&1
+"$celldry" plot "$work/conv" > "$work/plot-conv.log"
+check_png "$work/conv/figures/apple_resolution.png" 600 300
+! grep -q apple_ratios "$work/plot-conv.log"
+"$celldry" sensitivity apple --resolution coarse --keys cell.contraction_a,cell.shear_modulus_mpa --out "$work/sens" \
+  > "$work/sens.log" 2>&1
+"$celldry" plot "$work/sens" > "$work/plot-sens.log"
+check_png "$work/sens/figures/apple_tornado.png" 600 300
+printf 'x_over_x0,diameter_ratio,diameter_ratio_sd\n0.5,0.91,0.005\n0.1,0.84,0.005\n' > "$work/data.csv"
+"$celldry" calibrate apple --resolution coarse --data "$work/data.csv" --fit cell.contraction_a --out "$work/cal" \
+  > "$work/cal.log" 2>&1
+"$celldry" plot "$work/cal" > "$work/plot-cal.log"
+check_png "$work/cal/figures/apple_calibration.png" 400 300
 # a folder that does not exist is an input error (exit 2)
 set +e
 "$celldry" plot "$work/does-not-exist" 2> "$work/err.txt"

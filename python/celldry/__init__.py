@@ -13,6 +13,14 @@ Whole jobs, as on the command line, each writing the same files and returning a 
     s.tables["series"]["diameter_ratio"]
     celldry.load("results/paper")            # any result folder, with its parameters and version
 
+How far to trust the numbers: resolution convergence, parameter sensitivity, and a fit of chosen
+parameters to measured ratios (docs/convergence.md, docs/calibration.md)::
+
+    celldry.convergence("apple", levels=["coarse", "paper", "2x"]).tables["richardson"]
+    celldry.sensitivity("apple", resolution="coarse").tables["sensitivity"]["elasticity"]
+    fit = celldry.calibrate("apple", "examples/data/table3_apple.csv", fit="cell.contraction_a")
+    fit["fit"][0]["value"], fit["fit"][0]["sd"]
+
 A live system, stepped from Python, its particle arrays read as numpy arrays without a copy::
 
     sim = celldry.Simulation("apple", resolution="coarse")
@@ -46,8 +54,8 @@ from . import _celldry  # noqa: E402
 from ._celldry import InputError, IoError, NumericalFailure  # noqa: E402
 
 __version__ = _celldry.__version__
-__all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "config", "kernel_isa", "load",
-           "paper", "plot", "presets", "run", "schema", "series", "size"]
+__all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "calibrate", "config", "convergence",
+           "kernel_isa", "load", "paper", "plot", "presets", "run", "schema", "sensitivity", "series", "size"]
 
 RESOLUTIONS = ("paper", "coarse")
 
@@ -258,8 +266,9 @@ def _load_paper(folder):
 
 
 def load(folder):
-    """A result folder of any command (run, series or paper) with its summary, tables, parameters
-    and provenance. Raises IoError for a folder that holds none."""
+    """A result folder of any command (run, series, paper, or a study: convergence, sensitivity,
+    calibrate) with its summary, tables, parameters and provenance. Raises IoError for a folder
+    that holds none."""
     folder = os.fspath(folder)
     if os.path.exists(os.path.join(folder, "table3.csv")) or os.path.exists(os.path.join(folder, "report.md")):
         return _load_paper(folder)
@@ -267,6 +276,10 @@ def load(folder):
         return _load_series(folder)
     if os.path.exists(os.path.join(folder, "summary.json")):
         return _load_run(folder)
+    for kind, f in (("calibration", "calibration.json"), ("convergence", "convergence.csv"),
+                    ("sensitivity", "sensitivity.csv")):
+        if os.path.exists(os.path.join(folder, f)):
+            return _load_study(folder, kind)
     raise IoError(f"{folder}: not a celldry result folder (no summary.json, series.csv or table3.csv)")
 
 
@@ -313,6 +326,62 @@ def paper(resolution="paper", set=None, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), out
     _celldry.paper(_overrides(set), [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
                    bool(alternatives), progress, log, bool(resume), int(checkpoint_every), bool(memory_check))
     return _load_paper(out)
+
+
+def _load_study(folder, kind):
+    """The files of a study (convergence, sensitivity, calibrate) as a Result: its tables, and for
+    a calibration the fit record of calibration.json as the summary."""
+    tables, summary = {}, {}
+    for name in ("convergence", "richardson", "sensitivity", "calibration"):
+        p = os.path.join(folder, name + ".csv")
+        if os.path.exists(p):
+            tables[name] = read_table(p)
+    first = os.path.join(folder, {"convergence": "convergence.csv", "sensitivity": "sensitivity.csv",
+                                  "calibration": "calibration.csv"}[kind])
+    version, seed, parameters = _provenance(first)
+    if kind == "calibration":
+        with open(os.path.join(folder, "calibration.json"), encoding="utf-8") as f:
+            summary = json.load(f)
+        parameters = summary.get("parameters", parameters)
+    return Result(folder, kind, summary, tables, parameters, version, seed)
+
+
+def convergence(cell, levels=("coarse", "paper", "2x"), states=(1, 0.1), set=None, out=None, jobs=1, threads=None,
+                progress=None, log=None, resume=True):
+    """The same states at several wall-particle counts, as `celldry convergence`: `levels` are counts
+    or "coarse", "paper", "2x". Returns the loaded Result: `.tables["convergence"]` (a row per level
+    and state) and `.tables["richardson"]` (the converged estimates)."""
+    name, sets = _source(cell, set)
+    out = _out(out, "convergence")
+    _celldry.convergence(name, sets, [str(v) for v in levels], [float(x) for x in states], out, int(jobs), threads,
+                         progress, log, bool(resume))
+    return _load_study(out, "convergence")
+
+
+def sensitivity(cell, keys=(), step=0.05, states=(1, 0.1), resolution="paper", set=None, out=None, jobs=1,
+                threads=None, progress=None, log=None):
+    """The elasticity of D/D0 and V/V0 to each key (central differences, relative `step`), as
+    `celldry sensitivity`; `keys=()` takes the defaults. Returns the loaded Result:
+    `.tables["sensitivity"]`."""
+    name, sets = _source(cell, set)
+    out = _out(out, "sensitivity")
+    _celldry.sensitivity(name, sets, list(keys), float(step), [float(x) for x in states], _resolution(resolution),
+                         out, int(jobs), threads, progress, log)
+    return _load_study(out, "sensitivity")
+
+
+def calibrate(cell, data, fit, bounds=None, name="", resolution="paper", set=None, out=None, max_iterations=20,
+              jobs=0, threads=None, progress=None, log=None):
+    """Fits the keys `fit` to the measured ratios in the CSV file `data`, as `celldry calibrate`;
+    `bounds` maps a key to (lower, upper). Returns the loaded Result: the fit record of
+    calibration.json (`["fit"]`, `["chi2"]`, ...) and `.tables["calibration"]` (the residuals);
+    the fitted preset is OUT/<name>.toml."""
+    cell_name, sets = _source(cell, set)
+    out = _out(out, "calibration")
+    bound_list = [f"{k}={lo!r}:{hi!r}" for k, (lo, hi) in (bounds or {}).items()]
+    _celldry.calibrate(cell_name, sets, os.fspath(data), [fit] if isinstance(fit, str) else list(fit), bound_list,
+                       name, _resolution(resolution), int(max_iterations), out, int(jobs), threads, progress, log)
+    return _load_study(out, "calibration")
 
 
 def plot(folder, out=None, formats=("png",), jobs=None):

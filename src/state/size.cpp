@@ -19,15 +19,35 @@ Resolution parse_resolution(const std::string& s) {
 
 std::string to_string(Resolution r) { return r == Resolution::Paper ? "paper" : "coarse"; }
 
-CellCounts cell_counts(const Params& p, Resolution res) {
-  if (res == Resolution::Paper) return {p.n_fluid, p.n_wall, p.smoothing_length};
-  // coarse: fewer wall particles; fluid spacing and h scaled like the wall spacing
+CellCounts scaled_counts(const Params& p, int n_wall) {
+  // the wall spacing goes as 1/sqrt(n_wall); the fluid spacing and h are scaled by the same factor f
   CellCounts c;
-  c.n_wall = p.coarse_n_wall;
-  const double f = std::sqrt(static_cast<double>(p.n_wall) / p.coarse_n_wall);
+  c.n_wall = n_wall;
+  const double f = std::sqrt(static_cast<double>(p.n_wall) / n_wall);
   c.n_fluid = std::max(8, static_cast<int>(std::lround(p.n_fluid / (f * f * f))));
   c.h0 = p.smoothing_length * f;
   return c;
+}
+
+CellCounts cell_counts(const Params& p, Resolution res) {
+  if (res == Resolution::Paper) return {p.n_fluid, p.n_wall, p.smoothing_length};
+  return scaled_counts(p, p.coarse_n_wall);
+}
+
+Params at_wall_count(const Params& p, int n_wall) {
+  if (n_wall < 12)
+    throw InputError(fmt::format("a resolution of {} wall particles is not allowed; allowed: at least 12", n_wall));
+  Params q = p;
+  const CellCounts c = scaled_counts(p, n_wall);
+  q.n_wall = c.n_wall;
+  q.n_fluid = c.n_fluid;
+  q.smoothing_length = c.h0;
+  q.coarse_n_wall = std::min(p.coarse_n_wall, n_wall);  // numerics.coarse_n_wall may not exceed cell.n_wall
+  // finer than the paper: the fixed time step of the dynamic method shrinks as f^2, as the damped
+  // contracted wall's limit (m_wall / damping, m_wall ~ spacing^2) does; the CFL (h) and wall-spring
+  // (sqrt(m_wall)) limits shrink only as f. Coarser levels keep it, as the coarse resolution does.
+  if (n_wall > p.n_wall) q.time_step = p.time_step * static_cast<double>(p.n_wall) / n_wall;
+  return q;
 }
 
 SizeEstimate estimate_size(const Params& p, Resolution res) {

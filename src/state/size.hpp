@@ -20,6 +20,15 @@ struct CellCounts {
   double h0 = 0;  // [m]
 };
 CellCounts cell_counts(const Params& p, Resolution res);
+/// The counts at `n_wall` wall particles, scaled from the paper's as the coarse resolution is:
+/// the fluid count by f^-3 and h by f, f = sqrt(cell.n_wall / n_wall). n_wall = cell.n_wall gives
+/// the paper's counts, numerics.coarse_n_wall the coarse ones.
+CellCounts scaled_counts(const Params& p, int n_wall);
+/// `p` with the paper resolution moved to `n_wall` wall particles (scaled_counts): cell.n_wall,
+/// cell.n_fluid and cell.smoothing_length_um replaced, so that the result files record the level;
+/// above cell.n_wall numerics.time_step_s is scaled by f^2. Run at Resolution::Paper.
+/// InputError below 12 wall particles.
+Params at_wall_count(const Params& p, int n_wall);
 
 struct SizeEstimate {
   CellCounts counts;

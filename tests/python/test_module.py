@@ -149,6 +149,36 @@ def test_paper_and_its_figures(tmp_path):
         assert os.path.getsize(f) > 1000, f
 
 
+def test_the_studies_from_python(tmp_path):
+    """convergence, sensitivity and calibrate write the command line's files and load them."""
+    c = celldry.convergence("apple", levels=[150, 300], states=[1, 0.1], out=tmp_path / "conv", threads=1)
+    assert c.kind == "convergence"
+    rows = c.tables["convergence"]
+    assert list(rows["n_wall"]) == [150, 150, 300, 300] and np.all(rows["steady"])
+    assert "richardson" in c.tables
+    s = celldry.sensitivity("apple", keys=["cell.contraction_a"], resolution="coarse", out=tmp_path / "sens", threads=1)
+    t = s.tables["sensitivity"]
+    assert set(t["quantity"]) == {"diameter_ratio", "volume_ratio"}
+    assert np.all(t["elasticity"] < 0)  # a stronger contraction shrinks the cell
+    # synthetic data from the coarse series at a = 0.15, fitted from a = 0.2
+    made = celldry.series("apple", states=[1, 0.1], resolution="coarse", set={"cell.contraction_a": 0.15},
+                          out=tmp_path / "made", threads=1)
+    d = made.tables["series"]
+    data = tmp_path / "data.csv"
+    data.write_text("# made by the model at a = 0.15\nx_over_x0,diameter_ratio,area_ratio\n"
+                    f"0.1,{d['diameter_ratio'][1]},{d['area_ratio'][1]}\n")
+    fit = celldry.calibrate("apple", data, fit="cell.contraction_a", bounds={"cell.contraction_a": (0.1, 0.3)},
+                            resolution="coarse", out=tmp_path / "cal", threads=1)
+    assert fit.kind == "calibration"
+    assert fit["fit"][0]["value"] == pytest.approx(0.15, rel=0.01)
+    assert len(fit.tables["calibration"]) == 2
+    assert celldry.load(fit.folder)["fit"] == fit["fit"]
+    assert celldry.config(tmp_path / "cal" / "apple-fitted.toml")["cell.contraction_a"] == pytest.approx(
+        fit["fit"][0]["value"])
+    with pytest.raises(celldry.InputError, match="is not a configuration key"):
+        celldry.calibrate("apple", data, fit="cell.nothing", out=tmp_path / "bad")
+
+
 def test_loading_a_folder_that_is_not_a_result_raises_io_error(tmp_path):
     with pytest.raises(celldry.IoError, match="not a celldry result folder"):
         celldry.load(tmp_path)
