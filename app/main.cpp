@@ -388,10 +388,11 @@ int cmd_sensitivity(const CommonOptions& o, const std::string& keys, double step
   opt.step = step;
   opt.states = parse_states(states);
   opt.out_dir = out_dir;
-  opt.jobs = jobs;
+  opt.jobs = jobs > 0 ? jobs : omp_get_max_threads();
   opt.log = log_line;
   opt.progress = print_progress;
-  require_memory_unless(o.out, p, opt.resolution, series_states_held(jobs), "a sensitivity series");
+  // opt.jobs series at once, each holding its fresh state and one dried state
+  require_memory_unless(o.out, p, opt.resolution, opt.jobs * series_states_held(1), "the sensitivity's series");
   const SensitivityResult r = run_sensitivity(p, opt);
   fmt::print("{}: sensitivity of {} keys ({} series run) in {:.1f} s -> {}/sensitivity.csv\n", p.cell_name,
              r.entries.size(), r.series_run, r.wall_time, out_dir);
@@ -587,7 +588,7 @@ int main(int argc, char** argv) {
   CommonOptions sens_o;
   std::string sens_keys, sens_states = "1,0.1", sens_out = "celldry-sensitivity";
   double sens_step = 0.05;
-  int sens_jobs = 1;
+  int sens_jobs = 0;
   auto* sensitivity = app.add_subcommand(
       "sensitivity", "the relative change of D/D0 and V/V0 per relative change of each parameter (central differences): "
                      "DIR/sensitivity.csv; celldry plot DIR draws the tornado figure");
@@ -599,8 +600,10 @@ int main(int argc, char** argv) {
                           "matter's fraction and density and the hygro-shrinkage)");
   sensitivity->add_option("--step", sens_step, "relative step of each key (default 0.05: each key at 0.95 and 1.05 of its value)");
   sensitivity->add_option("--states", sens_states, "comma-separated X/X0 values (default 1,0.1)");
-  sensitivity->add_option("--jobs", sens_jobs, "dried states of a series run at once (default 1)" + jobs_same)
-      ->check(CLI::Range(1, 4096));
+  sensitivity->add_option("--jobs", sens_jobs,
+                          "series run at once (the base and 2 per key), sharing the threads (default 0: the threads)" +
+                              jobs_same)
+      ->check(CLI::Range(0, 4096));
   sensitivity->add_option("--out", sens_out, "output folder (default celldry-sensitivity); its runs/ keeps every series, "
                                              "so that a second run loads them");
 
@@ -627,8 +630,8 @@ int main(int argc, char** argv) {
                         "most Levenberg-Marquardt iterations, each at most 1 + 2 (fitted keys) series (default 20)")
       ->check(CLI::Range(1, 10000));
   calibrate->add_option("--jobs", cal_jobs,
-                        "series run at once: the 2 (fitted keys) points of a Jacobian's central differences, sharing "
-                        "the threads (default 0: the threads)" + jobs_same)
+                        "series run at once: the 1 + 2 x (fitted keys) points of a Jacobian's central differences, "
+                        "sharing the threads (default 0: the threads)" + jobs_same)
       ->check(CLI::Range(0, 4096));
   calibrate->add_option("--out", cal_out, "output folder (default celldry-calibration); its runs/ keeps every "
                                           "evaluation's series, so that a second run loads them");

@@ -17,6 +17,8 @@ DIR may also be the output of a study, which gets its own figures instead:
   <cell>_tornado.*      `celldry sensitivity`: the elasticity of D/D0 and V/V0 per key, largest first
   <cell>_calibration.*  `celldry calibrate`: the measured ratios (with their uncertainties) against the
                         fitted model's curve
+  resolution_all_cells.*  a folder of several cells' convergence folders: D/D0 and V/V0 of every cell
+                        against the wall spacing, each relative to its finest level
 Needs Debian's python3-matplotlib and python3-numpy.
 """
 import argparse
@@ -353,8 +355,50 @@ def plot_calibration(folder, figdir, formats):
     return save(fig, figdir, f"{cell}_calibration", formats)
 
 
+def plot_resolution_all_cells(folders, figdir, formats):
+    """D/D0 at each dried state against the wall spacing, one line per cell (a folder of several
+    cells' convergence folders, DIR/<cell>/convergence.csv)."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for folder in folders:
+        path = os.path.join(folder, "convergence.csv")
+        cell = comment_cell(path, os.path.basename(folder))
+        rows = read_csv(path)
+        for x in sorted({num(r["x_over_x0"]) for r in rows if num(r["x_over_x0"]) < 1}):
+            sel = [r for r in rows if num(r["x_over_x0"]) == x]
+            h = np.array([num(r["relative_spacing"]) for r in sel])
+            for ax, key in zip(axes, ("diameter_ratio", "volume_ratio")):
+                y = np.array([num(r[key]) if r["steady"] == "true" else math.nan for r in sel])
+                # each cell relative to its own finest level, so that the four fit one scale
+                ax.plot(h, y - y[np.argmin(h)], "o-", label=f"{cell}, X/X0 = {x:g}")
+    for y in (-0.005, 0.005):  # docs/convergence.md's goal for D/D0, paper's resolution to twice it
+        axes[0].axhline(y, color="0.5", lw=0.8, ls="--")
+    for ax, label in zip(axes, ("D/D0", "V/V0")):
+        ax.axhline(0, color="0.6", lw=0.8)
+        ax.axvline(1.0, color="0.7", lw=0.8, ls=":")
+        ax.set_xlim(left=0)
+        ax.set_xlabel("wall spacing / paper's")
+        ax.set_ylabel(f"{label} minus its value at the finest level")
+        ax.legend(fontsize=7)
+    fig.suptitle("resolution convergence of the dried shape (paper's resolution at 1)")
+    fig.tight_layout()
+    return save(fig, figdir, "resolution_all_cells", formats)
+
+
 def plot_study(folder, figdir, formats):
-    """The figures of a study folder (convergence, sensitivity, calibrate), or [] if it is none."""
+    """The figures of a study folder (convergence, sensitivity, calibrate), or [] if it is none.
+    A folder of several cells' study folders gets each one's figures, and for convergence one
+    figure of all."""
+    if not any(os.path.isfile(os.path.join(folder, f)) for f in ("convergence.csv", "sensitivity.csv", "calibration.csv")):
+        subs = [os.path.join(folder, d) for d in sorted(os.listdir(folder)) if os.path.isdir(os.path.join(folder, d))]
+        studies = [d for d in subs if any(os.path.isfile(os.path.join(d, f))
+                                          for f in ("convergence.csv", "sensitivity.csv", "calibration.csv"))]
+        written = []
+        for d in studies:
+            written += plot_study(d, figdir, formats)
+        conv = [d for d in studies if os.path.isfile(os.path.join(d, "convergence.csv"))]
+        if len(conv) > 1:
+            written += plot_resolution_all_cells(conv, figdir, formats)
+        return written
     written = []
     if os.path.isfile(os.path.join(folder, "convergence.csv")):
         written += plot_resolution(folder, figdir, formats)

@@ -469,7 +469,7 @@ PYBIND11_MODULE(_celldry, mod) {
          std::optional<int> threads, py::object progress, py::object log) {
         const ThreadScope thread_scope(threads);
         for (double x : states) check_moisture(x, "states");
-        if (jobs < 1) throw InputError(fmt::format("jobs = {} is not allowed; allowed: an integer >= 1", jobs));
+        if (jobs < 0) throw InputError(fmt::format("jobs = {} is not allowed; allowed: 0 (as many as threads) or more", jobs));
         const Params p = params_of(cell, sets);
         SensitivityOptions opt;
         opt.resolution = resolution_of(resolution);
@@ -477,7 +477,7 @@ PYBIND11_MODULE(_celldry, mod) {
         opt.step = step;
         opt.states = states;
         opt.out_dir = out;
-        opt.jobs = jobs;
+        opt.jobs = jobs > 0 ? jobs : omp_get_max_threads();
         opt.progress = python_progress(std::move(progress));
         opt.log = python_log(std::move(log));
         py::gil_scoped_release release;

@@ -79,7 +79,15 @@ TEST(Calibration, RecoversTheContractionFactorFromTheModelsOwnData) {
   const Params fitted = load_params((fs::path(dir) / "apple-fitted.toml").string());
   EXPECT_EQ(fitted.cell_name, "apple-fitted");
   EXPECT_DOUBLE_EQ(fitted.contraction_a, r.best[0]);
+  // the Jacobian's series side by side: the same fit, bit for bit
+  CalibrationOptions two = coarse_fit(start, {"cell.contraction_a"}, dir + "-jobs2");
+  two.jobs = 2;
+  const CalibrationResult r2 = run_calibration(start, data, two);
+  EXPECT_EQ(r2.best[0], r.best[0]);
+  EXPECT_EQ(r2.sd[0], r.sd[0]);
+  EXPECT_EQ(r2.iterations, r.iterations);
   fs::remove_all(dir);
+  fs::remove_all(two.out_dir);
 }
 
 TEST(Calibration, RecoversTwoParameters) {
@@ -151,7 +159,18 @@ TEST(Sensitivity, SignsFollowThePhysics) {
   EXPECT_EQ(r.series_run, 7);      // the base and two per key
   EXPECT_EQ(again.series_run, 0);  // all loaded
   EXPECT_EQ(again.entries[0].at[0].elasticity, r.entries[0].at[0].elasticity);
+  // two series at a time give the same bits
+  SensitivityOptions two = o;
+  two.jobs = 2;
+  two.out_dir = dir + "-jobs2";
+  const SensitivityResult side_by_side = run_sensitivity(p, two);
+  for (std::size_t e = 0; e < r.entries.size(); ++e)
+    for (std::size_t a = 0; a < r.entries[e].at.size(); ++a) {
+      EXPECT_EQ(side_by_side.entries[e].at[a].at_minus, r.entries[e].at[a].at_minus);
+      EXPECT_EQ(side_by_side.entries[e].at[a].at_plus, r.entries[e].at[a].at_plus);
+    }
   fs::remove_all(dir);
+  fs::remove_all(two.out_dir);
 }
 
 TEST(Convergence, ALevelAtTheCoarseCountIsTheCoarseResolution) {

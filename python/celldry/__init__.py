@@ -358,10 +358,11 @@ def convergence(cell, levels=("coarse", "paper", "2x"), states=(1, 0.1), set=Non
     return _load_study(out, "convergence")
 
 
-def sensitivity(cell, keys=(), step=0.05, states=(1, 0.1), resolution="paper", set=None, out=None, jobs=1,
+def sensitivity(cell, keys=(), step=0.05, states=(1, 0.1), resolution="paper", set=None, out=None, jobs=0,
                 threads=None, progress=None, log=None):
     """The elasticity of D/D0 and V/V0 to each key (central differences, relative `step`), as
-    `celldry sensitivity`; `keys=()` takes the defaults. Returns the loaded Result:
+    `celldry sensitivity`; `keys=()` takes the defaults; `jobs` series at once (0: as many as
+    threads). Returns the loaded Result:
     `.tables["sensitivity"]`."""
     name, sets = _source(cell, set)
     out = _out(out, "sensitivity")

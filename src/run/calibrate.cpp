@@ -496,6 +496,7 @@ CalibrationResult run_calibration(const Params& p, const CalibrationData& data, 
 
   nlohmann::json j;
   j["celldry_version"] = version_string();
+  j["seed"] = p.seed;
   j["cell"] = p.cell_name;
   j["resolution"] = to_string(opt.resolution);
   j["data"] = data.path;

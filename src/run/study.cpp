@@ -7,10 +7,13 @@
 #include <filesystem>
 #include <limits>
 
+#include <omp.h>
+
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 #include "io/files.hpp"
+#include "run/concurrent.hpp"
 #include "run/summary.hpp"
 
 namespace celldry {
@@ -351,9 +354,15 @@ SensitivityResult run_sensitivity(const Params& p, const SensitivityOptions& opt
     validate(hi, "--keys " + key);
     perturbed.emplace_back(lo, hi);
   }
-  SeriesRunner runner(opt.out_dir, opt.log, opt.progress, opt.jobs);
+  // the base and the 2 per key are independent series: up to opt.jobs run side by side, sharing
+  // the threads, each running its states one after another
+  SeriesRunner runner(opt.out_dir, opt.log, opt.progress, 1);
+  std::vector<const Params*> all = {&p};
+  for (const auto& [lo, hi] : perturbed) all.push_back(&lo), all.push_back(&hi);
+  for_each_concurrently(static_cast<int>(all.size()), std::max(1, opt.jobs), omp_get_max_threads(),
+                        [&](int i) { runner.run(*all[static_cast<std::size_t>(i)], opt.resolution, xs); });
   SensitivityResult r;
-  const SeriesResult base = runner.run(p, opt.resolution, xs);
+  const SeriesResult& base = runner.run(p, opt.resolution, xs);  // each from the runner's memory now
   r.base_ok = base.all_ok();
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const std::string& key = keys[i];
@@ -364,9 +373,8 @@ SensitivityResult run_sensitivity(const Params& p, const SensitivityOptions& opt
     e.value = s.get_real(p);
     e.minus = s.get_real(lo);
     e.plus = s.get_real(hi);
-    if (opt.log) opt.log(fmt::format("sensitivity: {} = {:g} -> {:g} and {:g}", key, e.value, e.minus, e.plus));
-    const SeriesResult minus = runner.run(lo, opt.resolution, xs);
-    const SeriesResult plus = runner.run(hi, opt.resolution, xs);
+    const SeriesResult& minus = runner.run(lo, opt.resolution, xs);
+    const SeriesResult& plus = runner.run(hi, opt.resolution, xs);
     e.ok = minus.all_ok() && plus.all_ok() && r.base_ok;
     for (std::size_t k = 1; k < xs.size(); ++k)
       for (const Quantity q : {Quantity::diameter_ratio, Quantity::volume_ratio}) {

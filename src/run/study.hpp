@@ -121,7 +121,7 @@ struct SensitivityOptions {
   double step = 0.05;             // relative step of each key, central differences
   std::vector<double> states = {1.0, 0.1};
   std::string out_dir = "celldry-sensitivity";
-  int jobs = 1;
+  int jobs = 1;  // series run at once (the base and 2 per key), sharing omp_get_max_threads() threads
   LogFn log;
   ProgressFn progress;
 };
@@ -149,7 +149,8 @@ struct SensitivityResult {
 };
 
 /// Runs the base series and two per key (central differences) through SeriesRunner in
-/// DIR/runs/, and writes DIR/sensitivity.csv.
+/// DIR/runs/, up to opt.jobs at once, and writes DIR/sensitivity.csv. The results are the same
+/// for any opt.jobs.
 SensitivityResult run_sensitivity(const Params& p, const SensitivityOptions& opt);
 std::string sensitivity_csv(const SensitivityResult& r, const Params& p, const SensitivityOptions& opt);
 
