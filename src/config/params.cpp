@@ -133,21 +133,6 @@ std::string suggestion(const std::string& key) {
   return "";
 }
 
-std::string allowed_text(const ParamSpec& s) {
-  switch (s.kind) {
-    case Kind::Real:
-      return fmt::format("a number {} {} and <= {} [{}]", s.min_exclusive ? ">" : ">=", s.min, s.max, s.unit);
-    case Kind::Integer: return fmt::format("an integer >= {} and <= {:.0f}", s.min, s.max);
-    case Kind::Boolean: return "true or false";
-    case Kind::Text: return "a non-empty string";
-    case Kind::Option: {
-      std::string c;
-      for (const auto& x : s.choices) c += (c.empty() ? "" : ", ") + ("'" + x + "'");
-      return "one of " + c;
-    }
-  }
-  return "";
-}
 
 /// "SOURCE: KEY = VALUE is not allowed (WHY); allowed: ..." (without "SOURCE: " when it is empty).
 [[noreturn]] void refuse(const std::string& source, const ParamSpec& s, const std::string& value,
@@ -156,12 +141,6 @@ std::string allowed_text(const ParamSpec& s) {
                                value, why.empty() ? "" : " (" + why + ")", allowed_text(s)));
 }
 
-/// Why a file value is outside the spec's bounds, or "" when it is inside.
-std::string out_of_bounds(const ParamSpec& s, double v) {
-  if (!std::isfinite(v)) return "not a finite number";
-  const bool low = s.min_exclusive ? v <= s.min : v < s.min;
-  return low || v > s.max ? "out of range" : "";
-}
 
 void check_real(const std::string& source, const ParamSpec& s, double v) {
   const std::string why = out_of_bounds(s, v);
@@ -186,20 +165,6 @@ void set_text(Params& p, const std::string& source, const ParamSpec& s, const st
   s.set_text(p, v);
 }
 
-/// A whole-string number, or nothing ("1.5x", "" and "abc" are not numbers).
-template <class T>
-std::optional<T> parse_number(const std::string& text) {
-  std::size_t used = 0;
-  T v{};
-  try {
-    if constexpr (std::is_floating_point_v<T>) v = std::stod(text, &used);
-    else v = std::stol(text, &used);
-  } catch (...) {
-    return std::nullopt;
-  }
-  if (used == 0 || used != text.size()) return std::nullopt;
-  return v;
-}
 
 void flatten(const toml::table& tbl, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
   for (const auto& [k, node] : tbl) {
@@ -225,6 +190,28 @@ const ParamSpec& moisture_spec() {
 }
 
 }  // namespace
+
+std::string allowed_text(const ParamSpec& s) {
+  switch (s.kind) {
+    case Kind::Real:
+      return fmt::format("a number {} {} and <= {} [{}]", s.min_exclusive ? ">" : ">=", s.min, s.max, s.unit);
+    case Kind::Integer: return fmt::format("an integer >= {} and <= {:.0f}", s.min, s.max);
+    case Kind::Boolean: return "true or false";
+    case Kind::Text: return "a non-empty string";
+    case Kind::Option: {
+      std::string c;
+      for (const auto& x : s.choices) c += (c.empty() ? "" : ", ") + ("'" + x + "'");
+      return "one of " + c;
+    }
+  }
+  return "";
+}
+
+std::string out_of_bounds(const ParamSpec& s, double v) {
+  if (!std::isfinite(v)) return "not a finite number";
+  const bool low = s.min_exclusive ? v <= s.min : v < s.min;
+  return low || v > s.max ? "out of range" : "";
+}
 
 const std::vector<ParamSpec>& parameter_table() {
   static const std::vector<ParamSpec> table = build_table();

@@ -7,7 +7,9 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -67,6 +69,26 @@ struct ParamSpec {
 
 const std::vector<ParamSpec>& parameter_table();
 const ParamSpec* find_spec(const std::string& key);
+/// What a key allows, as its refusals say it: "a number > 0 and <= 1 [-]", "one of 'a', 'b'", ...
+std::string allowed_text(const ParamSpec& s);
+/// Why a file value is outside a real key's bounds ("out of range", "not a finite number"), or ""
+/// when it is inside.
+std::string out_of_bounds(const ParamSpec& s, double v);
+
+/// A whole-string number, or nothing ("1.5x", "" and "abc" are not numbers).
+template <class T>
+std::optional<T> parse_number(const std::string& text) {
+  std::size_t used = 0;
+  T v{};
+  try {
+    if constexpr (std::is_floating_point_v<T>) v = std::stod(text, &used);
+    else v = std::stol(text, &used);
+  } catch (...) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size()) return std::nullopt;
+  return v;
+}
 
 /// Directory holding the preset files (compiled in; overridable by CELLDRY_PRESET_DIR).
 std::string preset_directory();

@@ -46,12 +46,10 @@ std::vector<std::string> split_commas(const std::string& line) {
   return out;
 }
 
-/// A number that is the whole of `text`, or nullopt.
+/// A finite number that is the whole of `text`, or nullopt.
 std::optional<double> number(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || !std::isfinite(v)) return std::nullopt;
+  const auto v = parse_number<double>(text);
+  if (!v || !std::isfinite(*v)) return std::nullopt;
   return v;
 }
 
@@ -186,10 +184,7 @@ std::vector<FitKey> parse_fit_keys(const Params& p, const std::vector<std::strin
   if (keys.empty()) throw InputError("--fit: no key; allowed: one or more real-valued keys of 'celldry schema'");
   std::vector<FitKey> fit;
   for (const auto& k : keys) {
-    const ParamSpec* s = find_spec(k);
-    if (!s) throw InputError(fmt::format("--fit: '{}' is not a configuration key; allowed: a key of 'celldry schema'", k));
-    if (s->kind != ParamSpec::Kind::Real)
-      throw InputError(fmt::format("--fit: '{}' is not a real-valued key; allowed: a key with a continuous value", k));
+    const ParamSpec* s = &require_real_key(k, "--fit");
     for (const auto& f : fit)
       if (f.key == k) throw InputError(fmt::format("--fit: '{}' is given twice", k));
     FitKey f;
@@ -213,9 +208,8 @@ std::vector<FitKey> parse_fit_keys(const Params& p, const std::vector<std::strin
       throw InputError(fmt::format("--bounds: '{}' is not a key of --fit; allowed: bounds for the fitted keys", key));
     const ParamSpec* s = find_spec(key);
     if (!(*lo < *hi)) throw InputError(fmt::format("--bounds: '{}': lower {:g} is not below upper {:g}", b, *lo, *hi));
-    if (*lo < s->min || (s->min_exclusive && *lo <= s->min) || *hi > s->max)
-      throw InputError(fmt::format("--bounds: '{}' reaches outside the key's allowed range {}{:g}, {:g}]", b,
-                                   s->min_exclusive ? "(" : "[", s->min, s->max));
+    if (!out_of_bounds(*s, *lo).empty() || !out_of_bounds(*s, *hi).empty())
+      throw InputError(fmt::format("--bounds: '{}' reaches outside the key's allowed range ({})", b, allowed_text(*s)));
     it->lower = *lo;
     it->upper = *hi;
   }
@@ -421,6 +415,7 @@ CalibrationResult run_calibration(const Params& p, const CalibrationData& data, 
     throw NumericalFailure("calibration", fmt::format("calibrate: the solver stopped: {}{}", summary.message,
                                                       failure.empty() ? "" : "; last failed evaluation: " + failure));
   res.best = to_value(x);
+  const Params fitted_params = params_at(res.best);
   const Evaluation best = evaluate(res.best);
   res.model = best.model;
   res.chi2 = best.chi2;
@@ -470,8 +465,8 @@ CalibrationResult run_calibration(const Params& p, const CalibrationData& data, 
   for (int i = 9; i >= 1; --i) curve.push_back(i / 10.0);
   curve = with_fresh_first(curve);
   std::sort(curve.begin() + 1, curve.end(), std::greater<>());
-  runner.run(params_at(res.best), opt.resolution, curve);
-  res.curve_folder = runner.folder(params_at(res.best), opt.resolution, curve);
+  runner.run(fitted_params, opt.resolution, curve);
+  res.curve_folder = runner.folder(fitted_params, opt.resolution, curve);
   res.series_run = runner.series_run();
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -485,7 +480,7 @@ CalibrationResult run_calibration(const Params& p, const CalibrationData& data, 
       "model = the fitted model's value, residual = model - measured\n",
       version_string(), p.cell_name, to_string(opt.resolution), data.path, fit_text, res.chi2, n, res.dof,
       data.weighted ? ", weighted by the uncertainties" : ", unweighted");
-  csv += provenance_comment(params_at(res.best));
+  csv += provenance_comment(fitted_params);
   csv += "line,x_over_x0,quantity,measured,measured_sd,model,residual\n";
   for (std::size_t i = 0; i < n; ++i) {
     const auto& d = data.values[i];
@@ -532,10 +527,10 @@ CalibrationResult run_calibration(const Params& p, const CalibrationData& data, 
   }
   j["covariance"] = cov;
   j["history"] = history;
-  j["parameters"] = params_to_json(params_at(res.best));
+  j["parameters"] = params_to_json(fitted_params);
   write_file_atomic((fs::path(opt.out_dir) / "calibration.json").string(), j.dump(2) + "\n");
 
-  Params fitted = params_at(res.best);
+  Params fitted = fitted_params;
   fitted.cell_name = opt.preset_name.empty() ? p.cell_name + "-fitted" : opt.preset_name;
   std::string provenance = fmt::format(
       "{}: a preset fitted by celldry {} calibrate from {} ({} resolution)\n"

@@ -123,14 +123,6 @@ const std::vector<std::string>& water_loss_sets() {
   return sets;
 }
 
-namespace {
-
-struct Ratios {
-  bool ok = false;
-  double A = NAN, D = NAN, P = NAN, R = NAN, V = NAN, S = NAN, mce = NAN;
-  double dA = NAN, dD = NAN, dP = NAN, dR = NAN;  // spread over the views, relative to the fresh mean
-};
-
 Ratios ratios(const StateResult& fresh, const StateResult& st) {
   Ratios q;
   q.ok = fresh.ok() && st.ok();
@@ -151,6 +143,8 @@ Ratios ratios(const StateResult& fresh, const StateResult& st) {
   q.mce = st.metrics.one_cell().consistency.mce;
   return q;
 }
+
+namespace {
 
 /// The log and progress calls of one work item: with several items running at once, every line
 /// starts with the item's name, so that the interleaved lines can be told apart.

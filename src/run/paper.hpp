@@ -1,6 +1,7 @@
 // The written products of a series and of the paper replication: per-state summaries, series.csv,
 // table3.csv and report.md. Every file is written atomically; a failed state is recorded, not lost.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -41,6 +42,16 @@ SeriesResult run_series_with_files(const Model& model, const State& initial, con
 SeriesResult write_series(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
 
 std::string state_dir_name(double x_over_x0);
+
+/// A dried state's ratios to the fresh state: the projected metrics (mean over the views, and
+/// their spread over the views relative to the fresh mean), the wall's volume and area, and its
+/// MCE; all NaN (ok = false) unless both states are steady.
+struct Ratios {
+  bool ok = false;
+  double A = NAN, D = NAN, P = NAN, R = NAN, V = NAN, S = NAN, mce = NAN;
+  double dA = NAN, dD = NAN, dP = NAN, dR = NAN;
+};
+Ratios ratios(const StateResult& fresh, const StateResult& st);
 
 /// The paper's Table 3 at X/X0 = 0.1 (docs/model.md, section 11).
 struct Table3Row {

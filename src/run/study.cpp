@@ -48,17 +48,14 @@ const char* quantity_name(Quantity q) {
 }
 
 double quantity_at(const SeriesResult& r, std::size_t k, Quantity q) {
-  const StateResult& s = r.states.at(k);
-  if (!s.ok() || !r.fresh.ok()) return kNaN;
-  const CellMeasurements& c = s.metrics.one_cell();
-  const CellMeasurements& f = r.fresh.metrics.one_cell();
+  const Ratios x = ratios(r.fresh, r.states.at(k));  // NaN where either state failed
   switch (q) {
-    case Quantity::area_ratio: return c.projected.mean.area / f.projected.mean.area;
-    case Quantity::diameter_ratio: return c.projected.mean.diameter / f.projected.mean.diameter;
-    case Quantity::perimeter_ratio: return c.projected.mean.perimeter / f.projected.mean.perimeter;
-    case Quantity::roundness_ratio: return c.projected.mean.roundness / f.projected.mean.roundness;
-    case Quantity::volume_ratio: return c.wall.volume / f.wall.volume;
-    case Quantity::mce: return c.consistency.mce;
+    case Quantity::area_ratio: return x.A;
+    case Quantity::diameter_ratio: return x.D;
+    case Quantity::perimeter_ratio: return x.P;
+    case Quantity::roundness_ratio: return x.R;
+    case Quantity::volume_ratio: return x.V;
+    case Quantity::mce: return x.mce;
   }
   return kNaN;
 }
@@ -129,18 +126,12 @@ int parse_level(const std::string& text, const Params& p) {
   if (text == "coarse") return p.coarse_n_wall;
   if (text == "paper") return p.n_wall;
   if (text == "2x") return 4 * p.n_wall;
-  std::size_t used = 0;
-  long n = 0;
-  try {
-    n = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || n < 12 || n > 10000000)
+  const auto n = parse_number<long>(text);
+  if (!n || *n < 12 || *n > 10000000)
     throw InputError(fmt::format("--levels: '{}' is not allowed; allowed: a wall-particle count from 12 to 1e7, or "
                                  "coarse ({}), paper ({}) or 2x ({})",
                                  text, p.coarse_n_wall, p.n_wall, 4 * p.n_wall));
-  return static_cast<int>(n);
+  return static_cast<int>(*n);
 }
 
 std::vector<int> parse_levels(const std::vector<std::string>& texts, const Params& p) {
@@ -311,7 +302,7 @@ std::vector<std::string> default_sensitivity_keys(const Params& p) {
   return keys;
 }
 
-void check_relative_step(const Params& p, const std::string& key, double step, const std::string& source) {
+const ParamSpec& require_real_key(const std::string& key, const std::string& source) {
   const ParamSpec* s = find_spec(key);
   if (!s)
     throw InputError(fmt::format("{}: '{}' is not a configuration key; allowed: a key of 'celldry schema'", source, key));
@@ -319,19 +310,21 @@ void check_relative_step(const Params& p, const std::string& key, double step, c
     throw InputError(fmt::format("{}: '{}' is not a real-valued key; allowed: a key with a continuous value "
                                  "('celldry schema' lists them with their units)",
                                  source, key));
-  const double v = s->get_real(p);
+  return *s;
+}
+
+void check_relative_step(const Params& p, const std::string& key, double step, const std::string& source) {
+  const ParamSpec& s = require_real_key(key, source);
+  const double v = s.get_real(p);
   if (v == 0.0)
     throw InputError(fmt::format("{}: '{}' is 0 here, so a relative step is not defined; allowed: a key whose value "
                                  "is not 0 (set one with --set)",
                                  source, key));
-  for (const double f : {1.0 - step, 1.0 + step}) {
-    const double w = v * f;
-    const bool low = s->min_exclusive ? w <= s->min : w < s->min;
-    if (low || w > s->max)
-      throw InputError(fmt::format("{}: '{}' = {:g} scaled by {:g} gives {:g}, outside its bounds {}{:g}, {:g}]; "
-                                   "allowed: a smaller step",
-                                   source, key, v, f, w, s->min_exclusive ? "(" : "[", s->min, s->max));
-  }
+  for (const double f : {1.0 - step, 1.0 + step})
+    if (!out_of_bounds(s, v * f).empty())
+      throw InputError(fmt::format("{}: '{}' = {:g} scaled by {:g} gives {:g}, outside its bounds ({}); allowed: a "
+                                   "smaller step",
+                                   source, key, v, f, v * f, allowed_text(s)));
 }
 
 SensitivityResult run_sensitivity(const Params& p, const SensitivityOptions& opt) {

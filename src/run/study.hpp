@@ -111,6 +111,10 @@ std::string richardson_csv(const ConvergenceResult& r, const Params& p);
 /// The keys `sensitivity` perturbs by default: the cell's physical parameters that are not zero.
 std::vector<std::string> default_sensitivity_keys(const Params& p);
 
+/// The schema's entry of `key`; InputError (prefixed by `source`) where it is not a key, or not a
+/// real-valued one (the keys a study can scale or fit).
+const ParamSpec& require_real_key(const std::string& key, const std::string& source);
+
 /// Checks that `key` names a real-valued parameter of the schema that can be scaled by (1 +- step)
 /// within its bounds; InputError naming the key, its value and what is allowed otherwise.
 void check_relative_step(const Params& p, const std::string& key, double step, const std::string& source);
