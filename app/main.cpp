@@ -30,6 +30,7 @@
 #include "run/study.hpp"
 #include "run/series.hpp"
 #include "run/setup.hpp"
+#include "run/tissue.hpp"
 #include "state/model.hpp"
 
 using namespace celldry;
@@ -271,6 +272,48 @@ int cmd_series(const CommonOptions& o, const std::string& states, int jobs, cons
   Params p = load_params(o.cell, o.sets);
   SeriesResult r = series_with_log(p, parse_resolution(o.resolution), xs, out_dir, o.out, jobs);
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
+}
+
+std::vector<std::string> split_list(const std::string& text);
+
+/// --cells NX,NY,NZ as the --set values of tissue.cells_x, _y and _z.
+void add_cells_sets(const std::string& cells, std::vector<std::string>& sets) {
+  if (cells.empty()) return;
+  const std::vector<std::string> parts = split_list(cells);
+  const auto bad = [&] {
+    return InputError(fmt::format("--cells = '{}' is not allowed; allowed: three whole numbers NX,NY,NZ from 1 to 100, "
+                                  "e.g. 2,2,2",
+                                  cells));
+  };
+  if (parts.size() != 3) throw bad();
+  const char* axes[] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    if (parts[a].empty() || parts[a].find_first_not_of("0123456789") != std::string::npos) throw bad();
+    sets.push_back(fmt::format("tissue.cells_{}={}", axes[a], parts[a]));
+  }
+}
+
+int cmd_tissue(CommonOptions o, const std::string& cells, const std::string& lattice, const std::string& states, int jobs,
+               const std::string& out_dir) {
+  set_threads(o.threads);
+  const auto xs = parse_states(states);
+  add_cells_sets(cells, o.sets);
+  if (!lattice.empty()) o.sets.push_back("tissue.lattice=" + lattice);
+  const Params p = load_params(o.cell, o.sets);
+  const Resolution res = parse_resolution(o.resolution);
+  check_checkpoint_interval(o.out, p);
+  const int n_cells = p.tissue_cells_x * p.tissue_cells_y * p.tissue_cells_z;
+  require_memory_unless(o.out, p, res, n_cells * series_states_held(jobs), fmt::format("this tissue of {} cells", n_cells));
+  TissueOutput to{out_dir, log_line, print_progress, o.out.dump_every, o.out.checkpoint_every, !o.out.no_resume, jobs};
+  const TissueResult r = write_tissue(p, res, xs, to);
+  fmt::print("{} tissue of {} cells: series of {} states in {:.1f} s -> {}/tissue.csv\n", p.cell_name, r.n_cells,
+             r.series.states.size(), r.series.wall_time, out_dir);
+  for (const auto& st : r.series.states) {
+    const TissueMeasurements& t = st.metrics.tissue;
+    fmt::print("  X/X0 = {:<4g} {:<22} porosity {:.4f}  lamella broken {}/{}  interpenetrating {}\n", st.x_over_x0,
+               st.outcome.stop_reason, t.porosity(), t.lamella_broken, t.lamella_bonds, t.interpenetrating);
+  }
+  return r.series.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
 /// Runs python/celldry_plot.py on an output folder with Debian's python3 (matplotlib), with `jobs`
@@ -552,6 +595,22 @@ int main(int argc, char** argv) {
                   "DIR/water_loss/<cell>/) and report its shapes and turgor beside the paper model's (about 20 minutes "
                   "more on 2 cores; docs/model.md 4.9)");
 
+  CommonOptions tissue_o;
+  std::string tissue_states = "1,0.9,0.7,0.5,0.3,0.1", tissue_out = "celldry-tissue", tissue_cells, tissue_lattice;
+  int tissue_jobs = 1;
+  auto* tissue = app.add_subcommand(
+      "tissue", "run the moisture series of a tissue: a block of cells bonded by the middle lamella, drying together "
+                "(the [tissue] keys of 'celldry schema')");
+  add_common(tissue, tissue_o);
+  tissue->add_option("--cells", tissue_cells, "cells of the block along x, y and z, NX,NY,NZ (tissue.cells_*; default 2,2,2)");
+  tissue->add_option("--lattice", tissue_lattice, "cubic (default) or hexagonal close packing (tissue.lattice)")
+      ->check(CLI::IsMember({"cubic", "hexagonal"}));
+  tissue->add_option("--states", tissue_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1)");
+  tissue->add_option("--out", tissue_out,
+                     "output folder (default celldry-tissue): tissue.csv, cells.csv, tissue.json, state_<X>/final.*");
+  tissue->add_option("--jobs", tissue_jobs, "dried states run at once after the fresh state, sharing the threads" + jobs_same)
+      ->check(CLI::Range(1, 4096));
+
   CommonOptions check_o;
   auto* check = app.add_subcommand("check", "validate a configuration and print the derived quantities without running");
   add_common(check, check_o, false);
@@ -662,13 +721,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitInputError;
   }
-  for (auto* o : {&run_o, &series_o, &check_o, &conv_o, &sens_o, &cal_o}) apply_paper_faithful(o->paper_faithful, o->sets);
+  for (auto* o : {&run_o, &series_o, &check_o, &conv_o, &sens_o, &cal_o, &tissue_o}) apply_paper_faithful(o->paper_faithful, o->sets);
   apply_paper_faithful(paper_faithful, paper_sets);
   try {
     (void)kernel_isa();  // reads and checks CELLDRY_ISA before anything runs or is written
     if (*run) return cmd_run(run_o, moisture, out_dir, restart);
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_jobs, series_out);
+    if (*tissue) return cmd_tissue(tissue_o, tissue_cells, tissue_lattice, tissue_states, tissue_jobs, tissue_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
                                        paper_water_loss, paper_oo, paper_out);
     if (*convergence) return cmd_convergence(conv_o, conv_levels, conv_states, conv_jobs, conv_out);

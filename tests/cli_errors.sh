@@ -80,6 +80,12 @@ printf 'x_over_x0,diameter_ratio\n0.1,0.9\n' > "$tmp/ok.csv"
 expect 2 "'cell.contraction' is not a configuration key" -- calibrate apple --data "$tmp/ok.csv" --fit cell.contraction
 expect 2 "'cell.name' is not a real-valued key" -- calibrate apple --data "$tmp/ok.csv" --fit cell.name
 expect 2 "excludes the start value 0.2" -- calibrate apple --data "$tmp/ok.csv" --fit cell.contraction_a --bounds cell.contraction_a=0.3:0.4
+# tissue
+expect 2 "--cells = '2,2' is not allowed; allowed: three whole numbers" -- tissue apple --cells 2,2
+expect 2 "--cells = '2,x,2' is not allowed" -- tissue apple --cells 2,x,2
+expect 2 "tissue.cells_x" -- tissue apple --cells 0,2,2
+expect 2 "tissue.lattice" -- tissue apple --set tissue.lattice=square
+expect 2 "tissue.lamella_breaking_strain" -- tissue apple --set tissue.lamella_breaking_strain=-1
 [ -e "$tmp/out" ] && { echo "FAIL: a refused study wrote $tmp/out"; fail=1; }
 [ $fail -eq 0 ] && echo "cli_errors: all refusals as expected"
 exit $fail

@@ -83,6 +83,14 @@ CELLDRY_OPTION_NAMES(MceRadius, "auto", "fluid_volume", "wall", "wall_minus_gap"
 enum class OutlineMethod { raster, convex_hull };
 CELLDRY_OPTION_NAMES(OutlineMethod, "raster", "convex_hull");
 
+/// How the cells of a tissue are shaped and placed (`celldry tissue`).
+enum class TissueGeometry { spheres };
+CELLDRY_OPTION_NAMES(TissueGeometry, "spheres");
+
+/// The lattice of a tissue's cell centres.
+enum class TissueLattice { cubic, hexagonal };
+CELLDRY_OPTION_NAMES(TissueLattice, "cubic", "hexagonal");
+
 #undef CELLDRY_OPTION_NAMES
 
 /// The file name of an option value.

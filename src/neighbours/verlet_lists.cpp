@@ -68,7 +68,7 @@ void nonempty_rows(const std::vector<int>& off, std::vector<int>& out) {
 
 void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const std::vector<Vec3>& sites,
                  const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites,
-                 bool with_kernel_walls, NeighbourLists& L) {
+                 bool with_kernel_walls, NeighbourLists& L, double contact_range) {
   const int nf = static_cast<int>(xf.size());
   L.valid = true;
   ++L.builds;
@@ -129,6 +129,30 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
     fluid_to_points(xw, [](const ListCell& c) { return c.wall; },
                     [&](const ListCell& c) { return 2.0 * c.h + skin_over_h * c.h; });
   flatten_rows(rows, L.fk_offset, L.fk);
+  // site -> sites of the other cells, over the contact range
+  L.ss_offset.clear();
+  L.ss.clear();
+  L.contact_skin = 0;
+  if (contact_range > 0 && cells.size() > 1) {
+    double h_min = cells.front().h;
+    for (const auto& c : cells) h_min = std::min(h_min, c.h);
+    L.contact_skin = skin_over_h * h_min;
+    const double reach = contact_range + L.contact_skin;
+    const int ns = static_cast<int>(sites.size());
+    std::vector<int> site_cell(static_cast<std::size_t>(ns), -1);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (int k = cells[c].sites.begin; k < cells[c].sites.end; ++k) site_cell[k] = static_cast<int>(c);
+    L.contact_cells.build(sites, reach);
+    std::vector<std::vector<int>> site_rows(static_cast<std::size_t>(ns));
+#pragma omp parallel for schedule(static)
+    for (int k = 0; k < ns; ++k) {
+      L.contact_cells.for_each_within(sites[k], reach, sites, [&](int j, const Vec3&, double) {
+        if (site_cell[j] != site_cell[k]) site_rows[k].push_back(j);
+      });
+      std::sort(site_rows[k].begin(), site_rows[k].end());
+    }
+    flatten_rows(site_rows, L.ss_offset, L.ss);
+  }
 }
 
 bool lists_expired(const NeighbourLists& L, const std::vector<ListCell>& cells, double df, double dw) {
@@ -140,7 +164,9 @@ bool lists_expired(const NeighbourLists& L, const std::vector<ListCell>& cells, 
     if (L.kernel_walls) need = std::max(need, growth + df + dw);  // the fluid-wall pairs within 2h
     if (need >= L.skin_over_h * L.h_ref[c]) return true;
   }
-  return false;
+  // the contact pairs: both sites may have moved towards each other (a midpoint site moves no
+  // farther than its bond's ends)
+  return L.contact_skin > 0 && 2.0 * dw >= L.contact_skin;
 }
 
 bool lists_comparable(const NeighbourLists& L, int n_fluid, int n_wall) {

@@ -48,23 +48,29 @@ struct NeighbourLists {
   // density's distance to the wall); pair p is fk[p]
   std::vector<int> fk_offset, fk;
   bool kernel_walls = false;
+  // site -> the sites of other cells within the contact range + skin (a tissue's contact forces,
+  // law::WallContact), in increasing order: each site's list, both directions of every pair. The
+  // skin is skin_over_h times the smallest h at the build; empty without contact.
+  std::vector<int> ss_offset, ss;
+  double contact_skin = 0;  // 0: no contact lists
   // the positions and each cell's h at the last build
   std::vector<Vec3> xf_ref, xw_ref;
   std::vector<double> h_ref, site_range_ref;
   double skin_over_h = 0;  // the skin as a fraction of h at the build
   bool valid = false;
   long builds = 0;
-  CellList fluid_cells, site_cells;  // scratch of the build
+  CellList fluid_cells, site_cells, contact_cells;  // scratch of the build
 };
 
 /// Builds the lists of every cell from the current positions (opens its own parallel loops). The
 /// skin is skin_over_h times each cell's h: a dried cell's h (and its lattice spacing) shrink with
 /// its diameter, and a skin fixed to h0 would make it check ever more distant pairs. With
 /// `with_sites` false the fluid-site lists are left empty, with `with_kernel_walls` false the
-/// fluid-wall particle lists (NeighbourLists::fk).
+/// fluid-wall particle lists (NeighbourLists::fk). With contact_range > 0 the sites' contact lists
+/// between cells are built too (NeighbourLists::ss).
 void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const std::vector<Vec3>& sites,
                  const std::vector<ListCell>& cells, double skin_over_h, int lanes, bool with_sites,
-                 bool with_kernel_walls, NeighbourLists& L);
+                 bool with_kernel_walls, NeighbourLists& L, double contact_range = 0);
 
 /// Whether a particle may have entered an interaction range since the last build, given the
 /// largest fluid and wall displacements since then [m] and each cell's h now.

@@ -576,6 +576,7 @@ void force_phases(const PhaseArgs& a, const Team& team) {
     for (int i = 0; i < nv; ++i) w.fw[i] = Vec3{};
     team.sync();
   }
+  if (a.tissue) tissue_forces(m, s, w, a.sw, team);
   lap(w.times.wall);
   if (a.transfer) mass_transfer(m, s, w, w.team_shared.transfer_rate_max, team);
   lap(w.times.transfer);

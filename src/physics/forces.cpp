@@ -15,6 +15,7 @@
 #include "core/simd_avx512.hpp"
 #include "core/team_barrier.hpp"
 #include "physics/bending.hpp"
+#include "physics/cell_contact.hpp"
 #include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
 #include "physics/summation_density.hpp"
@@ -34,10 +35,11 @@ struct PhaseArgs {
   Workspace& w;
   const ForceSwitches& sw;
   const ImposedPressure& imposed;
-  bool sph, coupling, transfer, images;
+  bool sph, coupling, transfer, images, tissue;
 };
 
 void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team);
+void tissue_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw, const Team& team);
 
 // The force phases (force_kernels.inc), compiled three times: for baseline x86-64, for AVX2 and
 // for AVX-512 (the x86-64-v4 subset, 512-bit vectors preferred). The CPU, or CELLDRY_ISA, picks
@@ -332,6 +334,59 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
   team.sync();
 }
 
+/// The forces between the cells of a tissue (Model::tissue), added to the wall forces: each site
+/// gathers its contact pairs (law::WallContact) in list order, then each wall particle gathers
+/// its own site's force, half of each of its bonds' midpoint sites' and its intact middle-lamella
+/// bonds (law::LamellaBond) in bond order, into Workspace::ftissue and fw. Every sum has a fixed
+/// order: the same bits for any team size.
+void tissue_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw, const Team& team) {
+  const TissueModel& T = m.tissue;
+  const auto& L = w.lists;
+  const int nv = s.n_wall();
+  const bool contact = sw.contact && T.contact && !L.ss_offset.empty();
+  if (contact) {
+    const int ns = static_cast<int>(w.sites.size());
+#pragma omp for schedule(static) nowait
+    for (int k = 0; k < ns; ++k) {
+      const int ck = T.site_cell[k];
+      Vec3 f{};
+      for (int e = L.ss_offset[k]; e < L.ss_offset[k + 1]; ++e) {
+        const int j = L.ss[e], cj = T.site_cell[j];
+        const law::WallContact pair{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
+                                    0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])};
+        f += pair.force(w.sites[k] - w.sites[j]);
+      }
+      w.fcontact_site[k] = f;
+    }
+    team.sync();
+  }
+  const bool lamella = sw.lamella && !T.lamella.empty();
+  const int nb = static_cast<int>(m.top.bonds.size());
+  const auto& top = m.top;
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < nv; ++i) {
+    Vec3 f{};
+    if (contact) {
+      f = w.fcontact_site[vertex_site(m, i)];
+      if (m.virtual_sites)
+        for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
+          const int hs = top.vertex_hinge_slot[e];
+          if (hs / nb < 2) f += w.fcontact_site[midpoint_site(m, hs % nb)] * 0.5;  // slots 0 and 1: the bond's ends
+        }
+    }
+    if (lamella)
+      for (int e = T.vertex_lamella_offset[i]; e < T.vertex_lamella_offset[i + 1]; ++e) {
+        const int b = T.vertex_lamella[e];
+        if (!s.lamella_intact(b)) continue;
+        const int other = T.lamella[b][0] == i ? T.lamella[b][1] : T.lamella[b][0];
+        f += law::LamellaBond{T.lamella_l0[b], T.lamella_k[b], T.lamella_thickness}.force(s.xw[i] - s.xw[other]);
+      }
+    w.ftissue[i] = f;
+    w.fw[i] += f;
+  }
+  team.sync();
+}
+
 void ensure_terms(const Model& m, Workspace& w) {
   if (w.terms.size() != m.cells.size()) w.terms = terms_of(m);
 }
@@ -340,7 +395,7 @@ void rebuild_lists(const Model& m, const State& s, Workspace& w, bool coupling) 
   ensure_terms(m, w);
   fill_list_cells(m, s, w.terms, w.list_cells);
   build_lists(s.xf, s.xw, w.sites, w.list_cells, m.p.neighbour_skin, sph_lanes(m), coupling,
-              m.p.density_method == DensityMethod::summation, w.lists);
+              m.p.density_method == DensityMethod::summation, w.lists, m.tissue.contact ? m.tissue.contact_range : 0.0);
 }
 
 }  // namespace
@@ -369,6 +424,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
   const bool summation = m.p.density_method == DensityMethod::summation && nf > 0;
   const bool mirror = summation && m.p.pressure_boundary == PressureBoundary::mirror;  // the images exist
   const bool images = mirror && sw.images;  // and their forces act
+  const bool tissue = m.tissue.active();
   auto& L = w.lists;
   auto& shared = w.team_shared;
   const bool leader = team.rank == 0;  // sizes the buffers and times the phases
@@ -379,7 +435,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     ensure_terms(m, w);
     fill_list_cells(m, s, w.terms, w.list_cells);
   }
-  if (sph || coupling || summation) {
+  if (sph || coupling || summation || tissue) {
     if (leader) {
       size_sites(m, w.sites);
       shared.fluid_moved2 = shared.wall_moved2 = 0.0;
@@ -450,6 +506,10 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.tri_area.resize(m.top.triangles.size());
     w.wall_area.resize(m.cells.size());
     w.fw.resize(nv);
+    if (tissue) {
+      w.fcontact_site.resize(w.sites.size());
+      w.ftissue.resize(nv);
+    }
     for (auto& e : w.edge_force) e.resize(4 * nb);
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);
   }
@@ -464,7 +524,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     gradient_moments(m, s, w, mirror, team);
     if (leader) w.times.sph += seconds_since(t_moment);
   }
-  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images};
+  const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images, tissue};
 #ifdef CELLDRY_HAVE_X86_KERNELS
   const KernelIsa isa = kernel_isa();
   const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases

@@ -59,6 +59,7 @@ struct ForceSwitches {
   bool images = true;      // the wall's mirror images in the SPH pressure force (coupling.pressure_boundary)
   bool wall = true;        // every wall term below (false: none of them)
   bool stiff = true, contraction = true, dashpot = true, bending = true, traction = true;
+  bool contact = true, lamella = true;  // a tissue's forces between cells (Model::tissue)
 };
 
 /// Wall-only load used by the membrane-inflation validation: uniform pressure on the triangles.
@@ -102,6 +103,10 @@ struct Workspace {
   std::vector<float> ff_second_single[4];
   std::vector<Vec3> fs_pair_force;   // per fluid-site pair: force on the fluid particle [N] (scratch)
   std::vector<Vec3> fw;        // total force on wall particles [N]
+  // a tissue (Model::tissue): per wall site the contact force from other cells' sites, and per
+  // wall particle the force from other cells (its sites' contact forces, a midpoint's shared by
+  // its two ends, and its middle-lamella bonds), included in fw [N]
+  std::vector<Vec3> fcontact_site, ftissue;
   std::vector<Vec3> sites;     // wall sites: every cell's vertices, then its bond midpoints (virtual particles)
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros

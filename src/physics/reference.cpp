@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "physics/bending.hpp"
+#include "physics/cell_contact.hpp"
 #include "physics/pressure.hpp"
 #include "physics/sph_fluid.hpp"
 #include "physics/stiff_bond.hpp"
@@ -227,7 +228,63 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
       }
     }
   }
+  // the forces between the cells of a tissue, every pair of sites of different cells
+  r.contact.assign(nv, Vec3{});
+  r.lamella.assign(nv, Vec3{});
+  const TissueModel& T = m.tissue;
+  if (T.contact) {
+    // the wall particles a site's force acts on, with their shares
+    const auto share = [&](int site, const Vec3& f) {
+      const CellModel& c = m.cells[T.site_cell[site]];
+      const int q = site - c.sites.begin;
+      if (q < c.n_wall()) {
+        r.contact[c.wall.begin + q] += f;
+      } else {
+        const auto& b = m.top.bonds[c.bonds.begin + (q - c.n_wall())];
+        r.contact[b[0]] += f * 0.5;
+        r.contact[b[1]] += f * 0.5;
+      }
+    };
+    for (int k = 0; k < m.n_sites(); ++k)
+      for (int j = k + 1; j < m.n_sites(); ++j) {
+        const int ck = T.site_cell[k], cj = T.site_cell[j];
+        if (ck == cj) continue;
+        const law::WallContact pair{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
+                                    0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])};
+        const Vec3 f = pair.force(sites[k] - sites[j]);
+        share(k, f);
+        share(j, -f);
+      }
+  }
+  for (std::size_t b = 0; b < T.lamella.size(); ++b) {
+    if (!s.lamella_intact(static_cast<int>(b))) continue;
+    const auto [i, j] = T.lamella[b];
+    const Vec3 f = law::LamellaBond{T.lamella_l0[b], T.lamella_k[b], T.lamella_thickness}.force(s.xw[i] - s.xw[j]);
+    r.lamella[i] += f;
+    r.lamella[j] -= f;
+  }
   return r;
+}
+
+double reference_tissue_energy(const Model& m, const State& s) {
+  const TissueModel& T = m.tissue;
+  double energy = 0;
+  if (T.contact) {
+    const std::vector<Vec3> sites = site_positions(m, s);
+    for (int k = 0; k < m.n_sites(); ++k)
+      for (int j = k + 1; j < m.n_sites(); ++j) {
+        const int ck = T.site_cell[k], cj = T.site_cell[j];
+        if (ck == cj) continue;
+        const law::WallContact pair{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
+                                    0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])};
+        energy += pair.energy(norm(sites[k] - sites[j]));
+      }
+  }
+  for (std::size_t b = 0; b < T.lamella.size(); ++b)
+    if (s.lamella_intact(static_cast<int>(b)))
+      energy += law::LamellaBond{T.lamella_l0[b], T.lamella_k[b], T.lamella_thickness}.energy(
+          norm(s.xw[T.lamella[b][0]] - s.xw[T.lamella[b][1]]));
+  return energy;
 }
 
 }  // namespace celldry

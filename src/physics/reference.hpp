@@ -33,11 +33,19 @@ struct ReferenceForces {
   std::vector<Vec3> coupling_on_wall;   // the sites' wall-fluid forces, a midpoint's shared by its two ends
   std::vector<Vec3> images_on_wall;     // the reactions of the mirror images' forces
   std::vector<Vec3> stiff, contraction, dashpot, bending, traction;
+  // a tissue (Model::tissue): the contact between every pair of sites of different cells (a
+  // midpoint's force shared by its two ends) and the intact middle-lamella bonds [N]
+  std::vector<Vec3> contact, lamella;
 };
 
 /// The reference forces of state s, with the same conventions as compute_forces: the SPH
 /// pressure is the gauge pressure P - P_T under coupling.turgor_load = wall_traction, and the
 /// traction is the turgor on the triangles then, plus `imposed`.
 ReferenceForces reference_forces(const Model& m, const State& s, const ImposedPressure& imposed = {});
+
+/// The energy of a tissue's forces between cells in state s: the contact energy of every pair of
+/// sites of different cells and the energy of every intact middle-lamella bond [J]. Its negative
+/// gradient with respect to the wall particles' positions is ReferenceForces::contact + lamella.
+double reference_tissue_energy(const Model& m, const State& s);
 
 }  // namespace celldry

@@ -14,7 +14,8 @@ struct HealthReport {
   bool ok = true;
   std::string criterion;  // non_finite | density_out_of_band | fluid_leak | inverted_triangle | degenerate_triangle
                           // | particles_escaped (thrown by the neighbour search)
-                          // | wall_oscillation (found by Simulation::run_to_steady)
+                          // | interpenetration (a tissue) | wall_oscillation (found by
+                          // Simulation::run_to_steady)
   std::string message;
   std::vector<int> particle_ids;  // offending particles or triangles, 0-based, of kind id_kind
   std::string id_kind;            // fluid | wall | triangle | (empty: none)
@@ -25,15 +26,22 @@ struct HealthReport {
 /// within rho0 (1 +- health.density_band) of its cell; no wall triangle turned inside out (its
 /// normal towards its cell's centroid) or collapsed below 1e-3 of `triangle_area0`; no fluid
 /// particle outside its cell's wall (along the ray from the wall's centroid, the wall being
-/// star-shaped). The first that fails is reported.
+/// star-shaped); in a tissue, no wall particle inside another cell's wall. The first that fails
+/// is reported.
 HealthReport check_health(const Model& m, const State& s, const std::vector<double>& triangle_area0);
 
+/// The generalised winding number of `cell`'s wall about the point p: 1 inside, 0 outside.
+double winding_number(const Vec3& p, const Model& m, const State& s, int cell);
+/// The wall particles that lie inside another cell's wall (a tissue's interpenetration), in
+/// increasing order.
+std::vector<int> wall_inside_other_cells(const Model& m, const State& s);
 /// Whether every fluid velocity and density and every wall velocity is finite (the cheap test a
 /// run makes every step, so that the first offending particles are the ones named).
 bool all_finite(const State& s);
 
 /// rms of one cell's velocities relative to their mean (equal masses): a drifting cell is not
-/// moving. The largest over the cells of `v` (the wall's velocities, or its half-step ones).
+/// moving. In a tissue relative to the mean of every cell's, so that a cell moving against its
+/// neighbours is. The largest over the cells of `v` (the wall's velocities, or its half-step ones).
 double largest_cell_rms_speed(const Model& m, const std::vector<Vec3>& v);
 
 }  // namespace celldry

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "physics/cell_contact.hpp"
 #include "physics/contraction.hpp"
 #include "physics/pressure.hpp"
 #include "run/health.hpp"
@@ -148,6 +149,7 @@ void Integrator::step(bool record_half_step) {
       s_.time += dt;
       ++s_.step;
       update_drying();
+      if (!m_.tissue.lamella.empty()) break_stretched_lamella(m_, s_);
       w_.times.integrate += std::chrono::duration<double>(Clock::now() - t0).count();
     }
     update_smoothing_length(team);
@@ -163,6 +165,20 @@ void Integrator::step(bool record_half_step) {
     if (!forces_done) throw std::logic_error("the Verlet lists expired right after their rebuild");
   }
   w_.times.integrate += std::chrono::duration<double>(Clock::now() - kick_start).count();
+}
+
+int break_stretched_lamella(const Model& m, State& s) {
+  const TissueModel& T = m.tissue;
+  int broken = 0;
+  for (std::size_t b = 0; b < T.lamella.size(); ++b) {
+    if (s.lamella_broken_at[b] >= 0) continue;
+    const law::LamellaBond bond{T.lamella_l0[b], T.lamella_k[b], T.lamella_thickness};
+    if (bond.strain(norm(s.xw[T.lamella[b][0]] - s.xw[T.lamella[b][1]])) > T.lamella_breaking_strain) {
+      s.lamella_broken_at[b] = s.step;
+      ++broken;
+    }
+  }
+  return broken;
 }
 
 void Integrator::restore(const State& state, const IntegratorState& carried) {

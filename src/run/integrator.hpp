@@ -22,6 +22,11 @@ struct IntegratorState {
   std::vector<Vec3> wall_force;          // [N]
 };
 
+/// Breaks every intact middle-lamella bond (Model::tissue) strained past the breaking strain at
+/// the current positions: its State::lamella_broken_at becomes the current step. Returns how many
+/// broke. Called once per step, after the drift (so the forces never see an overstretched bond).
+int break_stretched_lamella(const Model& m, State& s);
+
 class Integrator {
  public:
   Integrator(Model model, State state);

@@ -34,6 +34,7 @@ Measurements measure(const Simulation& sim) {
       if (health.criterion == "fluid_leak" && m.cells[c].fluid.contains(i)) ++cm.leaked_fluid;
     mm.cells.push_back(cm);
   }
+  mm.tissue = tissue_measurements(m, s, sim.workspace());
   return mm;
 }
 

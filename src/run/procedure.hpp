@@ -6,6 +6,7 @@
 #include <string>
 
 #include "analysis/metrics.hpp"
+#include "analysis/tissue_metrics.hpp"
 #include "physics/consistency.hpp"
 #include "run/simulation.hpp"
 
@@ -25,6 +26,7 @@ struct CellMeasurements {
 
 struct Measurements {
   std::vector<CellMeasurements> cells;  // in cell order
+  TissueMeasurements tissue;            // the tissue as a whole (present for a tissue only)
   /// The cell of a single-cell system (the products of `run`, `series` and `paper`; zeros for a
   /// state that was not run); throws std::logic_error for a system of several cells.
   const CellMeasurements& one_cell() const;

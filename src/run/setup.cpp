@@ -20,7 +20,7 @@ namespace {
 /// The configuration keys that belong to the whole system: every cell of a system must give them
 /// the same values (one time step, one steady-state procedure, one way of coupling and measuring).
 bool is_system_key(const std::string& key) {
-  for (const char* prefix : {"steady.", "relaxation.", "health.", "analysis."})
+  for (const char* prefix : {"steady.", "relaxation.", "health.", "analysis.", "tissue."})
     if (key.rfind(prefix, 0) == 0) return true;
   for (const char* k : {"numerics.time_step_s", "numerics.neighbour_skin_over_h", "numerics.sph_precision",
                         "numerics.max_steps", "numerics.check_interval", "procedure.ramp_time_s",
@@ -51,7 +51,17 @@ struct BuiltCell {
   std::vector<double> bond_coeff;
 };
 
-BuiltCell build_cell(const Params& p, Resolution res) {
+/// Reflects the points along the axes `mirror` names.
+void reflect(std::vector<Vec3>& x, const std::array<bool, 3>& mirror) {
+  if (!mirror[0] && !mirror[1] && !mirror[2]) return;
+  for (Vec3& v : x) {
+    if (mirror[0]) v.x = -v.x;
+    if (mirror[1]) v.y = -v.y;
+    if (mirror[2]) v.z = -v.z;
+  }
+}
+
+BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>& mirror) {
   BuiltCell b;
   CellModel& c = b.model;
   State& s = b.state;
@@ -60,7 +70,8 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   const CellCounts counts = cell_counts(p, res);
   c.h0 = counts.h0;
   // wall
-  const auto unit = sphere_points(counts.n_wall, p.seed);
+  auto unit = sphere_points(counts.n_wall, p.seed);
+  reflect(unit, mirror);  // before the hull, which orients the triangles outwards
   s.xw.resize(unit.size());
   for (std::size_t i = 0; i < unit.size(); ++i) s.xw[i] = unit[i] * c.R0;
   s.vw.assign(s.xw.size(), Vec3{});
@@ -85,6 +96,7 @@ BuiltCell build_cell(const Params& p, Resolution res) {
   c.fluid_spacing = lat.spacing;
   c.fluid_mass0 = p.density * lat.volume_per_particle;
   s.xf = std::move(lat.points);
+  reflect(s.xf, mirror);
   s.vf.assign(s.xf.size(), Vec3{});
   s.rho.assign(s.xf.size(), p.density);
   s.mass.assign(s.xf.size(), c.fluid_mass0);
@@ -144,7 +156,7 @@ void initialise(const std::vector<CellSpec>& specs, Resolution res, Model& m, St
   m.resolution = res;
   m.virtual_sites = m.p.virtual_particles == VirtualParticles::edge_midpoints;
   for (std::size_t ci = 0; ci < specs.size(); ++ci) {
-    BuiltCell b = build_cell(specs[ci].p, res);
+    BuiltCell b = build_cell(specs[ci].p, res, specs[ci].mirror);
     CellModel& c = b.model;
     c.centre = specs[ci].centre;
     c.fluid = {s.n_fluid(), s.n_fluid() + b.state.n_fluid()};

@@ -1,6 +1,7 @@
 // Building a system: each cell's wall and fluid (geometry/), its derived constants and time-step
 // limits (physics/), placed at its centre and appended to the system's arrays.
 #pragma once
+#include <array>
 #include <vector>
 
 #include "state/model.hpp"
@@ -8,10 +9,13 @@
 
 namespace celldry {
 
-/// One cell to build: its configuration and the centre of its initial sphere.
+/// One cell to build: its configuration, the centre of its initial sphere, and whether its wall
+/// and fluid are the mirror images (x -> -x, y -> -y, z -> -z) of the cell it would be alone, so
+/// that neighbours of a tissue can face each other as mirror images.
 struct CellSpec {
   Params p;
   Vec3 centre;
+  std::array<bool, 3> mirror{};
 };
 
 /// Builds the model and the initial particles of a system of cells, cell after cell (docs/model.md,

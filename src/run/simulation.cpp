@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -97,11 +98,18 @@ MonitorSample Simulation::sample() const {
   ms.step = s.step;
   ms.time = s.time;
   const auto pressure = fluid_pressures(m, s);
+  const auto& ftissue = workspace().ftissue;
   for (int c = 0; c < m.n_cells(); ++c) {
     const auto g = wall_geometry(m, s, c);
     const auto f = fluid_summary(m, s, c, pressure);
     ms.cells.push_back({g.volume, g.mean_radius, f.mean_pressure, f.rms_speed, f.kinetic_energy,
                         model_consistency(m, s, c).mce});
+    if (m.tissue.active() && ftissue.size() == s.xw.size()) {
+      const CellModel& cm = m.cells[c];
+      Vec3 net{};
+      for (int i = cm.wall.begin; i < cm.wall.end; ++i) net += ftissue[i];
+      ms.cells.back().net_force = norm(net) / (cm.p.turgor * std::numbers::pi * cm.R0 * cm.R0);
+    }
   }
   return ms;
 }

@@ -39,7 +39,7 @@ bool SteadyStateDetector::criteria_hold(const Drifts& d, const MonitorSample& no
   if (!(d.volume < p_.steady_volume_tol && d.radius < p_.steady_radius_tol && d.pressure < p_.steady_pressure_tol))
     return false;
   for (const auto& c : now.cells)
-    if (!(c.rms_speed < p_.steady_speed_tol)) return false;
+    if (!(c.rms_speed < p_.steady_speed_tol) || !(c.net_force < p_.steady_net_force_tol)) return false;
   return wall_half_step_speed < p_.steady_speed_tol;
 }
 

@@ -57,6 +57,26 @@ struct CellModel {
   int n_wall() const { return wall.size(); }
 };
 
+/// The forces between the cells of a tissue (docs/model.md 13; empty for cells that do not
+/// touch): the contact between wall sites of different cells and the middle-lamella bonds.
+struct TissueModel {
+  bool contact = false;  // contact forces act (a tissue of more than one cell)
+  // per cell: the contact distance d_c [m] and stiffness k_c [N/m]; a pair of sites of cells a
+  // and b takes the means of their values (physics/cell_contact.hpp)
+  std::vector<double> contact_distance, contact_stiffness;
+  double contact_range = 0;  // the largest contact distance [m]
+  std::vector<int> site_cell;  // the cell of each wall site
+  // middle-lamella bonds: their wall particles (a < b, of different cells), set-up lengths,
+  // stiffnesses [N/m] and the lamella's thickness [m] (law::LamellaBond), and their breaking
+  // strain; in the order they were formed
+  std::vector<std::array<int, 2>> lamella;
+  std::vector<double> lamella_l0, lamella_k;
+  double lamella_thickness = 0, lamella_breaking_strain = 0;
+  // wall particle -> its lamella bonds (CSR, increasing bond order)
+  std::vector<int> vertex_lamella_offset, vertex_lamella;
+  bool active() const { return contact || !lamella.empty(); }
+};
+
 struct Model {
   /// The system's options (numerics, steady state, procedure, analysis, coupling.turgor_load,
   /// coupling.virtual_particles): those of the first cell's configuration. A cell's physical
@@ -68,6 +88,7 @@ struct Model {
   std::vector<double> bond_coeff;  // stiff-bond prefactor c per bond [N]
   std::vector<int> fluid_cell, wall_cell;  // the cell of each fluid and wall particle
   bool virtual_sites = true;       // a site at every bond midpoint (coupling.virtual_particles)
+  TissueModel tissue;              // forces between the cells (a tissue)
   TimeStepLimits limits;           // the smallest over the cells
   /// The time step the integrator uses [s]: numerics.time_step_s under steady.method = dynamic,
   /// relaxation.time_step_safety * limits.min() under steady.method = relaxation.

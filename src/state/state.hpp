@@ -74,6 +74,8 @@ struct State {
   // contraction reference L0' per bond (fresh steady length); empty until the fresh state is done
   std::vector<double> bond_ref;
   std::vector<CellState> cells;
+  // per middle-lamella bond (Model::tissue): the step at which it broke, -1 while it holds
+  std::vector<std::int64_t> lamella_broken_at;
 
   double time = 0;  // simulated time [s]
   std::int64_t step = 0;
@@ -87,6 +89,7 @@ struct State {
   int n_fluid() const { return static_cast<int>(xf.size()); }
   int n_wall() const { return static_cast<int>(xw.size()); }
   int n_cells() const { return static_cast<int>(cells.size()); }
+  bool lamella_intact(int b) const { return lamella_broken_at[b] < 0; }
 };
 
 }  // namespace celldry

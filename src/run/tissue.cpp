@@ -1,0 +1,316 @@
+#include "run/tissue.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <tuple>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/version.hpp"
+#include "geometry/initial.hpp"
+#include "io/files.hpp"
+#include "neighbours/cell_list.hpp"
+#include "run/summary.hpp"
+
+namespace celldry {
+
+namespace fs = std::filesystem;
+
+double contact_distance(const Params& p, Resolution res) {
+  // the wall mesh the cell is built with (run/setup.cpp), at the origin
+  std::vector<Vec3> x = sphere_points(cell_counts(p, res).n_wall, p.seed);
+  for (Vec3& v : x) v = v * p.radius;
+  const WallTopology top = build_topology(x, convex_hull_triangles(x));
+  double sum = 0;
+  for (double l : top.bond_l0) sum += l;
+  return p.contact_distance_over_spacing * sum / static_cast<double>(top.bond_l0.size());
+}
+
+std::vector<CellSpec> tissue_cells(const Params& p, Resolution res) {
+  const double spacing = 2.0 * p.radius + contact_distance(p, res);  // centre to centre
+  std::vector<CellSpec> cells;
+  for (int k = 0; k < p.tissue_cells_z; ++k)
+    for (int j = 0; j < p.tissue_cells_y; ++j)
+      for (int i = 0; i < p.tissue_cells_x; ++i) {
+        CellSpec c{p, Vec3{}, {}};
+        if (p.tissue_lattice == TissueLattice::cubic) {
+          c.centre = Vec3{i * spacing, j * spacing, k * spacing};
+          c.mirror = {i % 2 == 1, j % 2 == 1, k % 2 == 1};
+        } else {
+          // hexagonal close packing (ABAB layers) of spheres of diameter `spacing`
+          const double r = 0.5 * spacing;
+          c.centre = Vec3{r * (2 * i + (j + k) % 2), r * std::sqrt(3.0) * (j + (k % 2) / 3.0),
+                          r * 2.0 * std::sqrt(6.0) / 3.0 * k};
+        }
+        cells.push_back(c);
+      }
+  return cells;
+}
+
+void add_tissue_forces(Model& m, State& s) {
+  TissueModel& T = m.tissue;
+  T = TissueModel{};
+  s.lamella_broken_at.clear();
+  const int nc = m.n_cells();
+  if (nc < 2) return;
+  T.contact = true;
+  for (const CellModel& c : m.cells) {
+    double sum = 0;
+    for (int k = c.bonds.begin; k < c.bonds.end; ++k) sum += m.top.bond_l0[k];
+    T.contact_distance.push_back(c.p.contact_distance_over_spacing * sum / c.bonds.size());
+    T.contact_stiffness.push_back(c.p.contact_stiffness_ratio * c.p.shear_modulus * c.p.wall_thickness);
+    T.contact_range = std::max(T.contact_range, T.contact_distance.back());
+  }
+  T.site_cell.assign(static_cast<std::size_t>(m.n_sites()), 0);
+  for (int c = 0; c < nc; ++c)
+    for (int k = m.cells[c].sites.begin; k < m.cells[c].sites.end; ++k) T.site_cell[k] = c;
+  T.lamella_thickness = m.p.lamella_thickness;
+  T.lamella_breaking_strain = m.p.lamella_breaking_strain;
+  if (m.p.adhesion) {
+    // every pair of wall particles of different cells within the capture distance, nearest first
+    // (ties by index), then each taken if neither particle is bonded yet
+    const double capture = m.p.lamella_capture;
+    CellList grid;
+    grid.build(s.xw, capture * T.contact_range);
+    std::vector<std::tuple<double, int, int>> candidates;
+    for (int i = 0; i < s.n_wall(); ++i) {
+      const int ci = m.wall_cell[i];
+      grid.for_each_within(s.xw[i], capture * T.contact_range, s.xw, [&](int j, const Vec3&, double r2) {
+        const int cj = m.wall_cell[j];
+        const double reach = capture * 0.5 * (T.contact_distance[ci] + T.contact_distance[cj]);
+        if (j > i && cj != ci && r2 < reach * reach) candidates.emplace_back(std::sqrt(r2), i, j);
+      });
+    }
+    std::sort(candidates.begin(), candidates.end());
+    std::vector<char> bonded(static_cast<std::size_t>(s.n_wall()), 0);
+    for (const auto& [r, i, j] : candidates) {
+      if (bonded[i] || bonded[j]) continue;
+      bonded[i] = bonded[j] = 1;
+      const double area = 0.5 * (m.cells[m.wall_cell[i]].site_area + m.cells[m.wall_cell[j]].site_area);
+      T.lamella.push_back({i, j});
+      T.lamella_l0.push_back(r);
+      T.lamella_k.push_back(m.p.lamella_modulus * area / m.p.lamella_thickness);
+    }
+  }
+  // wall particle -> its bonds (at most one each, kept general)
+  T.vertex_lamella_offset.assign(static_cast<std::size_t>(s.n_wall()) + 1, 0);
+  for (const auto& b : T.lamella) ++T.vertex_lamella_offset[b[0] + 1], ++T.vertex_lamella_offset[b[1] + 1];
+  for (int i = 0; i < s.n_wall(); ++i) T.vertex_lamella_offset[i + 1] += T.vertex_lamella_offset[i];
+  T.vertex_lamella.resize(static_cast<std::size_t>(T.vertex_lamella_offset.back()));
+  std::vector<int> fill(T.vertex_lamella_offset.begin(), T.vertex_lamella_offset.end() - 1);
+  for (int b = 0; b < static_cast<int>(T.lamella.size()); ++b)
+    for (int end : T.lamella[b]) T.vertex_lamella[fill[end]++] = b;
+  s.lamella_broken_at.assign(T.lamella.size(), -1);
+}
+
+void initialise_tissue(const Params& p, Resolution res, Model& m, State& s) {
+  initialise(tissue_cells(p, res), res, m, s);
+  add_tissue_forces(m, s);
+}
+
+namespace {
+
+/// A state's cell D/D0 (projected mean diameter over the cell's fresh one), per cell.
+std::vector<double> cell_diameter_ratios(const StateResult& fresh, const StateResult& st) {
+  std::vector<double> d;
+  for (std::size_t c = 0; c < st.metrics.cells.size() && c < fresh.metrics.cells.size(); ++c)
+    d.push_back(st.metrics.cells[c].projected.mean.diameter / fresh.metrics.cells[c].projected.mean.diameter);
+  return d;
+}
+
+struct Spread {
+  double mean = NAN, sd = NAN, min = NAN, max = NAN;
+};
+Spread spread_of(const std::vector<double>& v) {
+  Spread s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  const double n = static_cast<double>(v.size());
+  s.mean = sum / n;
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / (n - 1.0)) : 0.0;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  return s;
+}
+
+double mean_pressure(const StateResult& st) {
+  double sum = 0;
+  for (const auto& c : st.metrics.cells) sum += c.fluid.mean_pressure;
+  return st.metrics.cells.empty() ? NAN : sum / static_cast<double>(st.metrics.cells.size());
+}
+
+int leaked(const StateResult& st) {
+  int n = 0;
+  for (const auto& c : st.metrics.cells) n += c.leaked_fluid;
+  return n;
+}
+
+/// The load the net force on a cell is measured against: the fresh turgor on the cell's
+/// cross-section, P_T0 pi R0^2 [N].
+double force_scale(const Params& p) { return p.turgor * std::numbers::pi * p.radius * p.radius; }
+
+}  // namespace
+
+std::string tissue_csv(const SeriesResult& r, const Params& p) {
+  std::string out = fmt::format(
+      "# celldry {} tissue moisture series, cell {}, {}x{}x{} cells on a {} lattice ({}); ratios normalised by the "
+      "fresh state (X/X0 = 1); cells_volume_ratio is the sum of the cells' wall volumes, envelope_volume_ratio the "
+      "convex hull of every wall particle, porosity = 1 - cells volume / envelope volume; cell_diameter_ratio_* the "
+      "spread over the cells of each cell's projected D/D0; the net force on a cell is the sum of the forces from "
+      "other cells on it, over the load P_T0 pi R0^2 = {:.4g} N\n",
+      version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z, option_name(p.tissue_lattice),
+      option_name(p.tissue_geometry), force_scale(p));
+  out += provenance_comment(p);
+  out += "x_over_x0,steady,stop_reason,cells_volume_ratio,envelope_volume_ratio,porosity,cell_diameter_ratio_mean,"
+         "cell_diameter_ratio_sd,cell_diameter_ratio_min,cell_diameter_ratio_max,lamella_bonds,lamella_broken,"
+         "contact_pairs,largest_net_force_over_load,largest_net_force_n,total_force_n,total_torque_n_m,"
+         "interpenetrating_wall_particles,leaked_fluid_particles,mean_pressure_kpa,cells_volume_um3,envelope_volume_um3,"
+         "steps,simulated_time_s,wall_time_s\n";
+  const TissueMeasurements& f = r.fresh.metrics.tissue;
+  for (const auto& st : r.states) {
+    const TissueMeasurements& t = st.metrics.tissue;
+    const bool have = st.ok() && r.fresh.ok();
+    auto num = [&](double v, int digits = 6) { return have ? fmt::format("{:.{}f}", v, digits) : std::string("nan"); };
+    auto sci = [&](double v) { return have ? fmt::format("{:.4e}", v) : std::string("nan"); };
+    const Spread d = spread_of(cell_diameter_ratios(r.fresh, st));
+    out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},", st.x_over_x0, st.ok() ? "true" : "false", st.outcome.stop_reason,
+                       num(t.cells_volume / f.cells_volume), num(t.envelope_volume / f.envelope_volume), num(t.porosity()),
+                       num(d.mean), num(d.sd), num(d.min), num(d.max));
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},", t.lamella_bonds, t.lamella_broken, t.contact_pairs,
+                       sci(t.largest_net_force / force_scale(p)), sci(t.largest_net_force), sci(norm(t.total_force)),
+                       sci(norm(t.total_torque)), t.interpenetrating, leaked(st), num(mean_pressure(st) / 1e3, 3),
+                       num(t.cells_volume * 1e18, 1), num(t.envelope_volume * 1e18, 1));
+    out += fmt::format("{},{:.6e},{:.2f}\n", st.outcome.steps, st.outcome.simulated_time, st.outcome.wall_time);
+  }
+  return out;
+}
+
+std::string tissue_cells_csv(const SeriesResult& r, const Params& p) {
+  std::string out = fmt::format(
+      "# celldry {} tissue moisture series, cell {}: one row per cell and state; ratios normalised by the cell's "
+      "fresh state; centre is the mean wall particle position; net force is the sum of the forces from other cells "
+      "on the cell; mce is the single-cell consistency error, which does not hold for a cell pressed or pulled by "
+      "its neighbours\n",
+      version_string(), p.cell_name);
+  out += provenance_comment(p);
+  out += "x_over_x0,cell,steady,centre_x_um,centre_y_um,centre_z_um,diameter_ratio,volume_ratio,diameter_um,volume_um3,"
+         "mean_pressure_kpa,net_force_x_n,net_force_y_n,net_force_z_n,net_force_over_load,mce,leaked_fluid_particles\n";
+  for (const auto& st : r.states) {
+    const bool have = st.ok() && r.fresh.ok();
+    auto num = [&](double v, int digits = 6) { return have ? fmt::format("{:.{}f}", v, digits) : std::string("nan"); };
+    auto sci = [&](double v) { return have ? fmt::format("{:.4e}", v) : std::string("nan"); };
+    for (std::size_t c = 0; c < st.metrics.cells.size(); ++c) {
+      const CellMeasurements& cm = st.metrics.cells[c];
+      const CellMeasurements& fm = r.fresh.metrics.cells[c];
+      const Vec3 F = c < st.metrics.tissue.net_force.size() ? st.metrics.tissue.net_force[c] : Vec3{};
+      out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", st.x_over_x0, c, have ? "true" : "false",
+                         num(cm.wall.centroid.x * 1e6, 4), num(cm.wall.centroid.y * 1e6, 4), num(cm.wall.centroid.z * 1e6, 4),
+                         num(cm.projected.mean.diameter / fm.projected.mean.diameter), num(cm.wall.volume / fm.wall.volume),
+                         num(cm.projected.mean.diameter * 1e6, 4), num(cm.wall.volume * 1e18, 1),
+                         num(cm.fluid.mean_pressure / 1e3, 3), sci(F.x), sci(F.y), sci(F.z), sci(norm(F) / force_scale(p)),
+                         num(cm.consistency.mce), cm.leaked_fluid);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+nlohmann::json tissue_json(const Model& m, const SeriesResult& r) {
+  const Params& p = m.p;
+  nlohmann::json j;
+  j["cell"] = p.cell_name;
+  j["celldry_version"] = version_string();
+  j["seed"] = p.seed;
+  j["resolution"] = to_string(m.resolution);
+  j["parameters"] = params_to_json(p);
+  j["cells"] = m.n_cells();
+  j["fluid_particles"] = r.n_fluid;
+  j["wall_particles"] = r.n_wall;
+  j["contact_distance_m"] = m.tissue.contact_distance.empty() ? 0.0 : m.tissue.contact_distance.front();
+  j["contact_stiffness_n_per_m"] = m.tissue.contact_stiffness.empty() ? 0.0 : m.tissue.contact_stiffness.front();
+  j["lamella_bonds"] = m.tissue.lamella.size();
+  j["lamella_stiffness_n_per_m"] = m.tissue.lamella_k.empty() ? 0.0 : m.tissue.lamella_k.front();
+  j["net_force_load_n"] = force_scale(p);
+  j["wall_time_s"] = r.wall_time;
+  nlohmann::json states = nlohmann::json::array();
+  for (const auto& st : r.states) {
+    const TissueMeasurements& t = st.metrics.tissue;
+    nlohmann::json e;
+    e["x_over_x0"] = st.x_over_x0;
+    e["steady"] = st.ok();
+    e["stop_reason"] = st.outcome.stop_reason;
+    e["message"] = st.outcome.message;
+    e["steps"] = st.outcome.steps;
+    e["simulated_time_s"] = st.outcome.simulated_time;
+    e["wall_time_s"] = st.outcome.wall_time;
+    e["cells_volume_m3"] = t.cells_volume;
+    e["envelope_volume_m3"] = t.envelope_volume;
+    e["porosity"] = t.porosity();
+    e["lamella_broken"] = t.lamella_broken;
+    e["contact_pairs"] = t.contact_pairs;
+    e["largest_net_force_n"] = t.largest_net_force;
+    e["total_force_n"] = {t.total_force.x, t.total_force.y, t.total_force.z};
+    e["total_torque_n_m"] = {t.total_torque.x, t.total_torque.y, t.total_torque.z};
+    e["interpenetrating_wall_particles"] = t.interpenetrating;
+    nlohmann::json cells = nlohmann::json::array();
+    for (std::size_t c = 0; c < st.metrics.cells.size(); ++c) {
+      nlohmann::json cj = measurements_json(st.metrics.cells[c]);
+      const Vec3 F = c < t.net_force.size() ? t.net_force[c] : Vec3{};
+      cj["net_force_n"] = {F.x, F.y, F.z};
+      cells.push_back(cj);
+    }
+    e["cells"] = cells;
+    if (!st.outcome.health.ok)
+      e["failure"] = {{"criterion", st.outcome.health.criterion},
+                      {"message", st.outcome.health.message},
+                      {"ids", st.outcome.health.particle_ids}};
+    states.push_back(e);
+  }
+  j["states"] = states;
+  return j;
+}
+
+}  // namespace
+
+TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& xs, const TissueOutput& out) {
+  Model model;
+  State init;
+  initialise_tissue(p, res, model, init);
+  if (out.log)
+    out.log(fmt::format("tissue of {} {} cells ({}x{}x{}, {} lattice): {} middle-lamella bonds, contact distance {:.3g} um",
+                        model.n_cells(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
+                        option_name(p.tissue_lattice), model.tissue.lamella.size(),
+                        model.tissue.contact_distance.empty() ? 0.0 : model.tissue.contact_distance.front() * 1e6));
+  SeriesOutput so;
+  so.log = out.log;
+  so.progress = out.progress;
+  so.dump_every = out.dump_every;
+  so.checkpoint_every = out.checkpoint_every;
+  so.resume = out.resume;
+  so.jobs = out.jobs;
+  const LogFn log = out.log;
+  so.hooks.after_state = [log](const Simulation& sim, const StateResult& st) {
+    const TissueMeasurements& t = st.metrics.tissue;
+    if (log && t.present)
+      log(fmt::format("X/X0 = {:g}: {} of {} middle-lamella bonds broken, {} contact pairs, porosity {:.4f}",
+                      st.x_over_x0, t.lamella_broken, t.lamella_bonds, t.contact_pairs, t.porosity()));
+    (void)sim;
+  };
+  const auto state_dir = [&](double x) { return (fs::path(out.dir) / state_dir_name(x)).string(); };
+  TissueResult tr;
+  tr.series = run_series_with_files(model, init, xs, so, StateFolders{state_dir, {}});
+  tr.n_cells = model.n_cells();
+  write_file_atomic((fs::path(out.dir) / "tissue.csv").string(), tissue_csv(tr.series, model.p));
+  write_file_atomic((fs::path(out.dir) / "cells.csv").string(), tissue_cells_csv(tr.series, model.p));
+  write_file_atomic((fs::path(out.dir) / "tissue.json").string(), tissue_json(model, tr.series).dump(2) + "\n");
+  return tr;
+}
+
+}  // namespace celldry

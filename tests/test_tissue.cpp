@@ -1,0 +1,312 @@
+// A tissue's forces between cells (physics/cell_contact.hpp, run/tissue.hpp): the contact and
+// middle-lamella laws on their own, the tissue's set-up, the optimised kernel against the
+// reference implementation, Newton's third law, force = -grad energy, bond breaking, the
+// interpenetration check and the same bits on 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <omp.h>
+
+#include "config/params.hpp"
+#include "physics/cell_contact.hpp"
+#include "physics/forces.hpp"
+#include "physics/reference.hpp"
+#include "run/health.hpp"
+#include "run/integrator.hpp"
+#include "run/setup.hpp"
+#include "run/tissue.hpp"
+#include "test_util.hpp"
+
+using namespace celldry;
+
+namespace {
+
+/// A coarse tissue of apple cells, with extra --set values.
+void build(std::vector<std::string> sets, Model& m, State& s) {
+  initialise_tissue(load_params("apple", sets), Resolution::Coarse, m, s);
+}
+
+/// Moves cell c's particles by d (to press cells together after the set-up).
+void move_cell(const Model& m, State& s, int c, const Vec3& d) {
+  for (int i = m.cells[c].wall.begin; i < m.cells[c].wall.end; ++i) s.xw[i] += d;
+  for (int i = m.cells[c].fluid.begin; i < m.cells[c].fluid.end; ++i) s.xf[i] += d;
+}
+
+/// Only the tissue's forces.
+ForceSwitches tissue_only() {
+  ForceSwitches sw;
+  sw.sph = sw.coupling = sw.transfer = sw.images = sw.wall = false;
+  return sw;
+}
+
+double largest(const std::vector<Vec3>& v) {
+  double x = 0;
+  for (const Vec3& f : v) x = std::max(x, norm(f));
+  return x;
+}
+
+}  // namespace
+
+TEST(WallContact, ForceIsMinusTheEnergyGradientAndVanishesBeyondTheDistance) {
+  const law::WallContact c{2e-6, 150.0};
+  for (double r : {0.3e-6, 1e-6, 1.9e-6}) {
+    const Vec3 d{r * 0.6, -r * 0.8, 0};
+    const double dUdr = celldry::testing::central([&](double x) { return c.energy(x); }, r, 1e-12);
+    EXPECT_NEAR(dot(c.force(d), d) / r, -dUdr, 1e-6 * std::abs(dUdr)) << r;  // repulsive: F along d, = -dU/dr
+    EXPECT_NEAR(norm(c.force(d)), 150.0 * (2e-6 - r), 1e-12);
+    const Vec3 f = c.force(d), g = c.force(-d);  // Newton's third law
+    EXPECT_EQ(f.x, -g.x);
+    EXPECT_EQ(f.y, -g.y);
+  }
+  EXPECT_EQ(norm(c.force(Vec3{2e-6, 0, 0})), 0.0);
+  EXPECT_EQ(norm(c.force(Vec3{0, 3e-6, 0})), 0.0);
+  EXPECT_EQ(c.energy(2.5e-6), 0.0);
+}
+
+TEST(LamellaBond, TensionIsTheEnergysDerivativeAndTheStrainIsOverTheThickness) {
+  const law::LamellaBond b{10e-6, 200.0, 0.5e-6};
+  for (double r : {9e-6, 10e-6, 10.2e-6, 11e-6}) {
+    const double dUdr = celldry::testing::central([&](double x) { return b.energy(x); }, r, 1e-12);
+    EXPECT_NEAR(b.tension(r), dUdr, 1e-6 * std::max(1e-12, std::abs(dUdr)));
+    const Vec3 d{0, 0, r};
+    EXPECT_NEAR(b.force(d).z, -200.0 * (r - 10e-6), 1e-15);  // pulls back when stretched
+  }
+  EXPECT_NEAR(b.strain(10.25e-6), 0.5, 1e-12);
+}
+
+TEST(Tissue, TheBlockHasItsCellsOnTheLatticeWithMirroredNeighbours) {
+  const Params p = load_params("apple", {"tissue.cells_x=3", "tissue.cells_y=2", "tissue.cells_z=1"});
+  const auto cells = tissue_cells(p, Resolution::Coarse);
+  ASSERT_EQ(cells.size(), 6u);
+  const double spacing = 2 * p.radius + contact_distance(p, Resolution::Coarse);
+  EXPECT_EQ(cells[0].centre.x, 0.0);
+  EXPECT_NEAR(cells[1].centre.x, spacing, 1e-18);
+  EXPECT_NEAR(cells[3].centre.y, spacing, 1e-18);
+  EXPECT_TRUE(cells[1].mirror[0]);
+  EXPECT_FALSE(cells[2].mirror[0]);
+  EXPECT_TRUE(cells[4].mirror[1] && cells[4].mirror[0]);
+  // hexagonal: every neighbour at the same distance
+  const Params h = load_params("apple", {"tissue.lattice=hexagonal", "tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=2"});
+  const auto hc = tissue_cells(h, Resolution::Coarse);
+  for (std::size_t a = 0; a < hc.size(); ++a)
+    for (std::size_t b = a + 1; b < hc.size(); ++b) EXPECT_GE(norm(hc[a].centre - hc[b].centre), spacing * (1 - 1e-12));
+  EXPECT_NEAR(norm(hc[0].centre - hc[1].centre), spacing, 1e-12 * spacing);
+  EXPECT_NEAR(norm(hc[0].centre - hc[4].centre), spacing, 1e-12 * spacing);  // the next layer
+}
+
+TEST(Tissue, AMirroredCellIsTheMirrorImageOfTheCellAlone) {
+  const Params p = load_params("apple");
+  Model a, b;
+  State sa, sb;
+  initialise({CellSpec{p, Vec3{}, {}}}, Resolution::Coarse, a, sa);
+  initialise({CellSpec{p, Vec3{}, {true, false, false}}}, Resolution::Coarse, b, sb);
+  for (int i = 0; i < sa.n_wall(); ++i) {
+    EXPECT_EQ(sb.xw[i].x, -sa.xw[i].x);
+    EXPECT_EQ(sb.xw[i].y, sa.xw[i].y);
+  }
+  // the same triangles turned outwards: the same enclosed volume
+  double va = 0, vb = 0;
+  for (const auto& t : a.top.triangles) va += dot(sa.xw[t[0]], cross(sa.xw[t[1]], sa.xw[t[2]]));
+  for (const auto& t : b.top.triangles) vb += dot(sb.xw[t[0]], cross(sb.xw[t[1]], sb.xw[t[2]]));
+  EXPECT_GT(vb, 0);
+  EXPECT_NEAR(vb, va, 1e-9 * va);
+}
+
+TEST(Tissue, MiddleLamellaBondsJoinFacingParticlesOfDifferentCellsOnceEach) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=1"}, m, s);
+  const TissueModel& T = m.tissue;
+  ASSERT_TRUE(T.contact);
+  ASSERT_GT(T.lamella.size(), 4u * 5u);  // every face of the 2x2 block has a patch of bonds
+  std::vector<int> bonds_of(static_cast<std::size_t>(s.n_wall()), 0);
+  for (std::size_t b = 0; b < T.lamella.size(); ++b) {
+    const auto [i, j] = T.lamella[b];
+    EXPECT_NE(m.wall_cell[i], m.wall_cell[j]);
+    const double r = norm(s.xw[i] - s.xw[j]);
+    EXPECT_EQ(r, T.lamella_l0[b]);  // at rest at set-up
+    EXPECT_LT(r, m.p.lamella_capture * T.contact_range);
+    ++bonds_of[i], ++bonds_of[j];
+  }
+  for (int n : bonds_of) EXPECT_LE(n, 1);
+  // diagonal neighbours of the 2x2 block are too far apart to bond
+  for (const auto& b : T.lamella) EXPECT_FALSE((m.wall_cell[b[0]] == 0 && m.wall_cell[b[1]] == 3) ||
+                                               (m.wall_cell[b[0]] == 1 && m.wall_cell[b[1]] == 2));
+  for (auto at : s.lamella_broken_at) EXPECT_EQ(at, -1);
+  // the same set-up again: the same bonds
+  Model m2;
+  State s2;
+  build({"tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=1"}, m2, s2);
+  EXPECT_EQ(m2.tissue.lamella, T.lamella);
+  // no adhesion: no bonds, the contact stays
+  Model m3;
+  State s3;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1", "tissue.adhesion=false"}, m3, s3);
+  EXPECT_TRUE(m3.tissue.lamella.empty());
+  EXPECT_TRUE(m3.tissue.contact);
+}
+
+TEST(Tissue, AOneCellTissueIsTheSingleCellBitForBit) {
+  Model mt, mc;
+  State st, sc;
+  build({"tissue.cells_x=1", "tissue.cells_y=1", "tissue.cells_z=1"}, mt, st);
+  initialise(load_params("apple", {"tissue.cells_x=1", "tissue.cells_y=1", "tissue.cells_z=1"}), Resolution::Coarse, mc, sc);
+  EXPECT_FALSE(mt.tissue.active());
+  Integrator a(mt, st), b(mc, sc);
+  for (int k = 0; k < 200; ++k) a.step(), b.step();
+  ASSERT_EQ(a.state().n_wall(), b.state().n_wall());
+  EXPECT_EQ(std::memcmp(a.state().xw.data(), b.state().xw.data(), sizeof(Vec3) * a.state().xw.size()), 0);
+  EXPECT_EQ(std::memcmp(a.state().xf.data(), b.state().xf.data(), sizeof(Vec3) * a.state().xf.size()), 0);
+}
+
+TEST(Tissue, TheKernelsForcesBetweenCellsEqualTheReferenceAndObeyNewtonsThirdLaw) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=1"}, m, s);
+  // pressed together along x and pulled apart along y: contact and stretched bonds both act
+  move_cell(m, s, 1, Vec3{-3e-6, 0.4e-6, 0});
+  move_cell(m, s, 3, Vec3{-3e-6, 0.2e-6, 0});
+  move_cell(m, s, 2, Vec3{0.1e-6, 0.15e-6, 0});
+  celldry::testing::perturb(s, 0.05e-6, 0, 7);
+  Workspace w;
+  compute_forces(m, s, w, tissue_only());
+  const ReferenceForces r = reference_forces(m, s);
+  std::vector<Vec3> expected(s.xw.size());
+  for (int i = 0; i < s.n_wall(); ++i) expected[i] = r.contact[i] + r.lamella[i];
+  const double scale = largest(expected);
+  ASSERT_GT(largest(r.contact), 0.0);
+  ASSERT_GT(largest(r.lamella), 0.0);
+  Vec3 total{}, torque{};
+  for (int i = 0; i < s.n_wall(); ++i) {
+    ASSERT_LT(norm(w.fw[i] - expected[i]), 1e-12 * scale) << i;
+    EXPECT_EQ(w.ftissue[i].x, w.fw[i].x);
+    total += w.fw[i];
+    torque += cross(s.xw[i], w.fw[i]);
+  }
+  EXPECT_LT(norm(total), 1e-12 * scale);
+  EXPECT_LT(norm(torque), 1e-12 * scale * 300e-6);
+}
+
+TEST(Tissue, TheForcesBetweenCellsAreMinusTheGradientOfTheirEnergy) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, m, s);
+  move_cell(m, s, 1, Vec3{-4e-6, 0.3e-6, 0});
+  celldry::testing::perturb(s, 0.05e-6, 0, 3);
+  Workspace w;
+  compute_forces(m, s, w, tissue_only());
+  // the wall particles with the largest forces (in contact, or bonded)
+  std::vector<int> order(static_cast<std::size_t>(s.n_wall()));
+  for (int i = 0; i < s.n_wall(); ++i) order[i] = i;
+  std::partial_sort(order.begin(), order.begin() + 12, order.end(),
+                    [&](int a, int b) { return norm(w.fw[a]) > norm(w.fw[b]); });
+  ASSERT_GT(norm(w.fw[order[0]]), 0.0);
+  for (int q = 0; q < 12; ++q) {
+    const int i = order[q];
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto U = [&](double x) {
+        State t = s;
+        (axis == 0 ? t.xw[i].x : axis == 1 ? t.xw[i].y : t.xw[i].z) = x;
+        return reference_tissue_energy(m, t);
+      };
+      const double x0 = axis == 0 ? s.xw[i].x : axis == 1 ? s.xw[i].y : s.xw[i].z;
+      const double f = axis == 0 ? w.fw[i].x : axis == 1 ? w.fw[i].y : w.fw[i].z;
+      EXPECT_NEAR(f, -celldry::testing::central(U, x0, 1e-11), 1e-5 * norm(w.fw[order[0]])) << i << " " << axis;
+    }
+  }
+}
+
+TEST(Tissue, ABondBreaksPastItsBreakingStrainAndStaysBroken) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1", "tissue.lamella_breaking_strain=0.5",
+         "tissue.lamella_thickness_um=0.5"},
+        m, s);
+  ASSERT_FALSE(m.tissue.lamella.empty());
+  const auto [i, j] = m.tissue.lamella[0];
+  const Vec3 axis = (s.xw[i] - s.xw[j]) / norm(s.xw[i] - s.xw[j]);
+  const double l0 = m.tissue.lamella_l0[0];
+  s.step = 41;
+  s.xw[i] = s.xw[j] + axis * (l0 + 0.249e-6);  // strain 0.498
+  EXPECT_EQ(break_stretched_lamella(m, s), 0);
+  EXPECT_TRUE(s.lamella_intact(0));
+  s.xw[i] = s.xw[j] + axis * (l0 + 0.251e-6);  // strain 0.502
+  EXPECT_EQ(break_stretched_lamella(m, s), 1);
+  EXPECT_EQ(s.lamella_broken_at[0], 41);
+  for (std::size_t b = 1; b < m.tissue.lamella.size(); ++b) EXPECT_TRUE(s.lamella_intact(static_cast<int>(b)));
+  // back at rest it stays broken, and exerts nothing
+  s.xw[i] = s.xw[j] + axis * l0;
+  EXPECT_EQ(break_stretched_lamella(m, s), 0);
+  EXPECT_FALSE(s.lamella_intact(0));
+  s.xw[i] = s.xw[j] + axis * (l0 + 2e-6);
+  const ReferenceForces r = reference_forces(m, s);
+  EXPECT_EQ(norm(r.lamella[i]), 0.0);
+}
+
+TEST(Tissue, AWallParticleInsideAnotherCellIsFoundAndReported) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, m, s);
+  EXPECT_TRUE(wall_inside_other_cells(m, s).empty());
+  EXPECT_NEAR(winding_number(m.cells[0].centre, m, s, 0), 1.0, 1e-9);
+  EXPECT_NEAR(winding_number(m.cells[1].centre, m, s, 0), 0.0, 1e-9);
+  // cell 1's wall particle nearest cell 0, pushed 5 um into it
+  int nearest = m.cells[1].wall.begin;
+  for (int i = m.cells[1].wall.begin; i < m.cells[1].wall.end; ++i)
+    if (s.xw[i].x < s.xw[nearest].x) nearest = i;
+  s.xw[nearest].x -= 20e-6;
+  // it is inside cell 0; and the spike its move drew in cell 1's wall encloses the particle of
+  // cell 0 it faced (its mirror image, on the same line), which is inside cell 1 now
+  const int facing = nearest - m.cells[1].wall.begin;
+  EXPECT_EQ(wall_inside_other_cells(m, s), (std::vector<int>{facing, nearest}));
+  std::vector<double> area0(m.top.triangles.size(), 1e-30);
+  const HealthReport h = check_health(m, s, area0);
+  EXPECT_EQ(h.criterion, "interpenetration");
+  EXPECT_EQ(h.particle_ids, (std::vector<int>{facing, nearest}));
+  // moved back: none
+  s.xw[nearest].x += 20e-6;
+  EXPECT_TRUE(wall_inside_other_cells(m, s).empty());
+}
+
+TEST(Tissue, TheContactListsHoldEveryPairInRange) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, m, s);
+  move_cell(m, s, 1, Vec3{-5e-6, 0, 0});
+  Workspace w;
+  compute_forces(m, s, w, tissue_only());
+  const auto& L = w.lists;
+  ASSERT_FALSE(L.ss_offset.empty());
+  int in_range = 0;
+  for (int k = 0; k < m.n_sites(); ++k)
+    for (int j = 0; j < m.n_sites(); ++j) {
+      if (m.tissue.site_cell[j] == m.tissue.site_cell[k] || norm(w.sites[k] - w.sites[j]) >= m.tissue.contact_range) continue;
+      ++in_range;
+      const bool listed = std::binary_search(L.ss.begin() + L.ss_offset[k], L.ss.begin() + L.ss_offset[k + 1], j);
+      ASSERT_TRUE(listed) << k << " " << j;
+    }
+  EXPECT_GT(in_range, 10);
+}
+
+TEST(Tissue, AStepGivesTheSameBitsOnOneAndTwoThreads) {
+  Model m;
+  State s;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, m, s);
+  move_cell(m, s, 1, Vec3{-2e-6, 0.5e-6, 0});
+  const int before = omp_get_max_threads();
+  const auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Integrator it(m, s);
+    for (int k = 0; k < 300; ++k) it.step();
+    return it.state();
+  };
+  const State a = run(1), b = run(2);
+  omp_set_num_threads(before);
+  EXPECT_EQ(std::memcmp(a.xw.data(), b.xw.data(), sizeof(Vec3) * a.xw.size()), 0);
+  EXPECT_EQ(std::memcmp(a.vw.data(), b.vw.data(), sizeof(Vec3) * a.vw.size()), 0);
+  EXPECT_EQ(std::memcmp(a.xf.data(), b.xf.data(), sizeof(Vec3) * a.xf.size()), 0);
+  EXPECT_EQ(a.lamella_broken_at, b.lamella_broken_at);
+}
