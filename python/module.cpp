@@ -31,6 +31,7 @@
 #include "run/procedure.hpp"
 #include "run/run_job.hpp"
 #include "run/series.hpp"
+#include "run/tissue.hpp"
 #include "run/setup.hpp"
 #include "run/simulation.hpp"
 #include "run/summary.hpp"
@@ -396,6 +397,38 @@ PYBIND11_MODULE(_celldry, mod) {
         {
           py::gil_scoped_release release;
           all_ok = write_series(p, resolution_of(resolution), states, so).all_ok();
+        }
+        return all_ok;
+      },
+      py::arg("cell"), py::arg("sets"), py::arg("states"), py::arg("resolution"), py::arg("out"), py::arg("jobs"),
+      py::arg("threads"), py::arg("progress"), py::arg("log"), py::arg("dump_every"), py::arg("checkpoint_every"),
+      py::arg("resume"), py::arg("memory_check"));
+
+  mod.def(
+      "tissue",
+      [](const std::optional<std::string>& cell, const std::vector<std::string>& sets, const std::vector<double>& states,
+         const std::string& resolution, const std::string& out, int jobs, std::optional<int> threads, py::object progress,
+         py::object log, long dump_every, long checkpoint_every, bool resume, bool memory_check) {
+        const ThreadScope thread_scope(threads);
+        for (double x : states) check_moisture(x, "states");
+        if (jobs < 1) throw InputError(fmt::format("jobs = {} is not allowed; allowed: an integer >= 1", jobs));
+        const Params p = params_of(cell, sets);
+        check_output_intervals(dump_every, checkpoint_every, p);
+        const int n_cells = p.tissue_cells_x * p.tissue_cells_y * p.tissue_cells_z;
+        if (memory_check)
+          require_memory(estimate_size(p, resolution_of(resolution)), n_cells * series_states_held(jobs), "this tissue");
+        TissueOutput to;
+        to.dir = out;
+        to.progress = python_progress(std::move(progress));
+        to.log = python_log(std::move(log));
+        to.dump_every = dump_every;
+        to.checkpoint_every = checkpoint_every;
+        to.resume = resume;
+        to.jobs = jobs;
+        bool all_ok = false;
+        {
+          py::gil_scoped_release release;
+          all_ok = write_tissue(p, resolution_of(resolution), states, to).series.all_ok();
         }
         return all_ok;
       },

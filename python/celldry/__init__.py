@@ -55,7 +55,8 @@ from ._celldry import InputError, IoError, NumericalFailure  # noqa: E402
 
 __version__ = _celldry.__version__
 __all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "calibrate", "config", "convergence",
-           "kernel_isa", "load", "paper", "plot", "presets", "run", "schema", "sensitivity", "series", "size"]
+           "kernel_isa", "load", "paper", "plot", "presets", "run", "schema", "sensitivity", "series", "size",
+           "tissue"]
 
 RESOLUTIONS = ("paper", "coarse")
 
@@ -190,7 +191,7 @@ def _provenance(path):
 class Result(dict):
     """A result folder: the summary (this dict), its tables as numpy arrays (`tables`), its parts
     (`states` of a series by X/X0, `cells` of a paper folder by name, `fresh` of a dried run), and
-    the folder, kind ('run', 'series' or 'paper'), parameters, version and seed."""
+    the folder, kind ('run', 'series', 'tissue', 'paper' or a study's), parameters, version and seed."""
 
     def __init__(self, folder, kind, summary, tables, parameters, version, seed):
         super().__init__(summary)
@@ -244,6 +245,26 @@ def _load_series(folder):
     return r
 
 
+def _load_tissue(folder):
+    path = os.path.join(folder, "tissue.csv")
+    table = read_table(path)
+    version, seed, parameters = _provenance(path)
+    summary = {}
+    js = os.path.join(folder, "tissue.json")
+    if os.path.exists(js):
+        with open(js, encoding="utf-8") as f:
+            try:
+                summary = json.load(f)
+            except json.JSONDecodeError as e:
+                raise IoError(f"{js}:{e.lineno}: not valid JSON ({e.msg})") from None
+    summary["all_steady"] = bool(np.all(table["steady"])) if len(table) else False
+    tables = {"tissue": table}
+    cells = os.path.join(folder, "cells.csv")
+    if os.path.exists(cells):
+        tables["cells"] = read_table(cells)
+    return Result(folder, "tissue", summary, tables, parameters, version, seed)
+
+
 def _load_paper(folder):
     path = os.path.join(folder, "table3.csv")  # written when the states include X/X0 = 0.1
     if os.path.exists(path):
@@ -266,7 +287,7 @@ def _load_paper(folder):
 
 
 def load(folder):
-    """A result folder of any command (run, series, paper, or a study: convergence, sensitivity,
+    """A result folder of any command (run, series, tissue, paper, or a study: convergence, sensitivity,
     calibrate) with its summary, tables, parameters and provenance. Raises IoError for a folder
     that holds none."""
     folder = os.fspath(folder)
@@ -274,6 +295,8 @@ def load(folder):
         return _load_paper(folder)
     if os.path.exists(os.path.join(folder, "series.csv")):
         return _load_series(folder)
+    if os.path.exists(os.path.join(folder, "tissue.csv")):
+        return _load_tissue(folder)
     if os.path.exists(os.path.join(folder, "summary.json")):
         return _load_run(folder)
     for kind, f in (("calibration", "calibration.json"), ("convergence", "convergence.csv"),
@@ -315,6 +338,25 @@ def series(cell, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolution="paper", set=No
     _celldry.series(name, sets, [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
                     progress, log, int(dump_every), int(checkpoint_every), bool(resume), bool(memory_check))
     return _load_series(out)
+
+
+def tissue(cell, cells=(2, 2, 2), states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolution="paper", set=None, out=None,
+           jobs=1, threads=None, progress=None, log=None, dump_every=0, checkpoint_every=50000, resume=True,
+           memory_check=True):
+    """A block of `cells` = (NX, NY, NZ) cells bonded by the middle lamella, dried through `states`
+    together, as `celldry tissue` (the `tissue.*` keys of `schema()` in `set`). Returns the loaded
+    Result: `.tables["tissue"]` (one row per state: volumes, porosity, the spread of the cells'
+    D/D0, broken bonds, the tissue's consistency error), `.tables["cells"]` (one row per cell and
+    state) and tissue.json as the summary."""
+    if (not isinstance(cells, (tuple, list)) or len(cells) != 3
+            or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) for n in cells)):
+        raise InputError(f"cells = {cells!r} is not allowed; allowed: three whole numbers (NX, NY, NZ)")
+    name, sets = _source(cell, set)
+    sets = sets + [f"tissue.cells_{a}={int(n)}" for a, n in zip("xyz", cells)]
+    out = _out(out, "tissue")
+    _celldry.tissue(name, sets, [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
+                    progress, log, int(dump_every), int(checkpoint_every), bool(resume), bool(memory_check))
+    return _load_tissue(out)
 
 
 def paper(resolution="paper", set=None, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), out=None, jobs=0, threads=None,

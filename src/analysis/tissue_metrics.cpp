@@ -37,6 +37,7 @@ TissueMeasurements tissue_measurements(const Model& m, const State& s, const Wor
     }
   for (const Vec3& f : t.net_force) t.largest_net_force = std::max(t.largest_net_force, norm(f));
   t.interpenetrating = static_cast<int>(wall_inside_other_cells(m, s).size());
+  t.consistency = tissue_consistency(m, s, w.ftissue);
   return t;
 }
 

@@ -1,10 +1,11 @@
-// What is measured of a tissue as a whole at the end of a state (docs/model.md 13): the volumes
+// What is measured of a tissue as a whole at the end of a state (docs/model.md 14): the volumes
 // of its cells and of its envelope, its porosity, the middle lamella's bonds, the forces between
 // the cells and whether any wall has entered another cell.
 #pragma once
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "physics/consistency.hpp"
 #include "physics/forces.hpp"
 #include "state/model.hpp"
 #include "state/state.hpp"
@@ -27,6 +28,7 @@ struct TissueMeasurements {
   // origin: zero by Newton's third law for any configuration [N], [N m]
   Vec3 total_force, total_torque;
   int interpenetrating = 0;  // wall particles inside another cell's wall
+  TissueConsistency consistency;  // the tissue's consistency error (physics/consistency.hpp)
 };
 
 /// The tissue's measurements for state s, with the forces of its last evaluation in w; not

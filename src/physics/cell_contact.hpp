@@ -1,4 +1,4 @@
-// The forces between the cells of a tissue (docs/model.md 13): the contact repulsion between wall
+// The forces between the cells of a tissue (docs/model.md 14): the contact repulsion between wall
 // sites of different cells and the middle-lamella bond between facing wall particles.
 #pragma once
 #include <cmath>

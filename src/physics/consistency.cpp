@@ -96,22 +96,17 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
   return out;
 }
 
-Consistency model_consistency(const Model& m, const State& s, int cell) {
-  Consistency c;
+double wall_force_across(const Model& m, const State& s, int cell, const Vec3& point, const Vec3& nrm) {
   const CellModel& cm = m.cells[cell];
   const CellTerms terms = CellTerms::of(cm);
-  const auto g = wall_geometry(m, s, cell);
-  const auto f = fluid_summary(m, s, cell, fluid_pressures(m, s));
   const auto& top = m.top;
   const double factor = s.cells[cell].contraction_factor;
   const bool contraction = !s.bond_ref.empty() && factor != 1.0;
-  const auto normals = plane_normals(m.p.mce_planes);
-  double sum = 0;
-  for (const auto& nrm : normals) {
+  {
     double hoop = 0;
     for (int k = cm.bonds.begin; k < cm.bonds.end; ++k) {
       const int a = top.bonds[k][0], b = top.bonds[k][1];
-      const double sa = dot(s.xw[a] - g.centroid, nrm), sb = dot(s.xw[b] - g.centroid, nrm);
+      const double sa = dot(s.xw[a] - point, nrm), sb = dot(s.xw[b] - point, nrm);
       if ((sa > 0) == (sb > 0)) continue;
       const Vec3 d = s.xw[b] - s.xw[a];
       const double l = norm(d);
@@ -128,16 +123,26 @@ Consistency model_consistency(const Model& m, const State& s, int cell) {
       for (int k = cm.bonds.begin; k < cm.bonds.end; ++k) {
         const auto& hg = top.hinges[k];
         int above = 0;
-        for (int v : hg) above += dot(s.xw[v] - g.centroid, nrm) > 0 ? 1 : 0;
+        for (int v : hg) above += dot(s.xw[v] - point, nrm) > 0 ? 1 : 0;
         if (above == 0 || above == 4) continue;
         Vec3 fh[4];
         terms.bending.hinge(top.bond_l0[k]).forces(s.xw[hg[0]], s.xw[hg[1]], s.xw[hg[2]], s.xw[hg[3]], fh);
         for (int q = 0; q < 4; ++q)
-          if (dot(s.xw[hg[q]] - g.centroid, nrm) > 0) hoop -= dot(fh[q], nrm);
+          if (dot(s.xw[hg[q]] - point, nrm) > 0) hoop -= dot(fh[q], nrm);
       }
     }
-    sum += hoop;
+    return hoop;
   }
+}
+
+Consistency model_consistency(const Model& m, const State& s, int cell) {
+  Consistency c;
+  const CellModel& cm = m.cells[cell];
+  const auto g = wall_geometry(m, s, cell);
+  const auto f = fluid_summary(m, s, cell, fluid_pressures(m, s));
+  const auto normals = plane_normals(m.p.mce_planes);
+  double sum = 0;
+  for (const auto& nrm : normals) sum += wall_force_across(m, s, cell, g.centroid, nrm);
   c.model_hoop = sum / static_cast<double>(normals.size());
   c.pressure = f.mean_pressure;
   MceRadius mode = m.p.mce_radius;
@@ -152,6 +157,64 @@ Consistency model_consistency(const Model& m, const State& s, int cell) {
   const double tw = c.pressure * std::numbers::pi * wall_volume_radius * wall_volume_radius;
   c.mce_wall_radius = (c.model_hoop - tw) / tw;
   return c;
+}
+
+double cut_area(const Model& m, const State& s, int cell, const Vec3& point, const Vec3& nrm) {
+  // the cell's wall above the plane (each triangle clipped to the half-space) has the area vector
+  // A n of the opening it leaves in the plane: the closed surface of the part above the plane has
+  // none in all
+  Vec3 cap{};
+  for (int k = m.cells[cell].triangles.begin; k < m.cells[cell].triangles.end; ++k) {
+    const auto& t = m.top.triangles[k];
+    Vec3 poly[4];
+    int n = 0;
+    for (int e = 0; e < 3; ++e) {
+      const Vec3 &p = s.xw[t[e]], &q = s.xw[t[(e + 1) % 3]];
+      const double dp = dot(p - point, nrm), dq = dot(q - point, nrm);
+      if (dp > 0) poly[n++] = p;
+      if ((dp > 0) != (dq > 0)) poly[n++] = p + (q - p) * (dp / (dp - dq));
+    }
+    for (int v = 1; v + 1 < n; ++v) cap += cross(poly[v] - poly[0], poly[v + 1] - poly[0]) * 0.5;
+  }
+  return dot(cap, nrm);
+}
+
+TissueConsistency tissue_consistency(const Model& m, const State& s, const std::vector<Vec3>& ftissue) {
+  TissueConsistency out;
+  const int nc = m.n_cells();
+  std::vector<WallGeometry> g;
+  std::vector<double> pressure;
+  const std::vector<double> p_all = fluid_pressures(m, s);
+  for (int c = 0; c < nc; ++c) {
+    g.push_back(wall_geometry(m, s, c));
+    pressure.push_back(fluid_summary(m, s, c, p_all).mean_pressure);
+  }
+  const Vec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  out.largest_error = 0;
+  for (int plane_cell = 0; plane_cell < nc; ++plane_cell)
+    for (const Vec3& nrm : axes) {
+      const Vec3 point = g[plane_cell].centroid;
+      double model = 0, theory = 0;
+      for (int c = 0; c < nc; ++c) {
+        const double area = cut_area(m, s, c, point, nrm);
+        if (area <= 0) continue;  // the plane misses the cell
+        theory += pressure[c] * area;
+        model += wall_force_across(m, s, c, point, nrm);
+      }
+      // the forces between cells on the wall particles above the plane: only the pairs and
+      // bonds that cross it add up to anything
+      Vec3 between{};
+      if (ftissue.size() == s.xw.size())
+        for (int i = 0; i < s.n_wall(); ++i)
+          if (dot(s.xw[i] - point, nrm) > 0) between += ftissue[i];
+      model -= dot(between, nrm);
+      out.model += model;
+      out.theory += theory;
+      out.largest_error = std::max(out.largest_error, std::abs(model / theory - 1.0));
+      ++out.planes;
+    }
+  out.error = out.model / out.theory - 1.0;
+  return out;
 }
 
 }  // namespace celldry

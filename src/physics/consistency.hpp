@@ -51,6 +51,31 @@ struct FluidConsistency {
 };
 FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, const WallGeometry& wall);
 
+/// The normal force the wall of one cell transmits across the plane through `point` with unit
+/// normal `nrm`: minus the normal component of its bond forces (stiff, contraction, dashpot) and,
+/// with analysis.mce_include_bending, of its hinges' forces on its particles above the plane from
+/// the elements that straddle it [N]. Positive when the wall is in tension across the plane.
+double wall_force_across(const Model& m, const State& s, int cell, const Vec3& point, const Vec3& nrm);
+
+/// The area of the cross-section the plane through `point` with unit normal `nrm` cuts from one
+/// cell's wall: the normal component of the area vector of the wall's part above the plane, each
+/// triangle clipped to it [m^2]. 0 when the plane misses the cell.
+double cut_area(const Model& m, const State& s, int cell, const Vec3& point, const Vec3& nrm);
+
+/// The consistency error of a tissue (docs/model.md 14): for cut planes through the tissue (three
+/// per cell, through its wall's centroid along the axes), the pressure of every cut cell on its
+/// cross-section, sum_c P_c A_c, against the internal forces crossing the plane: every cut
+/// cell's wall (wall_force_across) and the forces between cells (contact and middle lamella,
+/// `ftissue` per wall particle) on the wall particles above the plane. At a steady state they
+/// balance; error = sum over planes of the forces / sum of the pressures' - 1, and the largest
+/// |error| of a single plane.
+struct TissueConsistency {
+  int planes = 0;
+  double model = 0, theory = 0;  // summed over the planes [N]
+  double error = 0, largest_error = 0;
+};
+TissueConsistency tissue_consistency(const Model& m, const State& s, const std::vector<Vec3>& ftissue);
+
 /// Directions spread over a hemisphere (Fibonacci), the first three the coordinate axes.
 std::vector<Vec3> plane_normals(int n);
 

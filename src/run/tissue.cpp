@@ -160,7 +160,7 @@ double force_scale(const Params& p) { return p.turgor * std::numbers::pi * p.rad
 std::string tissue_csv(const SeriesResult& r, const Params& p) {
   std::string out = fmt::format(
       "# celldry {} tissue moisture series, cell {}, {}x{}x{} cells on a {} lattice ({}); ratios normalised by the "
-      "fresh state (X/X0 = 1); cells_volume_ratio is the sum of the cells' wall volumes, envelope_volume_ratio the "
+      "fresh state (X/X0 = 1); tissue_mce is the tissue's consistency error over its cut planes (docs/model.md 14); cells_volume_ratio is the sum of the cells' wall volumes, envelope_volume_ratio the "
       "convex hull of every wall particle, porosity = 1 - cells volume / envelope volume; cell_diameter_ratio_* the "
       "spread over the cells of each cell's projected D/D0; the net force on a cell is the sum of the forces from "
       "other cells on it, over the load P_T0 pi R0^2 = {:.4g} N\n",
@@ -169,7 +169,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
   out += provenance_comment(p);
   out += "x_over_x0,steady,stop_reason,cells_volume_ratio,envelope_volume_ratio,porosity,cell_diameter_ratio_mean,"
          "cell_diameter_ratio_sd,cell_diameter_ratio_min,cell_diameter_ratio_max,lamella_bonds,lamella_broken,"
-         "contact_pairs,largest_net_force_over_load,largest_net_force_n,total_force_n,total_torque_n_m,"
+         "contact_pairs,tissue_mce,tissue_mce_largest_plane,largest_net_force_over_load,largest_net_force_n,total_force_n,total_torque_n_m,"
          "interpenetrating_wall_particles,leaked_fluid_particles,mean_pressure_kpa,cells_volume_um3,envelope_volume_um3,"
          "steps,simulated_time_s,wall_time_s\n";
   const TissueMeasurements& f = r.fresh.metrics.tissue;
@@ -182,8 +182,8 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
     out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},", st.x_over_x0, st.ok() ? "true" : "false", st.outcome.stop_reason,
                        num(t.cells_volume / f.cells_volume), num(t.envelope_volume / f.envelope_volume), num(t.porosity()),
                        num(d.mean), num(d.sd), num(d.min), num(d.max));
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},", t.lamella_bonds, t.lamella_broken, t.contact_pairs,
-                       sci(t.largest_net_force / force_scale(p)), sci(t.largest_net_force), sci(norm(t.total_force)),
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},", t.lamella_bonds, t.lamella_broken, t.contact_pairs,
+                       num(t.consistency.error), num(t.consistency.largest_error), sci(t.largest_net_force / force_scale(p)), sci(t.largest_net_force), sci(norm(t.total_force)),
                        sci(norm(t.total_torque)), t.interpenetrating, leaked(st), num(mean_pressure(st) / 1e3, 3),
                        num(t.cells_volume * 1e18, 1), num(t.envelope_volume * 1e18, 1));
     out += fmt::format("{},{:.6e},{:.2f}\n", st.outcome.steps, st.outcome.simulated_time, st.outcome.wall_time);
@@ -259,6 +259,9 @@ nlohmann::json tissue_json(const Model& m, const SeriesResult& r) {
     e["total_force_n"] = {t.total_force.x, t.total_force.y, t.total_force.z};
     e["total_torque_n_m"] = {t.total_torque.x, t.total_torque.y, t.total_torque.z};
     e["interpenetrating_wall_particles"] = t.interpenetrating;
+    e["tissue_mce"] = t.consistency.error;
+    e["tissue_mce_largest_plane"] = t.consistency.largest_error;
+    e["tissue_mce_planes"] = t.consistency.planes;
     nlohmann::json cells = nlohmann::json::array();
     for (std::size_t c = 0; c < st.metrics.cells.size(); ++c) {
       nlohmann::json cj = measurements_json(st.metrics.cells[c]);

@@ -1,6 +1,6 @@
 // A tissue: a block of cells of one type, each with its own fluid and wall, placed on a lattice,
 // touching their neighbours through the contact forces and bonded to them by the middle lamella
-// (docs/model.md 13), dried through the moisture states like the single cell.
+// (docs/model.md 14), dried through the moisture states like the single cell.
 #pragma once
 #include <string>
 #include <vector>

@@ -57,7 +57,7 @@ struct CellModel {
   int n_wall() const { return wall.size(); }
 };
 
-/// The forces between the cells of a tissue (docs/model.md 13; empty for cells that do not
+/// The forces between the cells of a tissue (docs/model.md 14; empty for cells that do not
 /// touch): the contact between wall sites of different cells and the middle-lamella bonds.
 struct TissueModel {
   bool contact = false;  // contact forces act (a tissue of more than one cell)

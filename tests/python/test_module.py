@@ -179,6 +179,22 @@ def test_the_studies_from_python(tmp_path):
         celldry.calibrate("apple", data, fit="cell.nothing", out=tmp_path / "bad")
 
 
+def test_a_tissue_from_python(tmp_path):
+    """celldry.tissue runs the block `cells` asks for and loads its tables; bad cells are refused."""
+    t = celldry.tissue("apple", cells=(2, 1, 1), states=[1, 0.1], resolution="coarse", out=tmp_path / "t", threads=1)
+    assert t.kind == "tissue" and t["all_steady"] and t["cells"] == 2
+    rows = t.tables["tissue"]
+    assert list(rows["x_over_x0"]) == [1, 0.1]
+    assert rows["lamella_bonds"][0] > 0 and np.all(rows["interpenetrating_wall_particles"] == 0)
+    assert len(t.tables["cells"]) == 4
+    assert t.parameters["tissue.cells_x"] == 2 and t.seed == 1
+    assert celldry.load(t.folder).tables["tissue"]["porosity"][1] == pytest.approx(rows["porosity"][1])
+    with pytest.raises(celldry.InputError, match="three whole numbers"):
+        celldry.tissue("apple", cells=(2, 2), out=tmp_path / "bad")
+    with pytest.raises(celldry.InputError, match="tissue.lattice"):
+        celldry.tissue("apple", set={"tissue.lattice": "square"}, out=tmp_path / "bad")
+
+
 def test_loading_a_folder_that_is_not_a_result_raises_io_error(tmp_path):
     with pytest.raises(celldry.IoError, match="not a celldry result folder"):
         celldry.load(tmp_path)
