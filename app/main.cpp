@@ -115,9 +115,11 @@ std::string hms(double s) {
 }
 
 void print_progress(const std::string& label, const Progress& p) {
-  std::fprintf(stderr, "  [%s] step %lld/%lld  t = %.4g s  %.0f steps/s  at most %s left (step budget)  dV/V %.1e  dR/R %.1e  v_rms %.2e m/s\n",
+  // a tissue's net force on its cells, one of its steady criteria
+  const std::string tissue = p.net_force > 0 ? fmt::format("  net force {:.1e}", p.net_force) : "";
+  std::fprintf(stderr, "  [%s] step %lld/%lld  t = %.4g s  %.0f steps/s  at most %s left (step budget)  dV/V %.1e  dR/R %.1e  v_rms %.2e m/s%s\n",
                label.c_str(), static_cast<long long>(p.step), static_cast<long long>(p.max_steps), p.time,
-               p.steps_per_s, hms(p.eta_s).c_str(), p.volume_drift, p.radius_drift, p.rms_speed);
+               p.steps_per_s, hms(p.eta_s).c_str(), p.volume_drift, p.radius_drift, p.rms_speed, tissue.c_str());
 }
 
 /// The time step, where it comes from, and every stability limit (the run log and `check`).

@@ -409,6 +409,102 @@ def plot_study(folder, figdir, formats):
     return written
 
 
+def read_xyz_cells(path):
+    """Last frame of an extended XYZ file: dict particle type -> ((N, 3) positions in um, (N,) cell ids)."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    i, frame, header = 0, None, ""
+    while i < len(lines):
+        n = int(lines[i].split()[0])
+        header = lines[i + 1]
+        frame = lines[i + 2:i + 2 + n]
+        i += 2 + n
+    kind, pos = xyz_columns(header)
+    cell_col = pos - 1  # cell_id comes just before pos (celldry 0.4.0 on)
+    out = {}
+    for line in frame or []:
+        p = line.split()
+        out.setdefault(p[kind], ([], []))
+        out[p[kind]][0].append((float(p[pos]), float(p[pos + 1]), float(p[pos + 2])))
+        out[p[kind]][1].append(int(p[cell_col]))
+    return {k: (np.array(v[0]), np.array(v[1])) for k, v in out.items()}
+
+
+def plot_tissue(folder, figdir, formats):
+    """The figures of a `celldry tissue` folder: volumes and porosity against X/X0, the spread of
+    the cells' D/D0, sections like a light micrograph and 3-D views coloured by cell."""
+    path = os.path.join(folder, "tissue.csv")
+    rows = read_csv(path)
+    cell = comment_cell(path, "tissue")
+    x = np.array([num(r["x_over_x0"]) for r in rows])
+    paths = []
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.6))
+    a.plot(x, [num(r["cells_volume_ratio"]) for r in rows], "o-", label="cells V/V0")
+    a.plot(x, [num(r["envelope_volume_ratio"]) for r in rows], "s--", label="envelope V/V0")
+    a.set_xlabel("X/X0"); a.set_ylabel("volume ratio"); a.legend(); a.invert_xaxis()
+    b.plot(x, [num(r["porosity"]) for r in rows], "o-", color="k")
+    b.set_xlabel("X/X0"); b.set_ylabel("porosity"); b.invert_xaxis()
+    fig.suptitle(f"{cell} tissue: volumes and porosity")
+    paths += save(fig, figdir, f"{cell}_tissue_volumes", formats)
+    cells_csv = os.path.join(folder, "cells.csv")
+    if os.path.isfile(cells_csv):
+        crows = read_csv(cells_csv)
+        xs = sorted({num(r["x_over_x0"]) for r in crows}, reverse=True)
+        data = [[num(r["diameter_ratio"]) for r in crows if num(r["x_over_x0"]) == xv] for xv in xs]
+        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        for k, (xv, d) in enumerate(zip(xs, data)):
+            ax.scatter(np.full(len(d), k) + np.linspace(-0.15, 0.15, len(d)), d, s=12, color=WALL_GREEN)
+        ax.set_xticks(range(len(xs)), [f"{xv:g}" for xv in xs])
+        ax.set_xlabel("X/X0"); ax.set_ylabel("cell D/D0")
+        ax.set_title(f"{cell} tissue: every cell's D/D0")
+        paths += save(fig, figdir, f"{cell}_tissue_cell_diameters", formats)
+    states = [(xv, d) for xv, d in state_folders(folder) if os.path.isfile(os.path.join(d, "final.xyz"))]
+    if not states:
+        return paths
+    frames = [(xv, read_xyz_cells(os.path.join(d, "final.xyz"))) for xv, d in states]
+    colours = plt.get_cmap("tab10")
+    # sections through the block's middle (z), the wall within a thin slab: the cell outlines
+    fig, axes = plt.subplots(1, len(frames), figsize=(2.8 * len(frames), 3.0), squeeze=False)
+    fresh_wall = frames[0][1]["wall"][0]
+    pad = 0.05 * np.ptp(fresh_wall[:, :2], axis=0)
+    xlim = (fresh_wall[:, 0].min() - pad[0], fresh_wall[:, 0].max() + pad[0])  # the same frame for every state
+    ylim = (fresh_wall[:, 1].min() - pad[1], fresh_wall[:, 1].max() + pad[1])
+    for ax, (xv, f) in zip(axes[0], frames):
+        wall, ids = f["wall"]
+        # the plane through the centres of the layer of cells nearest the block's middle
+        centres = np.array([wall[ids == c].mean(axis=0) for c in np.unique(ids)])
+        radius = np.median([np.abs(wall[ids == c] - wall[ids == c].mean(axis=0)).max() for c in np.unique(ids)])
+        middle = 0.5 * (wall[:, 2].min() + wall[:, 2].max())
+        zc = centres[np.argmin(np.abs(centres[:, 2] - middle)), 2]
+        slab = 0.08 * radius
+        inside = np.abs(wall[:, 2] - zc) < slab
+        if "fluid" in f:
+            fl, fid = f["fluid"]
+            near = np.abs(fl[:, 2] - zc) < slab
+            ax.scatter(fl[near, 0], fl[near, 1], s=2, color=FLUID_BLUE, alpha=0.4, linewidths=0)
+        ax.scatter(wall[inside, 0], wall[inside, 1], s=3, c=[colours(c % 10) for c in ids[inside]], linewidths=0)
+        ax.set_xlim(*xlim); ax.set_ylim(*ylim)
+        ax.set_aspect("equal")
+        ax.set_title(f"X/X0 = {xv:g}", fontsize=9)
+        ax.set_xlabel("x [um]")
+    axes[0][0].set_ylabel("y [um]")
+    fig.suptitle(f"{cell} tissue: section through a layer of cells (walls by cell, fluid blue)")
+    paths += save(fig, figdir, f"{cell}_tissue_sections", formats)
+    # 3-D views of the walls, coloured by cell: the fresh and the driest state
+    shown = [frames[0]] + ([frames[-1]] if len(frames) > 1 else [])
+    fig = plt.figure(figsize=(4.2 * len(shown), 4.2))
+    for k, (xv, f) in enumerate(shown):
+        ax = fig.add_subplot(1, len(shown), k + 1, projection="3d")
+        wall, ids = f["wall"]
+        ax.scatter(wall[:, 0], wall[:, 1], wall[:, 2], s=1, c=[colours(c % 10) for c in ids], alpha=0.7)
+        ax.set_box_aspect(tuple(np.ptp(wall, axis=0) + 1e-9))
+        ax.set_title(f"X/X0 = {xv:g}", fontsize=9)
+        ax.set_axis_off()
+    fig.suptitle(f"{cell} tissue: the walls, coloured by cell")
+    paths += save(fig, figdir, f"{cell}_tissue_3d", formats)
+    return paths
+
+
 def plot_cell(task):
     """Every figure of one series (run in a worker process); returns its rows and the files written."""
     cell, folder, figdir, formats = task
@@ -421,7 +517,7 @@ def plot_cell(task):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("dir", help="celldry output folder (paper, series or run)")
+    ap.add_argument("dir", help="celldry output folder (paper, series, tissue, run or a study)")
     ap.add_argument("--out", help="figure folder (default DIR/figures)")
     ap.add_argument("--formats", default="png,svg", help="comma-separated formats (default png,svg)")
     ap.add_argument("--jobs", type=int, default=0,
@@ -440,6 +536,10 @@ def main(argv=None):
         return 2
     figdir = a.out or os.path.join(a.dir, "figures")
     os.makedirs(figdir, exist_ok=True)
+    if os.path.isfile(os.path.join(a.dir, "tissue.csv")):  # a tissue folder
+        for p in plot_tissue(a.dir, figdir, formats):
+            print(p)
+        return 0
     written = plot_study(a.dir, figdir, formats)
     if written:  # a study folder: its level or evaluation series are not figures of their own
         for p in written:

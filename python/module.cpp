@@ -80,6 +80,8 @@ py::dict progress_dict(const std::string& label, const Progress& p) {
   d["volume_drift"] = p.volume_drift;
   d["radius_drift"] = p.radius_drift;
   d["rms_fluid_speed_m_per_s"] = p.rms_speed;
+  d["rms_wall_half_step_speed_m_per_s"] = p.wall_speed;
+  d["net_force_over_load"] = p.net_force;  // a tissue's largest net force on a cell (0 for one cell)
   return d;
 }
 

@@ -75,6 +75,12 @@ printf 'x_over_x0,diameter_ratio,diameter_ratio_sd\n0.5,0.91,0.005\n0.1,0.84,0.0
   > "$work/cal.log" 2>&1
 "$celldry" plot "$work/cal" > "$work/plot-cal.log"
 check_png "$work/cal/figures/apple_calibration.png" 400 300
+# a tissue folder: its volumes, the cells' D/D0, sections and 3-D views by cell
+"$celldry" tissue apple --cells 2,1,1 --resolution coarse --states 1,0.1 --out "$work/tissue" > "$work/tissue.log" 2>&1
+"$celldry" plot "$work/tissue" > "$work/plot-tissue.log"
+for name in apple_tissue_volumes apple_tissue_cell_diameters apple_tissue_sections apple_tissue_3d; do
+  check_png "$work/tissue/figures/$name.png" 400 300
+done
 # a folder that does not exist is an input error (exit 2)
 set +e
 "$celldry" plot "$work/does-not-exist" 2> "$work/err.txt"

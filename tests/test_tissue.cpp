@@ -12,6 +12,7 @@
 
 #include "config/params.hpp"
 #include "physics/cell_contact.hpp"
+#include "physics/consistency.hpp"
 #include "physics/forces.hpp"
 #include "physics/reference.hpp"
 #include "run/health.hpp"
@@ -309,4 +310,23 @@ TEST(Tissue, AStepGivesTheSameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(a.vw.data(), b.vw.data(), sizeof(Vec3) * a.vw.size()), 0);
   EXPECT_EQ(std::memcmp(a.xf.data(), b.xf.data(), sizeof(Vec3) * a.xf.size()), 0);
   EXPECT_EQ(a.lamella_broken_at, b.lamella_broken_at);
+}
+
+TEST(Tissue, TheCutAreaIsTheWallsCrossSection) {
+  Model m;
+  State s;
+  initialise(load_params("apple"), Resolution::Coarse, m, s);
+  const double R = m.cells[0].R0;
+  // through the centre: the inscribed polyhedron's section, a little inside the circle
+  for (const Vec3& n : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0.6, 0, 0.8}}) {
+    const double a = cut_area(m, s, 0, Vec3{}, n);
+    EXPECT_LT(a, 3.141592653589793 * R * R);
+    EXPECT_GT(a, 0.99 * 3.141592653589793 * R * R);
+    // the other side's cap gives the same section
+    EXPECT_NEAR(cut_area(m, s, 0, Vec3{}, n * -1.0), a, 1e-9 * a);
+  }
+  // off centre by R/2: pi (R^2 - R^2/4)
+  EXPECT_NEAR(cut_area(m, s, 0, Vec3{0, 0, 0.5 * R}, Vec3{0, 0, 1}), 0.75 * 3.141592653589793 * R * R,
+              0.015 * 3.141592653589793 * R * R);
+  EXPECT_EQ(cut_area(m, s, 0, Vec3{0, 0, 1.1 * R}, Vec3{0, 0, 1}), 0.0);  // the plane misses the cell
 }

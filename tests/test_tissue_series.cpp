@@ -40,6 +40,7 @@ void expect_healthy(const TissueResult& r, const Params& p) {
     EXPECT_LT(t.largest_net_force, p.steady_net_force_tol * load);
     EXPECT_LT(norm(t.total_force), 1e-9 * load);
     EXPECT_LT(norm(t.total_torque), 1e-9 * load * p.radius);
+    EXPECT_LT(std::abs(t.consistency.error), 0.01);  // the tissue's consistency error, like the single cell's MCE
   }
 }
 

@@ -221,6 +221,8 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       pr.volume_drift = d.volume;
       pr.radius_drift = d.radius;
       for (const auto& c : ms.cells) pr.rms_speed = std::max(pr.rms_speed, c.rms_speed);
+      for (const auto& c : ms.cells) pr.net_force = std::max(pr.net_force, c.net_force);
+      pr.wall_speed = v_half;
       progress(pr);
     }
     if (criteria && s.damped) {

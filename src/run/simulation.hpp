@@ -18,6 +18,9 @@ namespace celldry {
 struct Progress {
   std::int64_t step = 0, max_steps = 0;
   double time = 0, steps_per_s = 0, eta_s = 0, volume_drift = 0, radius_drift = 0, rms_speed = 0;
+  // a tissue: the largest net force from other cells on a cell, over P_T0 pi R0^2 (0 otherwise),
+  // and the wall's rms half-step speed relative to the tissue's mean velocity [m/s]
+  double net_force = 0, wall_speed = 0;
 };
 
 struct RunOutcome {
