@@ -75,22 +75,37 @@ def xyz_columns(header):
     return cols.get("type", cols.get("species", 0)), cols.get("pos", 1)
 
 
-def read_xyz(path):
-    """Last frame of an extended XYZ file: dict particle type -> (N, 3) positions in um."""
+def last_frame(path):
+    """(header, particle lines) of the last frame of an XYZ file."""
     with open(path) as f:
         lines = f.read().splitlines()
-    i, frame, header = 0, None, ""
+    i, frame, header = 0, [], ""
     while i < len(lines):
         n = int(lines[i].split()[0])
         header = lines[i + 1]
         frame = lines[i + 2:i + 2 + n]
         i += 2 + n
+    return header, frame
+
+
+def read_xyz_cells(path):
+    """Last frame of an extended XYZ file: dict particle type -> ((N, 3) positions in um, (N,) cell
+    ids; all 0 in a file without a cell_id column)."""
+    header, frame = last_frame(path)
     kind, pos = xyz_columns(header)
+    cell_col = pos - 1 if ":cell_id:" in header else None  # cell_id comes just before pos
     out = {}
-    for line in frame or []:
+    for line in frame:
         p = line.split()
-        out.setdefault(p[kind], []).append((float(p[pos]), float(p[pos + 1]), float(p[pos + 2])))
-    return {k: np.array(v) for k, v in out.items()}
+        points, cells = out.setdefault(p[kind], ([], []))
+        points.append((float(p[pos]), float(p[pos + 1]), float(p[pos + 2])))
+        cells.append(int(p[cell_col]) if cell_col is not None else 0)
+    return {k: (np.array(v[0]), np.array(v[1])) for k, v in out.items()}
+
+
+def read_xyz(path):
+    """Last frame of an extended XYZ file: dict particle type -> (N, 3) positions in um."""
+    return {k: v[0] for k, v in read_xyz_cells(path).items()}
 
 
 def save(fig, figdir, name, formats):
@@ -407,27 +422,6 @@ def plot_study(folder, figdir, formats):
     if os.path.isfile(os.path.join(folder, "calibration.csv")):
         written += plot_calibration(folder, figdir, formats)
     return written
-
-
-def read_xyz_cells(path):
-    """Last frame of an extended XYZ file: dict particle type -> ((N, 3) positions in um, (N,) cell ids)."""
-    with open(path) as f:
-        lines = f.read().splitlines()
-    i, frame, header = 0, None, ""
-    while i < len(lines):
-        n = int(lines[i].split()[0])
-        header = lines[i + 1]
-        frame = lines[i + 2:i + 2 + n]
-        i += 2 + n
-    kind, pos = xyz_columns(header)
-    cell_col = pos - 1  # cell_id comes just before pos (celldry 0.4.0 on)
-    out = {}
-    for line in frame or []:
-        p = line.split()
-        out.setdefault(p[kind], ([], []))
-        out[p[kind]][0].append((float(p[pos]), float(p[pos + 1]), float(p[pos + 2])))
-        out[p[kind]][1].append(int(p[cell_col]))
-    return {k: (np.array(v[0]), np.array(v[1])) for k, v in out.items()}
 
 
 def plot_tissue(folder, figdir, formats):

@@ -132,6 +132,7 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
   // site -> sites of the other cells, over the contact range
   L.ss_offset.clear();
   L.ss.clear();
+  L.ss_rows.clear();
   L.contact_skin = 0;
   if (contact_range > 0 && cells.size() > 1) {
     double h_min = cells.front().h;
@@ -152,6 +153,7 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
       std::sort(site_rows[k].begin(), site_rows[k].end());
     }
     flatten_rows(site_rows, L.ss_offset, L.ss);
+    nonempty_rows(L.ss_offset, L.ss_rows);
   }
 }
 

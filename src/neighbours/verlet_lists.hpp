@@ -52,6 +52,7 @@ struct NeighbourLists {
   // law::WallContact), in increasing order: each site's list, both directions of every pair. The
   // skin is skin_over_h times the smallest h at the build; empty without contact.
   std::vector<int> ss_offset, ss;
+  std::vector<int> ss_rows;  // the sites with at least one contact pair, in increasing order
   double contact_skin = 0;  // 0: no contact lists
   // the positions and each cell's h at the last build
   std::vector<Vec3> xf_ref, xw_ref;

@@ -334,20 +334,43 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
   team.sync();
 }
 
+/// The wall particles the forces between cells can reach now (Workspace::tissue_rows): those
+/// with a lamella bond, and those whose own site or one of whose bonds' midpoint sites has
+/// contact pairs in the lists. One thread, once per list build.
+void find_tissue_rows(const Model& m, Workspace& w) {
+  const TissueModel& T = m.tissue;
+  const auto& L = w.lists;
+  const int nv = static_cast<int>(m.wall_cell.size());
+  std::vector<char> reached(static_cast<std::size_t>(nv), 0);
+  for (int i = 0; i < nv; ++i) {
+    bool r = T.vertex_lamella_offset[i + 1] > T.vertex_lamella_offset[i];
+    const auto has_pairs = [&](int site) { return !L.ss_offset.empty() && L.ss_offset[site + 1] > L.ss_offset[site]; };
+    r = r || has_pairs(vertex_site(m, i));
+    for (int e = T.vertex_midpoint_offset[i]; e < T.vertex_midpoint_offset[i + 1] && !r; ++e) r = has_pairs(T.vertex_midpoint[e]);
+    reached[i] = r;
+  }
+  w.tissue_rows.clear();
+  for (int i = 0; i < nv; ++i)
+    if (reached[i]) w.tissue_rows.push_back(i);
+  std::fill(w.ftissue.begin(), w.ftissue.end(), Vec3{});
+  std::fill(w.fcontact_site.begin(), w.fcontact_site.end(), Vec3{});
+  w.tissue_rows_at_build = L.builds;
+}
+
 /// The forces between the cells of a tissue (Model::tissue), added to the wall forces: each site
-/// gathers its contact pairs (law::WallContact) in list order, then each wall particle gathers
-/// its own site's force, half of each of its bonds' midpoint sites' and its intact middle-lamella
-/// bonds (law::LamellaBond) in bond order, into Workspace::ftissue and fw. Every sum has a fixed
-/// order: the same bits for any team size.
+/// with contact pairs gathers them (law::WallContact) in list order, then each wall particle they
+/// can reach (Workspace::tissue_rows) gathers its own site's force, half of each of its bonds'
+/// midpoint sites' (in bond order) and its intact middle-lamella bonds (law::LamellaBond) into
+/// Workspace::ftissue and fw. Every sum has a fixed order: the same bits for any team size.
 void tissue_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw, const Team& team) {
   const TissueModel& T = m.tissue;
   const auto& L = w.lists;
-  const int nv = s.n_wall();
   const bool contact = sw.contact && T.contact && !L.ss_offset.empty();
   if (contact) {
-    const int ns = static_cast<int>(w.sites.size());
+    const int nrows = static_cast<int>(L.ss_rows.size());
 #pragma omp for schedule(static) nowait
-    for (int k = 0; k < ns; ++k) {
+    for (int r = 0; r < nrows; ++r) {
+      const int k = L.ss_rows[r];
       const int ck = T.site_cell[k];
       Vec3 f{};
       for (int e = L.ss_offset[k]; e < L.ss_offset[k + 1]; ++e) {
@@ -361,18 +384,15 @@ void tissue_forces(const Model& m, const State& s, Workspace& w, const ForceSwit
     team.sync();
   }
   const bool lamella = sw.lamella && !T.lamella.empty();
-  const int nb = static_cast<int>(m.top.bonds.size());
-  const auto& top = m.top;
+  const int nrows = static_cast<int>(w.tissue_rows.size());
 #pragma omp for schedule(static) nowait
-  for (int i = 0; i < nv; ++i) {
+  for (int r = 0; r < nrows; ++r) {
+    const int i = w.tissue_rows[r];
     Vec3 f{};
     if (contact) {
       f = w.fcontact_site[vertex_site(m, i)];
-      if (m.virtual_sites)
-        for (int e = top.vertex_hinge_offset[i]; e < top.vertex_hinge_offset[i + 1]; ++e) {
-          const int hs = top.vertex_hinge_slot[e];
-          if (hs / nb < 2) f += w.fcontact_site[midpoint_site(m, hs % nb)] * 0.5;  // slots 0 and 1: the bond's ends
-        }
+      for (int e = T.vertex_midpoint_offset[i]; e < T.vertex_midpoint_offset[i + 1]; ++e)
+        f += w.fcontact_site[T.vertex_midpoint[e]] * 0.5;
     }
     if (lamella)
       for (int e = T.vertex_lamella_offset[i]; e < T.vertex_lamella_offset[i + 1]; ++e) {
@@ -506,9 +526,10 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     w.tri_area.resize(m.top.triangles.size());
     w.wall_area.resize(m.cells.size());
     w.fw.resize(nv);
-    if (tissue) {
+    if (tissue && (w.ftissue.size() != static_cast<std::size_t>(nv) || w.tissue_rows_at_build != L.builds)) {
       w.fcontact_site.resize(w.sites.size());
       w.ftissue.resize(nv);
+      find_tissue_rows(m, w);
     }
     for (auto& e : w.edge_force) e.resize(4 * nb);
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);

@@ -107,6 +107,11 @@ struct Workspace {
   // wall particle the force from other cells (its sites' contact forces, a midpoint's shared by
   // its two ends, and its middle-lamella bonds), included in fw [N]
   std::vector<Vec3> fcontact_site, ftissue;
+  // the wall particles the forces between cells can reach (a lamella bond, or a site of theirs
+  // with contact pairs), in increasing order, found at the list build `tissue_rows_at_build`;
+  // the others' ftissue and the pair-less sites' fcontact_site stay the zeros they got then
+  std::vector<int> tissue_rows;
+  long tissue_rows_at_build = -1;
   std::vector<Vec3> sites;     // wall sites: every cell's vertices, then its bond midpoints (virtual particles)
   std::vector<Vec3> fsite;     // wall-fluid force on each site [N]
   long fsite_zeroed_at_build = -1;  // the list build for whose pair-less sites fsite holds zeros

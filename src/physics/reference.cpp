@@ -31,6 +31,20 @@ std::vector<Vec3> site_positions(const Model& m, const State& s) {
   return sites;
 }
 
+/// Calls f(k, j, law) for every pair k < j of wall sites of different cells of a tissue, with the
+/// contact law of their two cells.
+template <class F>
+void for_each_contact_pair(const Model& m, F&& f) {
+  const TissueModel& T = m.tissue;
+  for (int k = 0; k < m.n_sites(); ++k)
+    for (int j = k + 1; j < m.n_sites(); ++j) {
+      const int ck = T.site_cell[k], cj = T.site_cell[j];
+      if (ck != cj)
+        f(k, j, law::WallContact{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
+                                 0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])});
+    }
+}
+
 /// Every fluid particle's wall mirror, from every wall particle of its cell.
 std::vector<law::WallPlane> wall_mirrors(const Model& m, const State& s) {
   const std::vector<Vec3> normal = law::vertex_normals(s.xw, m.top);
@@ -245,16 +259,11 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
         r.contact[b[1]] += f * 0.5;
       }
     };
-    for (int k = 0; k < m.n_sites(); ++k)
-      for (int j = k + 1; j < m.n_sites(); ++j) {
-        const int ck = T.site_cell[k], cj = T.site_cell[j];
-        if (ck == cj) continue;
-        const law::WallContact pair{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
-                                    0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])};
-        const Vec3 f = pair.force(sites[k] - sites[j]);
-        share(k, f);
-        share(j, -f);
-      }
+    for_each_contact_pair(m, [&](int k, int j, const law::WallContact& pair) {
+      const Vec3 f = pair.force(sites[k] - sites[j]);
+      share(k, f);
+      share(j, -f);
+    });
   }
   for (std::size_t b = 0; b < T.lamella.size(); ++b) {
     if (!s.lamella_intact(static_cast<int>(b))) continue;
@@ -271,14 +280,7 @@ double reference_tissue_energy(const Model& m, const State& s) {
   double energy = 0;
   if (T.contact) {
     const std::vector<Vec3> sites = site_positions(m, s);
-    for (int k = 0; k < m.n_sites(); ++k)
-      for (int j = k + 1; j < m.n_sites(); ++j) {
-        const int ck = T.site_cell[k], cj = T.site_cell[j];
-        if (ck == cj) continue;
-        const law::WallContact pair{0.5 * (T.contact_distance[ck] + T.contact_distance[cj]),
-                                    0.5 * (T.contact_stiffness[ck] + T.contact_stiffness[cj])};
-        energy += pair.energy(norm(sites[k] - sites[j]));
-      }
+    for_each_contact_pair(m, [&](int k, int j, const law::WallContact& pair) { energy += pair.energy(norm(sites[k] - sites[j])); });
   }
   for (std::size_t b = 0; b < T.lamella.size(); ++b)
     if (s.lamella_intact(static_cast<int>(b)))

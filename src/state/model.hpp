@@ -74,6 +74,9 @@ struct TissueModel {
   double lamella_thickness = 0, lamella_breaking_strain = 0;
   // wall particle -> its lamella bonds (CSR, increasing bond order)
   std::vector<int> vertex_lamella_offset, vertex_lamella;
+  // wall particle -> the midpoint sites of its wall bonds (CSR, increasing bond order; empty
+  // without virtual sites): a midpoint's contact force is shared by its bond's ends
+  std::vector<int> vertex_midpoint_offset, vertex_midpoint;
   bool active() const { return contact || !lamella.empty(); }
 };
 
