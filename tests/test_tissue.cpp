@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include "config/params.hpp"
+#include "core/error.hpp"
 #include "physics/cell_contact.hpp"
 #include "physics/consistency.hpp"
 #include "physics/forces.hpp"
@@ -329,4 +330,45 @@ TEST(Tissue, TheCutAreaIsTheWallsCrossSection) {
   EXPECT_NEAR(cut_area(m, s, 0, Vec3{0, 0, 0.5 * R}, Vec3{0, 0, 1}), 0.75 * 3.141592653589793 * R * R,
               0.015 * 3.141592653589793 * R * R);
   EXPECT_EQ(cut_area(m, s, 0, Vec3{0, 0, 1.1 * R}, Vec3{0, 0, 1}), 0.0);  // the plane misses the cell
+}
+
+TEST(Tissue, CellToCellVariationHasTheMeanAndSpreadAskedForAndIsSeeded) {
+  const Params p = load_params("apple");
+  const Params same = varied_cell(p, 5);
+  EXPECT_EQ(params_to_json(same), params_to_json(p));  // no variation asked: every cell the tissue's
+  const Params q = load_params("apple", {"tissue.shear_modulus_cv=0.2", "tissue.permeability_cv=0.5"});
+  double sum = 0, sum2 = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const Params c = varied_cell(q, i);
+    const double g = c.shear_modulus / q.shear_modulus;
+    sum += g, sum2 += g * g;
+    ASSERT_GT(c.permeability, 0.0);
+    ASSERT_EQ(c.wall_thickness, q.wall_thickness);  // not varied
+    ASSERT_EQ(c.contraction_a, q.contraction_a);
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 1.0, 3 * 0.2 / std::sqrt(n));
+  EXPECT_NEAR(sd, 0.2, 0.01);
+  // the same seed and index: the same cell; another seed: another draw
+  EXPECT_EQ(varied_cell(q, 7).shear_modulus, varied_cell(q, 7).shear_modulus);
+  EXPECT_NE(varied_cell(q, 7).shear_modulus, varied_cell(q, 8).shear_modulus);
+  const Params other_seed = load_params("apple", {"tissue.shear_modulus_cv=0.2", "seed=2"});
+  EXPECT_NE(varied_cell(other_seed, 7).shear_modulus, varied_cell(q, 7).shear_modulus);
+  // each key keeps its draws whether or not another key varies
+  const Params only_g = load_params("apple", {"tissue.shear_modulus_cv=0.2"});
+  EXPECT_EQ(varied_cell(only_g, 3).shear_modulus, varied_cell(q, 3).shear_modulus);
+  // a draw the model does not allow is refused, naming the cell and the key
+  const Params wide = load_params("apple", {"tissue.contraction_a_cv=2"});
+  bool refused = false;
+  for (int i = 0; i < 200 && !refused; ++i) {
+    try {
+      varied_cell(wide, i);
+    } catch (const InputError& e) {
+      refused = true;
+      EXPECT_NE(std::string(e.what()).find("of the tissue"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cell.contraction_a"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(refused);
 }

@@ -38,8 +38,13 @@ bool SteadyStateDetector::criteria_hold(const Drifts& d, const MonitorSample& no
   if (!d.have_window || s.time < std::max(min_time_, s.ramp_time + window_)) return false;
   if (!(d.volume < p_.steady_volume_tol && d.radius < p_.steady_radius_tol && d.pressure < p_.steady_pressure_tol))
     return false;
+  // a tissue's net forces: in the relaxation method while the damping is on, so that it goes off
+  // only once no cell is pushed or pulled any more (the undamped equations would turn what is left
+  // into a drift that never stops, or an oscillation of the cells on their lamella bonds that the
+  // fluid damps only slowly); in the dynamic method at every check
+  const bool forces = s.damped || !p_.relaxation();
   for (const auto& c : now.cells)
-    if (!(c.rms_speed < p_.steady_speed_tol) || !(c.net_force < p_.steady_net_force_tol)) return false;
+    if (!(c.rms_speed < p_.steady_speed_tol) || (forces && !(c.net_force < p_.steady_net_force_tol))) return false;
   return wall_half_step_speed < p_.steady_speed_tol;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <numbers>
 #include <tuple>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/error.hpp"
 #include "core/version.hpp"
 #include "geometry/initial.hpp"
 #include "io/files.hpp"
@@ -30,13 +32,64 @@ double contact_distance(const Params& p, Resolution res) {
   return p.contact_distance_over_spacing * sum / static_cast<double>(top.bond_l0.size());
 }
 
+namespace {
+
+/// splitmix64: a portable stream of 64-bit values (the same on every platform and library).
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// A standard normal deviate (Box-Muller) from the stream.
+double standard_normal(std::uint64_t& state) {
+  const double u1 = (static_cast<double>(splitmix64(state) >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+  const double u2 = static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+/// `mean` times a log-normal factor of mean 1 and coefficient of variation cv.
+double varied(double mean, double cv, double z) {
+  if (cv == 0.0) return mean;
+  const double sigma = std::sqrt(std::log1p(cv * cv));
+  return mean * std::exp(sigma * z - 0.5 * sigma * sigma);
+}
+
+}  // namespace
+
+Params varied_cell(const Params& p, int index) {
+  Params c = p;
+  // one stream per cell, from the seed and the index; every key takes its deviate in this order
+  // whether or not it varies, so that turning one key's variation on leaves the others' draws
+  std::uint64_t state = p.seed * 0x100000001b3ULL + static_cast<std::uint64_t>(index) + 1;
+  const double zG = standard_normal(state), zt = standard_normal(state), za = standard_normal(state),
+               zb = standard_normal(state), zL = standard_normal(state);
+  c.shear_modulus = varied(p.shear_modulus, p.cv_shear_modulus, zG);
+  c.wall_thickness = varied(p.wall_thickness, p.cv_wall_thickness, zt);
+  c.contraction_a = varied(p.contraction_a, p.cv_contraction_a, za);
+  c.contraction_b = varied(p.contraction_b, p.cv_contraction_b, zb);
+  c.permeability = varied(p.permeability, p.cv_permeability, zL);
+  const std::string source = fmt::format("cell {} of the tissue (varied by tissue.*_cv)", index);
+  const auto bound = [&](const char* key, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi))
+      throw InputError(fmt::format("{}: {} = {:.6g} is not allowed; allowed: {} to {} (a smaller coefficient of "
+                                   "variation, or another seed)",
+                                   source, key, value, lo, hi));
+  };
+  bound("cell.contraction_a", c.contraction_a, 0.0, 1.0);
+  bound("cell.contraction_b", c.contraction_b, 0.0, 1.0);
+  validate(c, source);
+  return c;
+}
+
 std::vector<CellSpec> tissue_cells(const Params& p, Resolution res) {
   const double spacing = 2.0 * p.radius + contact_distance(p, res);  // centre to centre
   std::vector<CellSpec> cells;
   for (int k = 0; k < p.tissue_cells_z; ++k)
     for (int j = 0; j < p.tissue_cells_y; ++j)
       for (int i = 0; i < p.tissue_cells_x; ++i) {
-        CellSpec c{p, Vec3{}, {}};
+        CellSpec c{varied_cell(p, static_cast<int>(cells.size())), Vec3{}, {}};
         if (p.tissue_lattice == TissueLattice::cubic) {
           c.centre = Vec3{i * spacing, j * spacing, k * spacing};
           c.mirror = {i % 2 == 1, j % 2 == 1, k % 2 == 1};
@@ -202,7 +255,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
   return out;
 }
 
-std::string tissue_cells_csv(const SeriesResult& r, const Params& p) {
+std::string tissue_cells_csv(const SeriesResult& r, const Model& m, const Params& p) {
   std::string out = fmt::format(
       "# celldry {} tissue moisture series, cell {}: one row per cell and state; ratios normalised by the cell's "
       "fresh state; centre is the mean wall particle position; net force is the sum of the forces from other cells "
@@ -211,7 +264,8 @@ std::string tissue_cells_csv(const SeriesResult& r, const Params& p) {
       version_string(), p.cell_name);
   out += provenance_comment(p);
   out += "x_over_x0,cell,steady,centre_x_um,centre_y_um,centre_z_um,diameter_ratio,volume_ratio,diameter_um,volume_um3,"
-         "mean_pressure_kpa,net_force_x_n,net_force_y_n,net_force_z_n,net_force_over_load,mce,leaked_fluid_particles\n";
+         "mean_pressure_kpa,net_force_x_n,net_force_y_n,net_force_z_n,net_force_over_load,mce,leaked_fluid_particles,"
+         "shear_modulus_mpa,wall_thickness_um,contraction_a,contraction_b,permeability_m_per_pa_s\n";
   for (const auto& st : r.states) {
     const bool have = st.ok() && r.fresh.ok();
     auto num = [&](double v, int digits = 6) { return have ? fmt::format("{:.{}f}", v, digits) : std::string("nan"); };
@@ -220,12 +274,15 @@ std::string tissue_cells_csv(const SeriesResult& r, const Params& p) {
       const CellMeasurements& cm = st.metrics.cells[c];
       const CellMeasurements& fm = r.fresh.metrics.cells[c];
       const Vec3 F = c < st.metrics.tissue.net_force.size() ? st.metrics.tissue.net_force[c] : Vec3{};
-      out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", st.x_over_x0, c, have ? "true" : "false",
+      const Params& cp = m.cells[c].p;
+      out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", st.x_over_x0, c,
+                         have ? "true" : "false",
                          num(cm.wall.centroid.x * 1e6, 4), num(cm.wall.centroid.y * 1e6, 4), num(cm.wall.centroid.z * 1e6, 4),
                          num(cm.projected.mean.diameter / fm.projected.mean.diameter), num(cm.wall.volume / fm.wall.volume),
                          num(cm.projected.mean.diameter * 1e6, 4), num(cm.wall.volume * 1e18, 1),
                          num(cm.fluid.mean_pressure / 1e3, 3), sci(F.x), sci(F.y), sci(F.z), sci(norm(F) / force_scale(p)),
-                         num(cm.consistency.mce), cm.leaked_fluid);
+                         num(cm.consistency.mce), cm.leaked_fluid, cp.shear_modulus / 1e6, cp.wall_thickness * 1e6,
+                         cp.contraction_a, cp.contraction_b, cp.permeability);
     }
   }
   return out;
@@ -233,8 +290,7 @@ std::string tissue_cells_csv(const SeriesResult& r, const Params& p) {
 
 namespace {
 
-nlohmann::json tissue_json(const Model& m, const SeriesResult& r) {
-  const Params& p = m.p;
+nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& r) {
   nlohmann::json j;
   j["cell"] = p.cell_name;
   j["celldry_version"] = version_string();
@@ -288,6 +344,16 @@ nlohmann::json tissue_json(const Model& m, const SeriesResult& r) {
     states.push_back(e);
   }
   j["states"] = states;
+  // every cell's own parameters where they differ from the tissue's (tissue.*_cv)
+  nlohmann::json cells = nlohmann::json::array();
+  for (const CellModel& c : m.cells) {
+    nlohmann::json own = nlohmann::json::object();
+    const nlohmann::json all = params_to_json(c.p), base = params_to_json(p);
+    for (const auto& [key, value] : all.items())
+      if (base[key] != value) own[key] = value;
+    cells.push_back({{"centre_m", {c.centre.x, c.centre.y, c.centre.z}}, {"parameters", own}});
+  }
+  j["cell_set_up"] = cells;
   return j;
 }
 
@@ -321,9 +387,10 @@ TissueResult write_tissue(const Params& p, Resolution res, const std::vector<dou
   TissueResult tr;
   tr.series = run_series_with_files(model, init, xs, so, StateFolders{state_dir, {}});
   tr.n_cells = model.n_cells();
-  write_file_atomic((fs::path(out.dir) / "tissue.csv").string(), tissue_csv(tr.series, model.p));
-  write_file_atomic((fs::path(out.dir) / "cells.csv").string(), tissue_cells_csv(tr.series, model.p));
-  write_file_atomic((fs::path(out.dir) / "tissue.json").string(), tissue_json(model, tr.series).dump(2) + "\n");
+  // the tissue's own parameters (each cell's varied ones are in cells.csv and tissue.json)
+  write_file_atomic((fs::path(out.dir) / "tissue.csv").string(), tissue_csv(tr.series, p));
+  write_file_atomic((fs::path(out.dir) / "cells.csv").string(), tissue_cells_csv(tr.series, model, p));
+  write_file_atomic((fs::path(out.dir) / "tissue.json").string(), tissue_json(model, p, tr.series).dump(2) + "\n");
   return tr;
 }
 

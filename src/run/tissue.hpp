@@ -11,10 +11,17 @@
 
 namespace celldry {
 
+/// Cell `index` of a tissue of p: p with its G, t0, a, b and L_p drawn about p's values with the
+/// coefficients of variation tissue.*_cv (log-normal: the mean and CV as asked, always positive),
+/// from a stream seeded by p.seed and the index. Throws InputError, naming the cell and key, if a
+/// drawn value is not allowed (a or b above 1, a > b, a turgor above the drawn wall's limit).
+Params varied_cell(const Params& p, int index);
+
 /// The cells of the tissue block p asks for (tissue.geometry, tissue.lattice, tissue.cells_*):
 /// spheres of the cell's R0, their centres 2 R0 + d_c apart (d_c the contact distance), cell
 /// (0, 0, 0) at the origin. On the cubic lattice a cell with an odd index along an axis is the
 /// mirror image of its neighbour along it, so every pair of neighbours faces as mirror images.
+/// Each cell's parameters are varied_cell's.
 std::vector<CellSpec> tissue_cells(const Params& p, Resolution res);
 
 /// The contact distance d_c of a cell: tissue.contact_distance_over_spacing times the mean
@@ -52,9 +59,9 @@ struct TissueResult {
 /// every particle.
 TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& states, const TissueOutput& out);
 
-/// tissue.csv's text.
+/// tissue.csv's text; p is the tissue's configuration (its cells' mean values).
 std::string tissue_csv(const SeriesResult& r, const Params& p);
-/// cells.csv's text.
-std::string tissue_cells_csv(const SeriesResult& r, const Params& p);
+/// cells.csv's text, with every cell's own G, t0, a, b and L_p.
+std::string tissue_cells_csv(const SeriesResult& r, const Model& m, const Params& p);
 
 }  // namespace celldry
