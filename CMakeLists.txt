@@ -72,7 +72,6 @@ add_library(celldry_lib
   src/physics/summation_density.cpp
   src/physics/fluid_packing.cpp
   src/analysis/metrics.cpp
-  src/analysis/tissue_metrics.cpp
   src/io/files.cpp
   src/io/dump.cpp
   src/run/setup.cpp
@@ -90,6 +89,7 @@ add_library(celldry_lib
   src/run/checkpoint.cpp
   src/run/run_job.cpp
   src/run/tissue.cpp
+  src/run/tissue_metrics.cpp
 )
 target_include_directories(celldry_lib PUBLIC src)
 # the library is linked into the Python module, a shared object, as well as into the programs

@@ -10,6 +10,7 @@
 
 #include <omp.h>
 
+#include "analysis/metrics.hpp"
 #include "config/params.hpp"
 #include "core/error.hpp"
 #include "physics/cell_contact.hpp"

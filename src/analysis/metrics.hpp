@@ -76,4 +76,10 @@ struct FluidSummary {
 /// (physics/pressure.hpp).
 FluidSummary fluid_summary(const Model& m, const State& s, int cell, const std::vector<double>& pressure);
 
+/// The generalised winding number of `cell`'s wall about the point p: 1 inside, 0 outside.
+double winding_number(const Vec3& p, const Model& m, const State& s, int cell);
+/// The wall particles that lie inside another cell's wall (a tissue's interpenetration), in
+/// increasing order.
+std::vector<int> wall_inside_other_cells(const Model& m, const State& s);
+
 }  // namespace celldry

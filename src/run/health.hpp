@@ -30,11 +30,6 @@ struct HealthReport {
 /// is reported.
 HealthReport check_health(const Model& m, const State& s, const std::vector<double>& triangle_area0);
 
-/// The generalised winding number of `cell`'s wall about the point p: 1 inside, 0 outside.
-double winding_number(const Vec3& p, const Model& m, const State& s, int cell);
-/// The wall particles that lie inside another cell's wall (a tissue's interpenetration), in
-/// increasing order.
-std::vector<int> wall_inside_other_cells(const Model& m, const State& s);
 /// Whether every fluid velocity and density and every wall velocity is finite (the cheap test a
 /// run makes every step, so that the first offending particles are the ones named).
 bool all_finite(const State& s);

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "analysis/metrics.hpp"
-#include "analysis/tissue_metrics.hpp"
 #include "physics/consistency.hpp"
+#include "run/tissue_metrics.hpp"
 #include "run/simulation.hpp"
 
 namespace celldry {

@@ -1,10 +1,9 @@
-#include "analysis/tissue_metrics.hpp"
+#include "run/tissue_metrics.hpp"
 
 #include <algorithm>
 
 #include "analysis/metrics.hpp"
 #include "geometry/initial.hpp"
-#include "run/health.hpp"
 
 namespace celldry {
 
