@@ -469,7 +469,9 @@ def plot_tissue(folder, figdir, formats):
         centres = np.array([wall[ids == c].mean(axis=0) for c in np.unique(ids)])
         radius = np.median([np.abs(wall[ids == c] - wall[ids == c].mean(axis=0)).max() for c in np.unique(ids)])
         middle = 0.5 * (wall[:, 2].min() + wall[:, 2].max())
-        zc = centres[np.argmin(np.abs(centres[:, 2] - middle)), 2]
+        # (the lower of two layers equally near it, whatever the rounding: the same layer in every state)
+        key = [(round(abs(z - middle) / (0.05 * radius)), z) for z in centres[:, 2]]
+        zc = centres[min(range(len(key)), key=lambda k: key[k]), 2]
         slab = 0.08 * radius
         inside = np.abs(wall[:, 2] - zc) < slab
         if "fluid" in f:
