@@ -306,7 +306,7 @@ int cmd_tissue(CommonOptions o, const std::string& cells, const std::string& lat
   check_checkpoint_interval(o.out, p);
   const int n_cells = p.tissue_cells_x * p.tissue_cells_y * p.tissue_cells_z;
   require_memory_unless(o.out, p, res, n_cells * series_states_held(jobs), fmt::format("this tissue of {} cells", n_cells));
-  TissueOutput to{out_dir, log_line, print_progress, o.out.dump_every, o.out.checkpoint_every, !o.out.no_resume, jobs};
+  const SeriesOutput to{out_dir, log_line, print_progress, {}, o.out.dump_every, o.out.checkpoint_every, !o.out.no_resume, jobs};
   const TissueResult r = write_tissue(p, res, xs, to);
   fmt::print("{} tissue of {} cells: series of {} states in {:.1f} s -> {}/tissue.csv\n", p.cell_name, r.n_cells,
              r.series.states.size(), r.series.wall_time, out_dir);

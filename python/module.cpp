@@ -115,6 +115,20 @@ LogFn python_log(py::object callback) {
   };
 }
 
+/// Where and how a series (or a tissue's) writes its files, from the Python call's arguments.
+SeriesOutput series_output(const std::string& dir, py::object progress, py::object log, long dump_every,
+                           long checkpoint_every, bool resume, int jobs) {
+  SeriesOutput so;
+  so.dir = dir;
+  so.progress = python_progress(std::move(progress));
+  so.log = python_log(std::move(log));
+  so.dump_every = dump_every;
+  so.checkpoint_every = checkpoint_every;
+  so.resume = resume;
+  so.jobs = jobs;
+  return so;
+}
+
 /// A numpy array over memory the object `owner` keeps alive (no copy), read-only: the engine's
 /// arrays may be read, not written, from Python.
 template <class T>
@@ -387,14 +401,7 @@ PYBIND11_MODULE(_celldry, mod) {
         const Params p = params_of(cell, sets);
         check_output_intervals(dump_every, checkpoint_every, p);
         if (memory_check) require_memory(estimate_size(p, resolution_of(resolution)), series_states_held(jobs), "this series");
-        SeriesOutput so;
-        so.dir = out;
-        so.progress = python_progress(std::move(progress));
-        so.log = python_log(std::move(log));
-        so.dump_every = dump_every;
-        so.checkpoint_every = checkpoint_every;
-        so.resume = resume;
-        so.jobs = jobs;
+        const SeriesOutput so = series_output(out, std::move(progress), std::move(log), dump_every, checkpoint_every, resume, jobs);
         bool all_ok = false;
         {
           py::gil_scoped_release release;
@@ -419,14 +426,7 @@ PYBIND11_MODULE(_celldry, mod) {
         const int n_cells = p.tissue_cells_x * p.tissue_cells_y * p.tissue_cells_z;
         if (memory_check)
           require_memory(estimate_size(p, resolution_of(resolution)), n_cells * series_states_held(jobs), "this tissue");
-        TissueOutput to;
-        to.dir = out;
-        to.progress = python_progress(std::move(progress));
-        to.log = python_log(std::move(log));
-        to.dump_every = dump_every;
-        to.checkpoint_every = checkpoint_every;
-        to.resume = resume;
-        to.jobs = jobs;
+        const SeriesOutput to = series_output(out, std::move(progress), std::move(log), dump_every, checkpoint_every, resume, jobs);
         bool all_ok = false;
         {
           py::gil_scoped_release release;

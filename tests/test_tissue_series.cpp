@@ -19,7 +19,7 @@ namespace {
 TissueResult run(const std::vector<std::string>& sets, const std::vector<double>& states, const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("celldry_test_tissue_" + name);
   fs::remove_all(dir);
-  TissueOutput out;
+  SeriesOutput out;
   out.dir = dir.string();
   out.checkpoint_every = 0;
   out.resume = false;

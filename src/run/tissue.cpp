@@ -359,7 +359,7 @@ nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& 
 
 }  // namespace
 
-TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& xs, const TissueOutput& out) {
+TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
   Model model;
   State init;
   initialise_tissue(p, res, model, init);
@@ -368,20 +368,14 @@ TissueResult write_tissue(const Params& p, Resolution res, const std::vector<dou
                         model.n_cells(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
                         option_name(p.tissue_lattice), model.tissue.lamella.size(),
                         model.tissue.contact_distance.empty() ? 0.0 : model.tissue.contact_distance.front() * 1e6));
-  SeriesOutput so;
-  so.log = out.log;
-  so.progress = out.progress;
-  so.dump_every = out.dump_every;
-  so.checkpoint_every = out.checkpoint_every;
-  so.resume = out.resume;
-  so.jobs = out.jobs;
+  SeriesOutput so = out;
   const LogFn log = out.log;
-  so.hooks.after_state = [log](const Simulation& sim, const StateResult& st) {
+  so.hooks.after_state = [log, then = out.hooks.after_state](const Simulation& sim, const StateResult& st) {
+    if (then) then(sim, st);
     const TissueMeasurements& t = st.metrics.tissue;
     if (log && t.present)
       log(fmt::format("X/X0 = {:g}: {} of {} middle-lamella bonds broken, {} contact pairs, porosity {:.4f}",
                       st.x_over_x0, t.lamella_broken, t.lamella_bonds, t.contact_pairs, t.porosity()));
-    (void)sim;
   };
   const auto state_dir = [&](double x) { return (fs::path(out.dir) / state_dir_name(x)).string(); };
   TissueResult tr;

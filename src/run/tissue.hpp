@@ -38,16 +38,6 @@ void add_tissue_forces(Model& m, State& s);
 /// tissue_cells, initialise and add_tissue_forces.
 void initialise_tissue(const Params& p, Resolution res, Model& m, State& s);
 
-struct TissueOutput {
-  std::string dir;
-  LogFn log;
-  ProgressFn progress;
-  std::int64_t dump_every = 0;
-  std::int64_t checkpoint_every = 50000;
-  bool resume = true;
-  int jobs = 1;
-};
-
 struct TissueResult {
   SeriesResult series;
   int n_cells = 0;
@@ -56,8 +46,8 @@ struct TissueResult {
 /// Runs the moisture series of the tissue p describes and writes DIR/tissue.csv (one row per
 /// state), DIR/cells.csv (one row per cell and state), DIR/tissue.json (every number, the
 /// parameters, version and seed) and DIR/state_<X>/final.{xyz,data,vtp,pvd} with the cell of
-/// every particle.
-TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& states, const TissueOutput& out);
+/// every particle. `out` as for a series (run/paper.hpp; its hooks run before the tissue's own).
+TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
 
 /// tissue.csv's text; p is the tissue's configuration (its cells' mean values).
 std::string tissue_csv(const SeriesResult& r, const Params& p);
