@@ -95,10 +95,12 @@ double largest_cell_rms_speed(const Model& m, const std::vector<Vec3>& v) {
   }
   for (const auto& c : m.cells) {
     if (c.n_wall() == 0) continue;
-    Vec3 mean{};
-    for (int i = c.wall.begin; i < c.wall.end; ++i) mean += v[i];
-    mean = mean / static_cast<double>(c.n_wall());
-    if (m.tissue.active()) mean = system_mean;
+    Vec3 mean = system_mean;
+    if (!m.tissue.active()) {
+      mean = Vec3{};
+      for (int i = c.wall.begin; i < c.wall.end; ++i) mean += v[i];
+      mean = mean / static_cast<double>(c.n_wall());
+    }
     double v2 = 0;
     for (int i = c.wall.begin; i < c.wall.end; ++i) v2 += norm2(v[i] - mean);
     largest = std::max(largest, std::sqrt(v2 / static_cast<double>(c.n_wall())));

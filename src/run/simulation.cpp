@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numbers>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -14,6 +13,7 @@
 #include "physics/consistency.hpp"
 #include "physics/pressure.hpp"
 #include "physics/terms.hpp"
+#include "run/tissue_metrics.hpp"
 
 namespace celldry {
 
@@ -98,18 +98,13 @@ MonitorSample Simulation::sample() const {
   ms.step = s.step;
   ms.time = s.time;
   const auto pressure = fluid_pressures(m, s);
-  const auto& ftissue = workspace().ftissue;
+  const std::vector<Vec3> net = m.tissue.active() ? net_forces_on_cells(m, workspace().ftissue) : std::vector<Vec3>{};
   for (int c = 0; c < m.n_cells(); ++c) {
     const auto g = wall_geometry(m, s, c);
     const auto f = fluid_summary(m, s, c, pressure);
     ms.cells.push_back({g.volume, g.mean_radius, f.mean_pressure, f.rms_speed, f.kinetic_energy,
                         model_consistency(m, s, c).mce});
-    if (m.tissue.active() && ftissue.size() == s.xw.size()) {
-      const CellModel& cm = m.cells[c];
-      Vec3 net{};
-      for (int i = cm.wall.begin; i < cm.wall.end; ++i) net += ftissue[i];
-      ms.cells.back().net_force = norm(net) / (cm.p.turgor * std::numbers::pi * cm.R0 * cm.R0);
-    }
+    if (!net.empty()) ms.cells.back().net_force = norm(net[c]) / net_force_load(m.cells[c].p);
   }
   return ms;
 }

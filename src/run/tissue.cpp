@@ -215,9 +215,6 @@ int leaked(const StateResult& st) {
   return n;
 }
 
-/// The load the net force on a cell is measured against: the fresh turgor on the cell's
-/// cross-section, P_T0 pi R0^2 [N].
-double force_scale(const Params& p) { return p.turgor * std::numbers::pi * p.radius * p.radius; }
 
 }  // namespace
 
@@ -229,7 +226,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
       "spread over the cells of each cell's projected D/D0; the net force on a cell is the sum of the forces from "
       "other cells on it, over the load P_T0 pi R0^2 = {:.4g} N\n",
       version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z, option_name(p.tissue_lattice),
-      option_name(p.tissue_geometry), force_scale(p));
+      option_name(p.tissue_geometry), net_force_load(p));
   out += provenance_comment(p);
   out += "x_over_x0,steady,stop_reason,cells_volume_ratio,envelope_volume_ratio,porosity,cell_diameter_ratio_mean,"
          "cell_diameter_ratio_sd,cell_diameter_ratio_min,cell_diameter_ratio_max,lamella_bonds,lamella_broken,"
@@ -247,7 +244,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
                        num(t.cells_volume / f.cells_volume), num(t.envelope_volume / f.envelope_volume), num(t.porosity()),
                        num(d.mean), num(d.sd), num(d.min), num(d.max));
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},", t.lamella_bonds, t.lamella_broken, t.contact_pairs,
-                       num(t.consistency.error), num(t.consistency.largest_error), sci(t.largest_net_force / force_scale(p)), sci(t.largest_net_force), sci(norm(t.total_force)),
+                       num(t.consistency.error), num(t.consistency.largest_error), sci(t.largest_net_force / net_force_load(p)), sci(t.largest_net_force), sci(norm(t.total_force)),
                        sci(norm(t.total_torque)), t.interpenetrating, leaked(st), num(mean_pressure(st) / 1e3, 3),
                        num(t.cells_volume * 1e18, 1), num(t.envelope_volume * 1e18, 1));
     out += fmt::format("{},{:.6e},{:.2f}\n", st.outcome.steps, st.outcome.simulated_time, st.outcome.wall_time);
@@ -280,7 +277,7 @@ std::string tissue_cells_csv(const SeriesResult& r, const Model& m, const Params
                          num(cm.wall.centroid.x * 1e6, 4), num(cm.wall.centroid.y * 1e6, 4), num(cm.wall.centroid.z * 1e6, 4),
                          num(cm.projected.mean.diameter / fm.projected.mean.diameter), num(cm.wall.volume / fm.wall.volume),
                          num(cm.projected.mean.diameter * 1e6, 4), num(cm.wall.volume * 1e18, 1),
-                         num(cm.fluid.mean_pressure / 1e3, 3), sci(F.x), sci(F.y), sci(F.z), sci(norm(F) / force_scale(p)),
+                         num(cm.fluid.mean_pressure / 1e3, 3), sci(F.x), sci(F.y), sci(F.z), sci(norm(F) / net_force_load(p)),
                          num(cm.consistency.mce), cm.leaked_fluid, cp.shear_modulus / 1e6, cp.wall_thickness * 1e6,
                          cp.contraction_a, cp.contraction_b, cp.permeability);
     }
@@ -304,7 +301,7 @@ nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& 
   j["contact_stiffness_n_per_m"] = m.tissue.contact_stiffness.empty() ? 0.0 : m.tissue.contact_stiffness.front();
   j["lamella_bonds"] = m.tissue.lamella.size();
   j["lamella_stiffness_n_per_m"] = m.tissue.lamella_k.empty() ? 0.0 : m.tissue.lamella_k.front();
-  j["net_force_load_n"] = force_scale(p);
+  j["net_force_load_n"] = net_force_load(p);
   j["wall_time_s"] = r.wall_time;
   nlohmann::json states = nlohmann::json::array();
   for (const auto& st : r.states) {

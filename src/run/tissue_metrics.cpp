@@ -1,11 +1,21 @@
 #include "run/tissue_metrics.hpp"
 
 #include <algorithm>
+#include <numbers>
 
 #include "analysis/metrics.hpp"
 #include "geometry/initial.hpp"
 
 namespace celldry {
+
+double net_force_load(const Params& p) { return p.turgor * std::numbers::pi * p.radius * p.radius; }
+
+std::vector<Vec3> net_forces_on_cells(const Model& m, const std::vector<Vec3>& ftissue) {
+  std::vector<Vec3> net(static_cast<std::size_t>(m.n_cells()), Vec3{});
+  if (ftissue.size() == m.wall_cell.size())
+    for (std::size_t i = 0; i < ftissue.size(); ++i) net[m.wall_cell[i]] += ftissue[i];
+  return net;
+}
 
 TissueMeasurements tissue_measurements(const Model& m, const State& s, const Workspace& w) {
   TissueMeasurements t;
@@ -27,10 +37,9 @@ TissueMeasurements tissue_measurements(const Model& m, const State& s, const Wor
         const double d = 0.5 * (T.contact_distance[T.site_cell[k]] + T.contact_distance[T.site_cell[j]]);
         if (j > k && norm(w.sites[k] - w.sites[j]) < d) ++t.contact_pairs;
       }
-  t.net_force.assign(static_cast<std::size_t>(m.n_cells()), Vec3{});
+  t.net_force = net_forces_on_cells(m, w.ftissue);
   if (w.ftissue.size() == s.xw.size())
     for (int i = 0; i < s.n_wall(); ++i) {
-      t.net_force[m.wall_cell[i]] += w.ftissue[i];
       t.total_force += w.ftissue[i];
       t.total_torque += cross(s.xw[i], w.ftissue[i]);
     }

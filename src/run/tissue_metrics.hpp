@@ -31,6 +31,14 @@ struct TissueMeasurements {
   TissueConsistency consistency;  // the tissue's consistency error (physics/consistency.hpp)
 };
 
+/// The load a cell's net force is measured against: its fresh turgor on its cross-section,
+/// P_T0 pi R0^2 [N].
+double net_force_load(const Params& p);
+
+/// Per cell, the sum of the forces from other cells on its wall particles, `ftissue` per wall
+/// particle (Workspace::ftissue), in particle order [N]; zeros if ftissue is not sized.
+std::vector<Vec3> net_forces_on_cells(const Model& m, const std::vector<Vec3>& ftissue);
+
 /// The tissue's measurements for state s, with the forces of its last evaluation in w; not
 /// present (all zero) for a system that is not a tissue.
 TissueMeasurements tissue_measurements(const Model& m, const State& s, const Workspace& w);
