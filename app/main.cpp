@@ -296,11 +296,12 @@ void add_cells_sets(const std::string& cells, std::vector<std::string>& sets) {
   }
 }
 
-int cmd_tissue(CommonOptions o, const std::string& cells, const std::string& lattice, const std::string& states, int jobs,
-               const std::string& out_dir) {
+int cmd_tissue(CommonOptions o, const std::string& cells, const std::string& geometry, const std::string& lattice,
+               const std::string& states, int jobs, const std::string& out_dir) {
   set_threads(o.threads);
   const auto xs = parse_states(states);
   add_cells_sets(cells, o.sets);
+  if (!geometry.empty()) o.sets.push_back("tissue.geometry=" + geometry);
   if (!lattice.empty()) o.sets.push_back("tissue.lattice=" + lattice);
   const Params p = load_params(o.cell, o.sets);
   const Resolution res = parse_resolution(o.resolution);
@@ -321,7 +322,7 @@ int cmd_tissue(CommonOptions o, const std::string& cells, const std::string& lat
 
 struct CompressOptions {
   double moisture = 1.0;
-  std::string strain, steps, drainage, speed, hold, cells, lattice, out = "celldry-compress";
+  std::string strain, steps, drainage, speed, hold, cells, geometry, lattice, out = "celldry-compress";
   bool unload = false;
 };
 
@@ -339,6 +340,10 @@ int cmd_compress(CommonOptions o, const CompressOptions& c) {
   if (c.unload) o.sets.push_back("compression.unload=true");
   const bool tissue = !c.cells.empty();
   add_cells_sets(c.cells, o.sets);
+  if (!c.geometry.empty()) {
+    if (!tissue) throw InputError("--geometry needs --cells (a tissue block); allowed: --cells NX,NY,NZ with it");
+    o.sets.push_back("tissue.geometry=" + c.geometry);
+  }
   if (!c.lattice.empty()) {
     if (!tissue) throw InputError("--lattice needs --cells (a tissue block); allowed: --cells NX,NY,NZ with it");
     o.sets.push_back("tissue.lattice=" + c.lattice);
@@ -668,20 +673,28 @@ int main(int argc, char** argv) {
                        "--drainage timed)");
   compress->add_flag("--unload", compress_c.unload, "then move the plates back in as many steps (compression.unload)");
   compress->add_option("--cells", compress_c.cells, "compress a tissue block of NX,NY,NZ cells instead of one cell");
+  compress->add_option("--geometry", compress_c.geometry,
+                       "the block's cells with --cells: spheres (default) or voronoi (tissue.geometry)")
+      ->check(CLI::IsMember({"spheres", "voronoi"}));
   compress->add_option("--lattice", compress_c.lattice, "the block's lattice with --cells: cubic (default) or hexagonal")
       ->check(CLI::IsMember({"cubic", "hexagonal"}));
   compress->add_option("--out", compress_c.out,
                        "output folder (default celldry-compress): compression.csv, compression.json, step_<k>/final.*");
 
   CommonOptions tissue_o;
-  std::string tissue_states = "1,0.9,0.7,0.5,0.3,0.1", tissue_out = "celldry-tissue", tissue_cells, tissue_lattice;
+  std::string tissue_states = "1,0.9,0.7,0.5,0.3,0.1", tissue_out = "celldry-tissue", tissue_cells, tissue_geometry,
+              tissue_lattice;
   int tissue_jobs = 1;
   auto* tissue = app.add_subcommand(
       "tissue", "run the moisture series of a tissue: a block of cells bonded by the middle lamella, drying together "
                 "(the [tissue] keys of 'celldry schema')");
   add_common(tissue, tissue_o);
   tissue->add_option("--cells", tissue_cells, "cells of the block along x, y and z, NX,NY,NZ (tissue.cells_*; default 2,2,2)");
-  tissue->add_option("--lattice", tissue_lattice, "cubic (default) or hexagonal close packing (tissue.lattice)")
+  tissue->add_option("--geometry", tissue_geometry,
+                     "spheres (default): each cell's sphere on a lattice (--lattice); voronoi: the Voronoi cells of "
+                     "jittered seeds, rounded to the porosity tissue.porosity (tissue.geometry)")
+      ->check(CLI::IsMember({"spheres", "voronoi"}));
+  tissue->add_option("--lattice", tissue_lattice, "with spheres: cubic (default) or hexagonal close packing (tissue.lattice)")
       ->check(CLI::IsMember({"cubic", "hexagonal"}));
   tissue->add_option("--states", tissue_states, "comma-separated X/X0 values (default 1,0.9,0.7,0.5,0.3,0.1)");
   tissue->add_option("--out", tissue_out,
@@ -809,7 +822,7 @@ int main(int argc, char** argv) {
     if (*check) return cmd_check(check_o);
     if (*series) return cmd_series(series_o, states, series_jobs, series_out);
     if (*compress) return cmd_compress(compress_o, compress_c);
-    if (*tissue) return cmd_tissue(tissue_o, tissue_cells, tissue_lattice, tissue_states, tissue_jobs, tissue_out);
+    if (*tissue) return cmd_tissue(tissue_o, tissue_cells, tissue_geometry, tissue_lattice, tissue_states, tissue_jobs, tissue_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
                                        paper_water_loss, paper_oo, paper_out);
     if (*convergence) return cmd_convergence(conv_o, conv_levels, conv_states, conv_jobs, conv_out);

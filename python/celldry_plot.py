@@ -464,15 +464,20 @@ def plot_tissue(folder, figdir, formats):
     pad = 0.05 * np.ptp(fresh_wall[:, :2], axis=0)
     xlim = (fresh_wall[:, 0].min() - pad[0], fresh_wall[:, 0].max() + pad[0])  # the same frame for every state
     ylim = (fresh_wall[:, 1].min() - pad[1], fresh_wall[:, 1].max() + pad[1])
+    section_cell = None
     for ax, (xv, f) in zip(axes[0], frames):
         wall, ids = f["wall"]
-        # the plane through the centres of the layer of cells nearest the block's middle
-        centres = np.array([wall[ids == c].mean(axis=0) for c in np.unique(ids)])
-        radius = np.median([np.abs(wall[ids == c] - wall[ids == c].mean(axis=0)).max() for c in np.unique(ids)])
-        middle = 0.5 * (wall[:, 2].min() + wall[:, 2].max())
-        # (the lower of two layers equally near it, whatever the rounding: the same layer in every state)
-        key = [(round(abs(z - middle) / (0.05 * radius)), z) for z in centres[:, 2]]
-        zc = centres[min(range(len(key)), key=lambda k: key[k]), 2]
+        # the plane through the centre of the cell nearest the block's middle in the fresh state
+        # (the lower of two equally near, whatever the rounding), through that cell in every state:
+        # the same layer even where the cells' centres are not level (Voronoi cells)
+        cell_ids = np.unique(ids)
+        centres = np.array([wall[ids == c].mean(axis=0) for c in cell_ids])
+        radius = np.median([np.abs(wall[ids == c] - wall[ids == c].mean(axis=0)).max() for c in cell_ids])
+        if section_cell is None:
+            middle = 0.5 * (wall[:, 2].min() + wall[:, 2].max())
+            key = [(round(abs(z - middle) / (0.05 * radius)), z) for z in centres[:, 2]]
+            section_cell = cell_ids[min(range(len(key)), key=lambda k: key[k])]
+        zc = centres[list(cell_ids).index(section_cell), 2]
         slab = 0.08 * radius
         inside = np.abs(wall[:, 2] - zc) < slab
         if "fluid" in f:

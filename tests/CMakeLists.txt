@@ -23,6 +23,7 @@ celldry_test(test_summation_density unit)
 celldry_test(test_wall_images unit)
 celldry_test(test_water_loss unit)
 celldry_test(test_tissue unit)
+celldry_test(test_voronoi unit)
 celldry_test(test_compress unit)
 # the optimised kernels against the reference implementation
 celldry_test(test_reference unit)

@@ -86,11 +86,17 @@ expect 2 "--cells = '2,x,2' is not allowed" -- tissue apple --cells 2,x,2
 expect 2 "tissue.cells_x" -- tissue apple --cells 0,2,2
 expect 2 "tissue.lattice" -- tissue apple --set tissue.lattice=square
 expect 2 "tissue.lamella_breaking_strain" -- tissue apple --set tissue.lamella_breaking_strain=-1
+expect 2 "tissue.lattice = hexagonal is not allowed with tissue.geometry = voronoi" -- tissue apple --geometry voronoi --lattice hexagonal
+expect 2 "tissue.porosity = 0.3 is not allowed with tissue.geometry = spheres" -- tissue apple --set tissue.porosity=0.3
+expect 2 "tissue.jitter = 0.5 is not allowed" -- tissue apple --geometry voronoi --set tissue.jitter=0.5
+expect 2 "tissue.porosity = 0.05 is not allowed here (coarse resolution, 2x2x2 cells" -- tissue apple --geometry voronoi --resolution coarse --set tissue.porosity=0.05
+expect 2 "--geometry" -- tissue apple --geometry cubes
 # compression
 expect 2 "compression.drainage" -- compress apple --drainage sideways
 expect 2 "compression.strain = 1.5" -- compress apple --strain 1.5
 expect 2 "compression.steps = 0" -- compress apple --steps 0
 expect 2 "--lattice needs --cells" -- compress apple --lattice cubic
+expect 2 "--geometry needs --cells" -- compress apple --geometry voronoi
 expect 2 "moisture" -- compress apple --moisture 0
 expect 2 "compression.plate_stiffness_ratio = 1e+06" -- compress apple --set compression.plate_stiffness_ratio=1e6
 expect 2 "compression.drainage = drained is not allowed with procedure.drying = water_loss" -- compress apple --drainage drained --moisture 0.5 --set procedure.drying=water_loss --set fluid.density_method=summation

@@ -28,6 +28,7 @@
 #include "physics/pressure.hpp"
 #include "physics/reference.hpp"
 #include "run/setup.hpp"
+#include "run/tissue.hpp"
 #include "test_util.hpp"
 
 using namespace celldry;
@@ -77,6 +78,8 @@ ForceSwitches only(const std::string& term) {
   sw.dashpot = term == "dashpot";
   sw.bending = term == "bending";
   sw.traction = term == "turgor traction";
+  sw.contact = term == "contact";
+  sw.lamella = term == "middle lamella";
   return sw;
 }
 
@@ -121,6 +124,7 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
   std::vector<std::string> terms = {"sph", "wall-fluid", "stiff bond", "contraction", "dashpot", "bending",
                                     "turgor traction", "mass transfer"};
   if (sys.m.p.pressure_boundary == PressureBoundary::mirror) terms.push_back("wall images");
+  if (sys.m.tissue.active()) terms.insert(terms.end(), {"contact", "middle lamella"});
   for (const std::string& term : terms) {
     const std::string what = label + ", " + term;
     Workspace w;
@@ -157,6 +161,8 @@ void compare_every_term(const System& sys, double sph_tol, const std::string& la
                                       : term == "contraction" ? ref.contraction
                                       : term == "dashpot"     ? ref.dashpot
                                       : term == "bending"     ? ref.bending
+                                      : term == "contact"     ? ref.contact
+                                      : term == "middle lamella" ? ref.lamella
                                                               : ref.traction;
       const double scale = largest(want);
       ASSERT_GT(scale, 0.0) << what << ": the term is zero in this state";
@@ -183,6 +189,33 @@ TEST(Reference, EveryKernelEqualsTheReferenceTermByTerm) {
         }
   }
   set_kernel_isa(before_isa);
+  omp_set_num_threads(before_threads);
+}
+
+// A block of Voronoi cells (tissue.geometry = voronoi): irregular meshes with flat faces and
+// rounded edges, pressed together and pulled apart so that the contact and the middle lamella act
+// beside every single-cell term, on 1 and 2 threads with the machine's own kernels.
+TEST(Reference, AVoronoiTissuesTermsEqualTheReference) {
+  const std::vector<std::string> sets = {"tissue.geometry=voronoi", "tissue.cells_x=2", "tissue.cells_y=2",
+                                         "tissue.cells_z=1", "wall.contraction_mode=two_sided",
+                                         "coupling.attraction_ratio=0.05"};
+  const Params p = load_params("apple", sets);
+  System sys = prepared("Voronoi block", voronoi_tissue(p, Resolution::Coarse).cells, Resolution::Coarse);
+  add_tissue_forces(sys.m, sys.s);
+  ASSERT_TRUE(sys.m.tissue.active());
+  ASSERT_GT(sys.m.tissue.lamella.size(), 0u);
+  // cell 1 pressed against cell 0 along x (contact), cell 2 pulled away along y (stretched bonds)
+  const auto move = [&](int c, const Vec3& d) {
+    for (int i = sys.m.cells[c].wall.begin; i < sys.m.cells[c].wall.end; ++i) sys.s.xw[i] += d;
+    for (int i = sys.m.cells[c].fluid.begin; i < sys.m.cells[c].fluid.end; ++i) sys.s.xf[i] += d;
+  };
+  move(1, Vec3{-4e-6, 0, 0});
+  move(2, Vec3{0, 0.2e-6, 0});
+  const int before_threads = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    compare_every_term(sys, 1e-11, fmt::format("Voronoi block, {} thread{}", threads, threads > 1 ? "s" : ""));
+  }
   omp_set_num_threads(before_threads);
 }
 

@@ -114,3 +114,19 @@ TEST(TissueSeries, WaterLossDryingRunsInTheTissue) {
   EXPECT_LT(dry.cells_volume, r.series.fresh.metrics.tissue.cells_volume);
   EXPECT_LT(dry.envelope_volume, r.series.fresh.metrics.tissue.envelope_volume);
 }
+
+TEST(TissueSeries, AVoronoiBlockIsHealthyFreshAndDried) {
+  // rounded Voronoi cells (tissue.geometry = voronoi): flat faces pressed together by the turgor
+  const std::vector<std::string> sets = {"tissue.geometry=voronoi", "tissue.cells_x=2", "tissue.cells_y=2",
+                                         "tissue.cells_z=1"};
+  const TissueResult r = run(sets, {1.0, 0.5}, "voronoi");
+  expect_healthy(r, load_params("apple", sets));
+  ASSERT_EQ(r.n_cells, 4);
+  EXPECT_GT(r.series.fresh.metrics.tissue.contact_pairs, 0);
+  // dried, every cell shrinks (the contraction law), by nearly as much as a single cell
+  for (std::size_t c = 0; c < 4; ++c) {
+    const double v = r.series.states.back().metrics.cells[c].wall.volume / r.series.fresh.metrics.cells[c].wall.volume;
+    EXPECT_LT(v, 0.95) << c;
+    EXPECT_GT(v, 0.6) << c;
+  }
+}

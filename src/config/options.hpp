@@ -84,8 +84,8 @@ enum class OutlineMethod { raster, convex_hull };
 CELLDRY_OPTION_NAMES(OutlineMethod, "raster", "convex_hull");
 
 /// How the cells of a tissue are shaped and placed (`celldry tissue`).
-enum class TissueGeometry { spheres };
-CELLDRY_OPTION_NAMES(TissueGeometry, "spheres");
+enum class TissueGeometry { spheres, voronoi };
+CELLDRY_OPTION_NAMES(TissueGeometry, "spheres", "voronoi");
 
 /// The lattice of a tissue's cell centres.
 enum class TissueLattice { cubic, hexagonal };

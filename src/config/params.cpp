@@ -380,6 +380,20 @@ void validate(const Params& p, const std::string& source) {
   if (p.coarse_n_wall > p.n_wall)
     throw InputError(fmt::format("{}: numerics.coarse_n_wall = {} exceeds cell.n_wall = {}; allowed: <= cell.n_wall",
                                  source, p.coarse_n_wall, p.n_wall));
+  // each geometry's own keys: a value other than the default under the other geometry is a mistake
+  const Params defaults;
+  if (p.tissue_geometry == TissueGeometry::voronoi && p.tissue_lattice != defaults.tissue_lattice)
+    throw InputError(fmt::format("{}: tissue.lattice = {} is not allowed with tissue.geometry = voronoi; allowed: the "
+                                 "default ({}; a Voronoi tissue's seeds are a jittered cubic lattice, tissue.jitter), or "
+                                 "tissue.geometry = spheres",
+                                 source, option_name(p.tissue_lattice), option_name(defaults.tissue_lattice)));
+  if (p.tissue_geometry == TissueGeometry::spheres)
+    for (const auto& [key, value, fallback] : {std::tuple{"tissue.porosity", p.tissue_porosity, defaults.tissue_porosity},
+                                               std::tuple{"tissue.jitter", p.tissue_jitter, defaults.tissue_jitter}})
+      if (value != fallback)
+        throw InputError(fmt::format("{}: {} = {:g} is not allowed with tissue.geometry = spheres (the spheres' "
+                                     "porosity is the lattice's); allowed: the default ({:g}), or tissue.geometry = voronoi",
+                                     source, key, value, fallback));
 }
 
 namespace {

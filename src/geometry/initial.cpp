@@ -193,8 +193,7 @@ void build_incidence(WallTopology& top) {
             top.vertex_tri_offset, top.vertex_tri);
 }
 
-namespace {
-std::vector<Vec3> lattice_points_within(double s, double rmax, LatticeKind kind) {
+std::vector<Vec3> lattice_points(double s, double rmax, LatticeKind kind) {
   std::vector<Vec3> basis;
   double a;  // cubic cell edge
   if (kind == LatticeKind::fcc) {
@@ -215,12 +214,11 @@ std::vector<Vec3> lattice_points_within(double s, double rmax, LatticeKind kind)
         }
   return out;
 }
-}  // namespace
 
 FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind) {
   auto count = [&](double s) {
     double rmax = radius - gap_over_spacing * s;
-    return rmax <= 0 ? std::size_t{0} : lattice_points_within(s, rmax, kind).size();
+    return rmax <= 0 ? std::size_t{0} : lattice_points(s, rmax, kind).size();
   };
   // largest s with count(s) >= n, by bisection (count falls as s grows)
   // bracket around the spacing that fills the sphere: (4/3 pi R^3 / n)^(1/3)
@@ -233,7 +231,7 @@ FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, Lattic
     (count(mid) >= static_cast<std::size_t>(n) ? lo : hi) = mid;
   }
   const double s = lo;
-  auto pts = lattice_points_within(s, radius - gap_over_spacing * s, kind);
+  auto pts = lattice_points(s, radius - gap_over_spacing * s, kind);
   // n points closest to the centre; ties broken by coordinates for a deterministic set
   std::sort(pts.begin(), pts.end(), [](const Vec3& p, const Vec3& q) {
     double a = norm2(p), b = norm2(q);

@@ -30,6 +30,10 @@ struct FluidLattice {
   double volume_per_particle = 0;  // [m^3]
 };
 
+/// The points of a lattice (LatticeKind) of nearest-neighbour-equivalent spacing s (volume s^3
+/// per point) about the origin, within distance rmax of it, in no particular order.
+std::vector<Vec3> lattice_points(double s, double rmax, LatticeKind kind);
+
 /// Exactly n lattice points (LatticeKind) closest to the origin, all inside radius
 /// R - gap_over_spacing * s, with the largest spacing s for which that is possible.
 FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind);

@@ -61,22 +61,37 @@ void reflect(std::vector<Vec3>& x, const std::array<bool, 3>& mirror) {
   }
 }
 
-BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>& mirror) {
+BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>& mirror, const CellShape* shape) {
   BuiltCell b;
   CellModel& c = b.model;
   State& s = b.state;
   c.p = p;
-  c.R0 = p.radius;
   const CellCounts counts = cell_counts(p, res);
   c.h0 = counts.h0;
   // wall
-  auto unit = sphere_points(counts.n_wall, p.seed);
-  reflect(unit, mirror);  // before the hull, which orients the triangles outwards
-  s.xw.resize(unit.size());
-  for (std::size_t i = 0; i < unit.size(); ++i) s.xw[i] = unit[i] * c.R0;
+  if (shape) {
+    // a given mesh: R0 its vertices' mean distance from their centroid (the measure the smoothing
+    // length follows, run/integrator.cpp), each particle an equal share of its area
+    s.xw = shape->wall;
+    b.top = build_topology(s.xw, shape->triangles);
+    Vec3 centroid{};
+    for (const Vec3& v : s.xw) centroid += v;
+    centroid = centroid / static_cast<double>(s.xw.size());
+    double distance = 0, area = 0;
+    for (const Vec3& v : s.xw) distance += norm(v - centroid);
+    for (const auto& t : shape->triangles) area += 0.5 * norm(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]));
+    c.R0 = distance / static_cast<double>(s.xw.size());
+    c.site_area = area / static_cast<double>(s.xw.size());
+  } else {
+    c.R0 = p.radius;
+    auto unit = sphere_points(counts.n_wall, p.seed);
+    reflect(unit, mirror);  // before the hull, which orients the triangles outwards
+    s.xw.resize(unit.size());
+    for (std::size_t i = 0; i < unit.size(); ++i) s.xw[i] = unit[i] * c.R0;
+    b.top = build_topology(s.xw, convex_hull_triangles(s.xw));
+    c.site_area = 4.0 * std::numbers::pi * c.R0 * c.R0 / counts.n_wall;
+  }
   s.vw.assign(s.xw.size(), Vec3{});
-  b.top = build_topology(s.xw, convex_hull_triangles(s.xw));
-  c.site_area = 4.0 * std::numbers::pi * c.R0 * c.R0 / counts.n_wall;
   c.wall_mass = p.wall_density * p.wall_thickness * c.site_area;
   const std::size_t nb = b.top.bonds.size();
   b.bond_coeff.resize(nb);
@@ -92,11 +107,18 @@ BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>&
                                             b.top.bond_area[k], cot_sum);
   }
   // fluid
-  auto lat = fluid_lattice(counts.n_fluid, c.R0, p.gap_over_spacing, p.fluid_lattice);
+  FluidLattice lat;
+  if (shape) {
+    lat.points = shape->fluid;
+    lat.spacing = shape->fluid_spacing;
+    lat.volume_per_particle = lat.spacing * lat.spacing * lat.spacing;
+  } else {
+    lat = fluid_lattice(counts.n_fluid, c.R0, p.gap_over_spacing, p.fluid_lattice);
+  }
   c.fluid_spacing = lat.spacing;
   c.fluid_mass0 = p.density * lat.volume_per_particle;
   s.xf = std::move(lat.points);
-  reflect(s.xf, mirror);
+  if (!shape) reflect(s.xf, mirror);
   s.vf.assign(s.xf.size(), Vec3{});
   s.rho.assign(s.xf.size(), p.density);
   s.mass.assign(s.xf.size(), c.fluid_mass0);
@@ -156,7 +178,7 @@ void initialise(const std::vector<CellSpec>& specs, Resolution res, Model& m, St
   m.resolution = res;
   m.virtual_sites = m.p.virtual_particles == VirtualParticles::edge_midpoints;
   for (std::size_t ci = 0; ci < specs.size(); ++ci) {
-    BuiltCell b = build_cell(specs[ci].p, res, specs[ci].mirror);
+    BuiltCell b = build_cell(specs[ci].p, res, specs[ci].mirror, specs[ci].shape.get());
     CellModel& c = b.model;
     c.centre = specs[ci].centre;
     c.fluid = {s.n_fluid(), s.n_fluid() + b.state.n_fluid()};

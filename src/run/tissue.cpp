@@ -83,7 +83,125 @@ Params varied_cell(const Params& p, int index) {
   return c;
 }
 
+VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
+  VoronoiTissue t;
+  const int nx = p.tissue_cells_x, ny = p.tissue_cells_y, nz = p.tissue_cells_z;
+  const double a = std::cbrt(4.0 / 3.0 * std::numbers::pi / (1.0 - p.tissue_porosity)) * p.radius;
+  t.lattice_spacing = a;
+  t.lo = Vec3{-0.5 * a, -0.5 * a, -0.5 * a};
+  t.hi = Vec3{(nx - 0.5) * a, (ny - 0.5) * a, (nz - 0.5) * a};
+  const double box = (t.hi.x - t.lo.x) * (t.hi.y - t.lo.y) * (t.hi.z - t.lo.z);
+  // seeds: one stream from the seed, three uniform deviates per cell in cell order
+  std::uint64_t state = p.seed * 0x9e3779b97f4a7c15ULL + 0x7f4a7c15ULL;
+  std::vector<Vec3> seeds;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        double u[3];
+        for (double& v : u) v = 2.0 * (static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53) - 1.0;
+        seeds.push_back(Vec3{(i + p.tissue_jitter * u[0]) * a, (j + p.tissue_jitter * u[1]) * a,
+                             (k + p.tissue_jitter * u[2]) * a});
+      }
+  const double dc = contact_distance(p, res);
+  const auto planes = voronoi_cells(seeds, t.lo, t.hi, dc);
+  const CellCounts counts = cell_counts(p, res);
+  // the cells' volumes at softness l, cast along the single cell's mesh directions from a point
+  // deep inside each cell
+  const std::vector<Vec3> unit = sphere_points(counts.n_wall, p.seed);
+  const auto unit_triangles = convex_hull_triangles(unit);
+  std::vector<Vec3> inner;
+  for (const auto& pl : planes) inner.push_back(central_point(pl));
+  const auto measure = [&](double l, std::vector<double>* areas) {
+    double volume = 0;
+    std::vector<Vec3> x(unit.size());
+    for (std::size_t c = 0; c < planes.size(); ++c) {
+      const RoundedPolytope shape{planes[c], l};
+      if (!(shape.level(inner[c]) < 0)) return -1.0;  // rounded away
+      for (std::size_t i = 0; i < unit.size(); ++i) x[i] = inner[c] + unit[i] * shape.distance_along(inner[c], unit[i]);
+      for (Vec3& v : x) v -= inner[c];
+      const auto [v, ar] = mesh_volume_area(x, unit_triangles);
+      volume += v;
+      if (areas) areas->push_back(ar);
+    }
+    return 1.0 - volume / box;
+  };
+  t.gap_porosity = measure(0.0, nullptr);
+  const std::string where = fmt::format("{} resolution, {}x{}x{} cells, contact distance {:.3g} um", to_string(res),
+                                        nx, ny, nz, dc * 1e6);
+  if (p.tissue_porosity < t.gap_porosity)
+    throw InputError(fmt::format("tissue.porosity = {:.4g} is not allowed here ({}): the gaps between the cells' "
+                                 "faces alone leave {:.4g}; allowed: {:.4g} to 0.6 (or a finer resolution, or a "
+                                 "smaller tissue.contact_distance_over_spacing)",
+                                 p.tissue_porosity, where, t.gap_porosity, t.gap_porosity));
+  // the porosity grows with the softness: bracket, then bisect
+  const auto softness_for = [&](double target) {
+    double lo = 0, hi = 0.01 * a;
+    if (measure(0.0, nullptr) >= target) return 0.0;
+    for (;;) {
+      const double phi = measure(hi, nullptr);
+      if (phi < 0 || hi > a)
+        throw InputError(fmt::format("tissue.porosity = {:.4g} is not allowed here ({}): the cells are rounded away "
+                                     "before the block reaches it; allowed: {:.4g} to a porosity the rounding reaches",
+                                     p.tissue_porosity, where, t.gap_porosity));
+      if (phi >= target) break;
+      lo = hi, hi *= 1.5;
+    }
+    for (int it = 0; it < 40; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (measure(mid, nullptr) < target ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  // the cells at softness l: meshed at the single cell's wall density, the fluid lattice inside
+  const double sphere_area = 4.0 * std::numbers::pi * p.radius * p.radius;
+  const double fluid_spacing = fluid_lattice(counts.n_fluid, p.radius, p.gap_over_spacing, p.fluid_lattice).spacing;
+  const double gap = p.gap_over_spacing * fluid_spacing;
+  const auto build = [&](double l) {
+    t.softness = l;
+    t.cells.clear(), t.volume.clear();
+    t.worst = MeshQuality{1e300, 0, 180, 0};
+    std::vector<double> areas;
+    measure(l, &areas);
+    double volume = 0;
+    for (std::size_t c = 0; c < planes.size(); ++c) {
+      const RoundedPolytope shape{planes[c], l};
+      const int n = std::max(12, static_cast<int>(std::lround(counts.n_wall * areas[c] / sphere_area)));
+      const CellMesh mesh = mesh_rounded_polytope(shape, n, p.seed + 7919 * (c + 1), 40);
+      auto cs = std::make_shared<CellShape>();
+      cs->wall = mesh.x;
+      cs->triangles = mesh.triangles;
+      cs->fluid_spacing = fluid_spacing;
+      double reach = 0;
+      for (const Vec3& v : mesh.x) reach = std::max(reach, norm(v));
+      for (const Vec3& q : lattice_points(fluid_spacing, reach, p.fluid_lattice))
+        if (shape.level(mesh.centre + q) <= -gap) cs->fluid.push_back(q);
+      // slab order (z, then y, then x), as the single cell's lattice (geometry/initial.cpp)
+      std::sort(cs->fluid.begin(), cs->fluid.end(), [](const Vec3& u, const Vec3& v) {
+        if (u.z != v.z) return u.z < v.z;
+        if (u.y != v.y) return u.y < v.y;
+        return u.x < v.x;
+      });
+      const MeshQuality q = mesh_quality(mesh.x, mesh.triangles);
+      t.worst.shortest = std::min(t.worst.shortest, q.shortest);
+      t.worst.longest = std::max(t.worst.longest, q.longest);
+      t.worst.smallest_angle_deg = std::min(t.worst.smallest_angle_deg, q.smallest_angle_deg);
+      t.worst.negative_cotangent += q.negative_cotangent;
+      t.volume.push_back(mesh.volume);
+      volume += mesh.volume;
+      t.cells.push_back(CellSpec{varied_cell(p, static_cast<int>(c)), seeds[c] + mesh.centre, {}, std::move(cs)});
+    }
+    t.porosity = 1.0 - volume / box;
+  };
+  // the probe's coarse cast and the final meshes differ in volume by their discretisation: one
+  // correction by the difference found at the first softness
+  const double l1 = softness_for(p.tissue_porosity);
+  build(l1);
+  if (std::abs(t.porosity - p.tissue_porosity) > 1e-3) build(softness_for(p.tissue_porosity - (t.porosity - measure(l1, nullptr))));
+  return t;
+}
+
 std::vector<CellSpec> tissue_cells(const Params& p, Resolution res) {
+  if (p.tissue_geometry == TissueGeometry::voronoi) return voronoi_tissue(p, res).cells;
   const double spacing = 2.0 * p.radius + contact_distance(p, res);  // centre to centre
   std::vector<CellSpec> cells;
   for (int k = 0; k < p.tissue_cells_z; ++k)
@@ -170,8 +288,14 @@ void add_tissue_forces(Model& m, State& s) {
   }
 }
 
-void initialise_tissue(const Params& p, Resolution res, Model& m, State& s) {
-  initialise(tissue_cells(p, res), res, m, s);
+void initialise_tissue(const Params& p, Resolution res, Model& m, State& s, VoronoiTissue* voronoi) {
+  if (p.tissue_geometry == TissueGeometry::voronoi) {
+    VoronoiTissue t = voronoi_tissue(p, res);
+    initialise(t.cells, res, m, s);
+    if (voronoi) *voronoi = std::move(t);
+  } else {
+    initialise(tissue_cells(p, res), res, m, s);
+  }
   add_tissue_forces(m, s);
 }
 
@@ -220,13 +344,16 @@ int leaked(const StateResult& st) {
 
 std::string tissue_csv(const SeriesResult& r, const Params& p) {
   std::string out = fmt::format(
-      "# celldry {} tissue moisture series, cell {}, {}x{}x{} cells on a {} lattice ({}); ratios normalised by the "
+      "# celldry {} tissue moisture series, cell {}, {}x{}x{} cells ({}); ratios normalised by the "
       "fresh state (X/X0 = 1); tissue_mce is the tissue's consistency error over its cut planes (docs/model.md 14); cells_volume_ratio is the sum of the cells' wall volumes, envelope_volume_ratio the "
       "convex hull of every wall particle, porosity = 1 - cells volume / envelope volume; cell_diameter_ratio_* the "
       "spread over the cells of each cell's projected D/D0; the net force on a cell is the sum of the forces from "
       "other cells on it, over the load P_T0 pi R0^2 = {:.4g} N\n",
-      version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z, option_name(p.tissue_lattice),
-      option_name(p.tissue_geometry), net_force_load(p));
+      version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
+      p.tissue_geometry == TissueGeometry::voronoi
+          ? fmt::format("Voronoi cells of porosity {:g} at set-up", p.tissue_porosity)
+          : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice)),
+      net_force_load(p));
   out += provenance_comment(p);
   out += "x_over_x0,steady,stop_reason,cells_volume_ratio,envelope_volume_ratio,porosity,cell_diameter_ratio_mean,"
          "cell_diameter_ratio_sd,cell_diameter_ratio_min,cell_diameter_ratio_max,lamella_bonds,lamella_broken,"
@@ -287,7 +414,7 @@ std::string tissue_cells_csv(const SeriesResult& r, const Model& m, const Params
 
 namespace {
 
-nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& r) {
+nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& r, const VoronoiTissue& voronoi) {
   nlohmann::json j;
   j["cell"] = p.cell_name;
   j["celldry_version"] = version_string();
@@ -300,6 +427,21 @@ nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& 
   j["contact_distance_m"] = m.tissue.contact_distance.empty() ? 0.0 : m.tissue.contact_distance.front();
   j["contact_stiffness_n_per_m"] = m.tissue.contact_stiffness.empty() ? 0.0 : m.tissue.contact_stiffness.front();
   j["lamella_bonds"] = m.tissue.lamella.size();
+  if (p.tissue_geometry == TissueGeometry::voronoi) {
+    std::vector<double> radius;
+    for (double v : voronoi.volume) radius.push_back(std::cbrt(3.0 * v / (4.0 * std::numbers::pi)));
+    j["voronoi"] = {{"lattice_spacing_m", voronoi.lattice_spacing},
+                    {"box_m", {{voronoi.lo.x, voronoi.lo.y, voronoi.lo.z}, {voronoi.hi.x, voronoi.hi.y, voronoi.hi.z}}},
+                    {"porosity", voronoi.porosity},
+                    {"porosity_of_the_gaps_alone", voronoi.gap_porosity},
+                    {"rounding_softness_m", voronoi.softness},
+                    {"cell_volume_m3", voronoi.volume},
+                    {"cell_volume_equivalent_radius_m", radius},
+                    {"mesh_shortest_edge_over_mean", voronoi.worst.shortest},
+                    {"mesh_longest_edge_over_mean", voronoi.worst.longest},
+                    {"mesh_smallest_angle_deg", voronoi.worst.smallest_angle_deg},
+                    {"mesh_negative_cotangent_weights", voronoi.worst.negative_cotangent}};
+  }
   j["lamella_stiffness_n_per_m"] = m.tissue.lamella_k.empty() ? 0.0 : m.tissue.lamella_k.front();
   j["net_force_load_n"] = net_force_load(p);
   j["wall_time_s"] = r.wall_time;
@@ -348,15 +490,36 @@ nlohmann::json tissue_json(const Model& m, const Params& p, const SeriesResult& 
 
 }  // namespace
 
+std::string voronoi_summary(const VoronoiTissue& t, const Model& m) {
+  std::vector<double> radius, nw, nf;
+  for (double v : t.volume) radius.push_back(std::cbrt(3.0 * v / (4.0 * std::numbers::pi)) * 1e6);
+  for (const CellModel& c : m.cells) nw.push_back(c.n_wall()), nf.push_back(c.n_fluid());
+  const Spread r = spread_of(radius), w = spread_of(nw), f = spread_of(nf);
+  return fmt::format(
+      "Voronoi cells: lattice spacing {:.4g} um, porosity {:.4f} (the gaps alone {:.4f}), rounding softness {:.3g} "
+      "um; volume-equivalent radius {:.4g} um (sd {:.3g}, {:.4g} to {:.4g}); {:.0f} to {:.0f} wall and {:.0f} to {:.0f} "
+      "fluid particles a cell; mesh edges {:.2f} to {:.2f} of the mean, smallest angle {:.1f} deg, {} negative "
+      "cotangent weights",
+      t.lattice_spacing * 1e6, t.porosity, t.gap_porosity, t.softness * 1e6, r.mean, r.sd, r.min, r.max, w.min, w.max,
+      f.min, f.max, t.worst.shortest, t.worst.longest, t.worst.smallest_angle_deg, t.worst.negative_cotangent);
+}
+
 TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {
   Model model;
   State init;
-  initialise_tissue(p, res, model, init);
-  if (out.log)
-    out.log(fmt::format("tissue of {} {} cells ({}x{}x{}, {} lattice): {} middle-lamella bonds, contact distance {:.3g} um",
+  VoronoiTissue voronoi;
+  initialise_tissue(p, res, model, init, &voronoi);
+  if (out.log) {
+    out.log(fmt::format("tissue of {} {} cells ({}x{}x{}, {}): {} middle-lamella bonds, contact distance {:.3g} um",
                         model.n_cells(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
-                        option_name(p.tissue_lattice), model.tissue.lamella.size(),
+                        p.tissue_geometry == TissueGeometry::voronoi
+                            ? std::string("Voronoi cells")
+                            : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice)),
+                        model.tissue.lamella.size(),
                         model.tissue.contact_distance.empty() ? 0.0 : model.tissue.contact_distance.front() * 1e6));
+    if (p.tissue_geometry == TissueGeometry::voronoi)
+      out.log(voronoi_summary(voronoi, model));
+  }
   SeriesOutput so = out;
   const LogFn log = out.log;
   so.hooks.after_state = [log, then = out.hooks.after_state](const Simulation& sim, const StateResult& st) {
@@ -373,7 +536,7 @@ TissueResult write_tissue(const Params& p, Resolution res, const std::vector<dou
   // the tissue's own parameters (each cell's varied ones are in cells.csv and tissue.json)
   write_file_atomic((fs::path(out.dir) / "tissue.csv").string(), tissue_csv(tr.series, p));
   write_file_atomic((fs::path(out.dir) / "cells.csv").string(), tissue_cells_csv(tr.series, model, p));
-  write_file_atomic((fs::path(out.dir) / "tissue.json").string(), tissue_json(model, p, tr.series).dump(2) + "\n");
+  write_file_atomic((fs::path(out.dir) / "tissue.json").string(), tissue_json(model, p, tr.series, voronoi).dump(2) + "\n");
   return tr;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/voronoi.hpp"
 #include "run/paper.hpp"
 #include "run/series.hpp"
 #include "run/setup.hpp"
@@ -24,6 +25,28 @@ Params varied_cell(const Params& p, int index);
 /// Each cell's parameters are varied_cell's.
 std::vector<CellSpec> tissue_cells(const Params& p, Resolution res);
 
+/// The set-up of a Voronoi tissue (tissue.geometry = voronoi, docs/model.md 14.1): the seeds on the
+/// cubic lattice of spacing a, a^3 (1 - porosity) = (4/3) pi R0^3, each moved by up to
+/// tissue.jitter a along each axis; every cell the seed's Voronoi cell in the block's box, its
+/// faces d_c/2 inside the bisector planes (outer faces on the box), rounded with the softness
+/// that gives the block tissue.porosity (bisection); its wall meshed with as many particles as its
+/// area holds at the single cell's density (geometry/voronoi.hpp) and its fluid the single cell's
+/// lattice wherever it lies at least the gap inside the rounded surface.
+struct VoronoiTissue {
+  std::vector<CellSpec> cells;
+  double lattice_spacing = 0;  // a [m]
+  Vec3 lo, hi;                 // the block's box [m]
+  double softness = 0;         // the rounding's softness l [m]
+  double porosity = 0;         // 1 - the cells' volume / the box's, as meshed
+  double gap_porosity = 0;     // the same with sharp edges (l = 0): the least porosity possible
+  std::vector<double> volume;  // each cell's volume as meshed [m^3]
+  MeshQuality worst;           // the worst of every cell's mesh quality
+};
+
+/// Throws InputError, naming tissue.porosity, if the porosity asked for is below the gaps' share
+/// or cannot be reached with the cells still holding their fluid.
+VoronoiTissue voronoi_tissue(const Params& p, Resolution res);
+
 /// The contact distance d_c of a cell: tissue.contact_distance_over_spacing times the mean
 /// bond length of its wall mesh at set-up [m].
 double contact_distance(const Params& p, Resolution res);
@@ -35,8 +58,13 @@ double contact_distance(const Params& p, Resolution res);
 /// cell gets none (it is the single cell, bit for bit).
 void add_tissue_forces(Model& m, State& s);
 
-/// tissue_cells, initialise and add_tissue_forces.
-void initialise_tissue(const Params& p, Resolution res, Model& m, State& s);
+/// tissue_cells, initialise and add_tissue_forces; a Voronoi tissue's set-up goes to `voronoi`
+/// where it is given.
+void initialise_tissue(const Params& p, Resolution res, Model& m, State& s, VoronoiTissue* voronoi = nullptr);
+
+/// One line on a Voronoi tissue's set-up: spacing, porosity, softness, cell sizes, particle
+/// counts and mesh quality.
+std::string voronoi_summary(const VoronoiTissue& t, const Model& m);
 
 struct TissueResult {
   SeriesResult series;
