@@ -404,7 +404,7 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
 }
 
 int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, int jobs,
-              const std::string& states, bool alternatives, bool water_loss, const OutputOptions& oo,
+              const std::string& states, bool alternatives, bool water_loss, bool tissue, const OutputOptions& oo,
               const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
@@ -415,6 +415,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.out_dir = out_dir;
   opt.alternatives = alternatives;
   opt.water_loss = water_loss;
+  opt.tissue = tissue;
   opt.dump_every = oo.dump_every;
   opt.checkpoint_every = oo.checkpoint_every;
   opt.resume = !oo.no_resume;
@@ -650,6 +651,12 @@ int main(int argc, char** argv) {
                   "DIR/water_loss/<cell>/) and report its shapes and turgor beside the paper model's (about 20 minutes "
                   "more on 2 cores; docs/model.md 4.9)");
 
+  bool paper_tissue = false;
+  paper->add_flag("--tissue", paper_tissue,
+                  "also dry a 2x2x2 tissue block of apple and of potato cells (the tissue.* keys of --set, e.g. "
+                  "tissue.geometry=voronoi) at coarse resolution through the same states (DIR/tissue/<cell>/) and report "
+                  "it beside the single cell (a few minutes more on 2 cores; docs/model.md 14)");
+
   CommonOptions compress_o;
   CompressOptions compress_c;
   auto* compress = app.add_subcommand(
@@ -824,7 +831,7 @@ int main(int argc, char** argv) {
     if (*compress) return cmd_compress(compress_o, compress_c);
     if (*tissue) return cmd_tissue(tissue_o, tissue_cells, tissue_geometry, tissue_lattice, tissue_states, tissue_jobs, tissue_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
-                                       paper_water_loss, paper_oo, paper_out);
+                                       paper_water_loss, paper_tissue, paper_oo, paper_out);
     if (*convergence) return cmd_convergence(conv_o, conv_levels, conv_states, conv_jobs, conv_out);
     if (*sensitivity) return cmd_sensitivity(sens_o, sens_keys, sens_step, sens_states, sens_jobs, sens_out);
     if (*calibrate)

@@ -177,9 +177,10 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
 // `paper --jobs`: the cells and the alternative runs side by side, each on its share of the
 // threads, give the very files of one-after-the-other (every state is identical for any thread
 // count); only the wall times differ.
-TEST(Paper, TheWaterLossRunsAreReportedBesideThePaperModel) {
+TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
   // --water-loss: every cell's water-loss series in DIR/water_loss/<cell>, and a report section with
-  // its turgor and shapes beside the paper model's D/D0 (X/X0 = 0.97: every cell keeps a turgor)
+  // its turgor and shapes beside the paper model's D/D0 (X/X0 = 0.97: every cell keeps a turgor);
+  // --tissue (here one block of two apple cells): DIR/tissue/<cell> and its section
   const fs::path dir = fresh_dir("paper_water_loss");
   PaperOptions opt;
   opt.resolution = Resolution::Coarse;
@@ -189,10 +190,29 @@ TEST(Paper, TheWaterLossRunsAreReportedBesideThePaperModel) {
   opt.link_figures = false;
   opt.water_loss = true;
   opt.water_loss_states = {1.0, 0.97};
+  opt.tissue = true;
+  opt.tissue_cells = {"apple"};
+  opt.tissue_blocks = {2, 1, 1};
   opt.jobs = 2;
   const PaperResult r = run_paper(opt);
   EXPECT_TRUE(r.all_ok);
   ASSERT_EQ(r.water_loss.size(), 4u);
+  // the tissue: under the contraction law each cell of the block shrinks as the single cell does
+  ASSERT_EQ(r.tissue.size(), 1u);
+  const SeriesResult& block = r.tissue[0].second;
+  ASSERT_TRUE(block.all_ok());
+  EXPECT_TRUE(fs::exists(dir / "tissue" / "apple" / "tissue.csv"));
+  const SeriesResult& single = r.cells[0].second;
+  ASSERT_EQ(r.cells[0].first, "apple");
+  const double d_single = single.states[2].metrics.one_cell().projected.mean.diameter /
+                          single.fresh.metrics.one_cell().projected.mean.diameter;
+  for (std::size_t c = 0; c < 2; ++c)
+    EXPECT_NEAR(block.states[2].metrics.cells[c].projected.mean.diameter / block.fresh.metrics.cells[c].projected.mean.diameter,
+                d_single, 0.002)
+        << c;
+  const std::string tissue_rep = read(dir / "report.md");
+  EXPECT_NE(tissue_rep.find("## Tissue (docs/model.md 14), coarse resolution"), std::string::npos) << tissue_rep;
+  EXPECT_NE(tissue_rep.find("| apple | 0.1 | steady_state |"), std::string::npos) << tissue_rep;
   const std::string rep = read(dir / "report.md");
   EXPECT_NE(rep.find("## Drying by water loss"), std::string::npos) << rep;
   for (const auto& [cell, sr] : r.water_loss) {

@@ -404,13 +404,16 @@ def compress(cell, moisture=1.0, strain=0.3, steps=6, drainage=None, unload=Fals
 
 
 def paper(resolution="paper", set=None, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), out=None, jobs=0, threads=None,
-          alternatives=True, progress=None, log=None, resume=True, checkpoint_every=50000, memory_check=True):
-    """The replication of the paper (the four presets' series, Table 3, report.md), as `celldry paper`.
-    Returns the loaded Result: `.tables["table3"]` (when `states` include 0.1, the state of Table 3),
-    `.cells[name]`, `.report`."""
+          alternatives=True, tissue=False, progress=None, log=None, resume=True, checkpoint_every=50000,
+          memory_check=True):
+    """The replication of the paper (the four presets' series, Table 3, report.md), as `celldry paper`;
+    `tissue=True` also dries 2x2x2 apple and potato tissue blocks at coarse resolution and reports them
+    (`celldry paper --tissue`). Returns the loaded Result: `.tables["table3"]` (when `states` include 0.1,
+    the state of Table 3), `.cells[name]`, `.report`."""
     out = _out(out, "paper")
     _celldry.paper(_overrides(set), [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
-                   bool(alternatives), progress, log, bool(resume), int(checkpoint_every), bool(memory_check))
+                   bool(alternatives), bool(tissue), progress, log, bool(resume), int(checkpoint_every),
+                   bool(memory_check))
     return _load_paper(out)
 
 

@@ -13,6 +13,7 @@ extern "C" {
 }
 
 #include "geometry/initial.hpp"
+#include "neighbours/cell_list.hpp"
 
 namespace celldry {
 
@@ -147,21 +148,6 @@ std::array<double, 2> mesh_volume_area(const std::vector<Vec3>& x, const std::ve
 
 namespace {
 
-/// Each vertex's neighbours, from the triangles.
-std::vector<std::vector<int>> neighbours_of(int n, const std::vector<std::array<int, 3>>& triangles) {
-  std::vector<std::vector<int>> nb(static_cast<std::size_t>(n));
-  for (const auto& t : triangles)
-    for (int e = 0; e < 3; ++e) {
-      nb[t[e]].push_back(t[(e + 1) % 3]);
-      nb[t[e]].push_back(t[(e + 2) % 3]);
-    }
-  for (auto& v : nb) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-  return nb;
-}
-
 double angle_at(const Vec3& apex, const Vec3& a, const Vec3& b) {
   const Vec3 u = a - apex, v = b - apex;
   return std::atan2(norm(cross(u, v)), dot(u, v));
@@ -231,22 +217,44 @@ CellMesh mesh_rounded_polytope(const RoundedPolytope& shape, int n, std::uint64_
     m.centre = moment / volume;
   }
   cast(m.centre, x, unit);
-  // relaxation along the surface, the triangles flipped to Delaunay between rounds
-  const int rounds = 4;
-  for (int round = 0; round < rounds; ++round) {
-    const auto nb = neighbours_of(n, m.triangles);
-    for (int it = 0; it < (smoothing + rounds - 1) / rounds; ++it) {
-      std::vector<Vec3> dir(x.size());
-      for (int i = 0; i < n; ++i) {
-        Vec3 mean{};
-        for (int j : nb[i]) mean += x[j];
-        mean = mean / static_cast<double>(nb[i].size());
-        dir[i] = x[i] + (mean - x[i]) * 0.5 - m.centre;
+  // relaxation along the surface by the sphere's short-range repulsion (sphere_points): each point
+  // pushed by its neighbours within 2.5 d (d the mean spacing), the push's part along the surface
+  // taken, the point cast back onto the surface from the centroid
+  const double area = mesh_volume_area(x, m.triangles)[1];
+  const double d = std::sqrt(area / n), cut2 = 2.5 * d * 2.5 * d, search = 2.5 * d * (1.0 + 1e-9);
+  CellList cells;
+  std::vector<Vec3> dir(x.size());
+  std::vector<int> near;
+  for (int it = 0; it < smoothing; ++it) {
+    cells.build(x, search);
+    for (int i = 0; i < n; ++i) {
+      // summed in increasing neighbour index, so the result does not depend on the list's order
+      Vec3 acc{};
+      near.clear();
+      cells.for_each_within(x[i], search, x, [&](int j, const Vec3&, double r2) {
+        if (j != i && r2 < cut2) near.push_back(j);
+      });
+      std::sort(near.begin(), near.end());
+      for (int j : near) {
+        const Vec3 r = x[i] - x[j];
+        const double r2 = norm2(r);
+        acc += r * (1.0 / (r2 * std::sqrt(r2)));
       }
-      cast(m.centre, x, dir);
+      Vec3 normal = shape.gradient(x[i]);
+      normal = normal / norm(normal);
+      const Vec3 t = acc - normal * dot(acc, normal);
+      dir[i] = x[i] + t * (0.02 * d * d * d) - m.centre;
     }
-    flip_to_delaunay(x, m.triangles);
+    cast(m.centre, x, dir);
   }
+  // the triangles: the hull of the directions from the centroid (the surface is star-shaped about
+  // it, so this is a triangulation of the surface), then flipped to Delaunay on the surface
+  {
+    std::vector<Vec3> directions(x.size());
+    for (int i = 0; i < n; ++i) directions[i] = (x[i] - m.centre) / norm(x[i] - m.centre);
+    m.triangles = convex_hull_triangles(directions);
+  }
+  flip_to_delaunay(x, m.triangles);
   for (Vec3& v : x) v -= m.centre;
   m.x = std::move(x);
   const auto [v, a] = mesh_volume_area(m.x, m.triangles);

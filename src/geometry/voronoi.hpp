@@ -57,11 +57,12 @@ struct CellMesh {
 /// Volume and area of a closed outward-oriented mesh (the divergence theorem).
 std::array<double, 2> mesh_volume_area(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles);
 
-/// Meshes the surface of `shape` with n vertices: the sphere's mesh (sphere_points and its hull,
-/// from `seed`) mapped radially onto the surface from the cell's centroid, then relaxed along the
-/// surface (each vertex moved halfway to the mean of its neighbours and cast back onto the surface
-/// from the centroid, `smoothing` times) with edges flipped to the Delaunay condition between
-/// rounds, so that the triangles are near-uniform and the cotangent weights non-negative.
+/// Meshes the surface of `shape` with n vertices: the sphere's points (sphere_points, from `seed`)
+/// cast onto the surface from the cell's centroid, relaxed along the surface by the sphere's
+/// short-range repulsion (`smoothing` sweeps, each point cast back onto the surface), then
+/// triangulated as the hull of their directions from the centroid and flipped to the Delaunay
+/// condition on the surface, so that the triangles are near-uniform and the cotangent weights
+/// non-negative.
 CellMesh mesh_rounded_polytope(const RoundedPolytope& shape, int n, std::uint64_t seed, int smoothing);
 
 /// Flips every edge whose two opposite angles sum to more than pi (the Delaunay condition on the

@@ -20,6 +20,7 @@
 #include "run/setup.hpp"
 #include "run/summary.hpp"
 #include "run/concurrent.hpp"
+#include "run/tissue.hpp"
 
 namespace celldry {
 namespace fs = std::filesystem;
@@ -263,6 +264,57 @@ std::string water_loss_section(const PaperResult& res, Resolution resolution) {
   return out;
 }
 
+/// report.md: the tissue blocks (PaperOptions::tissue) beside the single cell of the main run.
+std::string tissue_section(const PaperResult& res, const PaperOptions& opt) {
+  const Params p0 = load_params(opt.tissue_cells.front(), opt.sets);
+  std::string out = fmt::format(
+      "\n## Tissue (docs/model.md 14), {} resolution\n\n"
+      "A block of {}x{}x{} cells of one type ({}), each with its own fluid and wall, in contact and bonded by the middle "
+      "lamella, dried through the same states. Ratios against the tissue's fresh state: the cells' total wall volume, "
+      "the envelope (the convex hull of every wall particle), the porosity against the envelope, each cell's projected "
+      "D/D0 over the cells (mean, sd, range), the middle-lamella bonds broken so far, and the tissue's consistency error "
+      "over its cut planes. The single cell's D/D0 and V/V0 are the main run's ({} resolution).\n\n"
+      "| cell | X/X0 | stop reason | cells V/V0 | envelope V/V0 | porosity | cell D/D0 mean | sd | min-max | "
+      "single cell D/D0 | single cell V/V0 | bonds broken | tissue MCE [%] | steps | wall time [s] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      to_string(opt.alternatives_resolution), opt.tissue_blocks[0], opt.tissue_blocks[1], opt.tissue_blocks[2],
+      p0.tissue_geometry == TissueGeometry::voronoi
+          ? fmt::format("Voronoi cells, porosity {:g} at set-up", p0.tissue_porosity)
+          : fmt::format("spheres on a {} lattice", option_name(p0.tissue_lattice)),
+      to_string(opt.resolution));
+  for (const auto& [cell, r] : res.tissue) {
+    const SeriesResult* single = nullptr;
+    for (const auto& [name, sr] : res.cells)
+      if (name == cell) single = &sr;
+    for (const auto& st : r.states) {
+      const StateResult* main = single ? find_state(*single, st.x_over_x0) : nullptr;
+      const Ratios q = main ? ratios(single->fresh, *main) : Ratios{};
+      const std::string single_d = q.ok ? fmt::format("{:.4f}", q.D) : "-", single_v = q.ok ? fmt::format("{:.4f}", q.V) : "-";
+      if (!st.ok() || !r.fresh.ok()) {
+        out += fmt::format("| {} | {:g} | {} | - | - | - | - | - | - | {} | {} | - | - | {} | {:.1f} |\n", cell,
+                           st.x_over_x0, st.outcome.stop_reason, single_d, single_v, st.outcome.steps, st.outcome.wall_time);
+        continue;
+      }
+      const TissueMeasurements &t = st.metrics.tissue, &t0 = r.fresh.metrics.tissue;
+      double sum = 0, sum2 = 0, lo = 1e300, hi = -1e300;
+      const std::size_t n = std::min(st.metrics.cells.size(), r.fresh.metrics.cells.size());
+      for (std::size_t c = 0; c < n; ++c) {
+        const double d = st.metrics.cells[c].projected.mean.diameter / r.fresh.metrics.cells[c].projected.mean.diameter;
+        sum += d, sum2 += d * d, lo = std::min(lo, d), hi = std::max(hi, d);
+      }
+      const double mean = sum / static_cast<double>(n);
+      const double sd = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+      out += fmt::format("| {} | {:g} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f}-{:.4f} | {} | {} | {}/{} | "
+                         "{:+.3f} | {} | {:.1f} |\n",
+                         cell, st.x_over_x0, st.outcome.stop_reason, t.cells_volume / t0.cells_volume,
+                         t.envelope_volume / t0.envelope_volume, t.porosity(), mean, sd, lo, hi, single_d, single_v,
+                         t.lamella_broken, t.lamella_bonds, 100 * t.consistency.error, st.outcome.steps,
+                         st.outcome.wall_time);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 PaperResult run_paper(const PaperOptions& opt) {
@@ -306,7 +358,9 @@ PaperResult run_paper(const PaperOptions& opt) {
 
   const int n_cells = static_cast<int>(t3.size());
   const int n_water = opt.water_loss ? n_cells : 0;
-  std::vector<SeriesResult> series(t3.size()), water(static_cast<std::size_t>(n_water));
+  const int n_tissue = opt.tissue ? static_cast<int>(opt.tissue_cells.size()) : 0;
+  std::vector<SeriesResult> series(t3.size()), water(static_cast<std::size_t>(n_water)),
+      tissues(static_cast<std::size_t>(n_tissue));
   std::vector<double> series_done(t3.size(), 0.0);  // when each cell's last state finished [s]
   const auto run_cell = [&](int c) {
     const auto& row = t3[static_cast<std::size_t>(c)];
@@ -348,17 +402,33 @@ PaperResult run_paper(const PaperOptions& opt) {
     water[static_cast<std::size_t>(c)] =
         write_series(load_params(row.cell, sets), opt.alternatives_resolution, opt.water_loss_states, so);
   };
-  // the items: the cells, the water-loss series (as long as a cell at coarse resolution), the
-  // alternatives
-  const int n_items = n_cells + n_water + static_cast<int>(alt_items.size());
+  const auto run_tissue = [&](int c) {
+    const std::string& cell = opt.tissue_cells[static_cast<std::size_t>(c)];
+    const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, tissue", cell));
+    auto sets = opt.sets;
+    sets.push_back(fmt::format("tissue.cells_x={}", opt.tissue_blocks[0]));
+    sets.push_back(fmt::format("tissue.cells_y={}", opt.tissue_blocks[1]));
+    sets.push_back(fmt::format("tissue.cells_z={}", opt.tissue_blocks[2]));
+    SeriesOutput so{(fs::path(opt.out_dir) / "tissue" / cell).string(), io.log, io.progress, {}, opt.dump_every,
+                    opt.checkpoint_every, opt.resume};
+    so.pool = pool.get();
+    so.pool_priority = kDriedPriority;
+    if (io.log) io.log(fmt::format("tissue of {} cells:", cell));
+    tissues[static_cast<std::size_t>(c)] =
+        write_tissue(load_params(cell, sets), opt.alternatives_resolution, opt.states, so).series;
+  };
+  // the items: the cells, the tissues and the water-loss series (each as long as a cell or more),
+  // the alternatives
+  const int n_items = n_cells + n_tissue + n_water + static_cast<int>(alt_items.size());
   const auto run_item = [&](int i) {
     if (i < n_cells) run_cell(i);
-    else if (i < n_cells + n_water) run_water_loss(i - n_cells);
-    else run_alternative(i - n_cells - n_water);
+    else if (i < n_cells + n_tissue) run_tissue(i - n_cells);
+    else if (i < n_cells + n_tissue + n_water) run_water_loss(i - n_cells - n_tissue);
+    else run_alternative(i - n_cells - n_tissue - n_water);
   };
   if (pool) {
     pool->for_each(n_items, run_item, [&](int i) {
-      return i < n_cells ? kCellPriority : i < n_cells + n_water ? kDriedPriority : kAlternativePriority;
+      return i < n_cells + n_tissue ? kCellPriority : i < n_cells + n_tissue + n_water ? kDriedPriority : kAlternativePriority;
     });
   } else {
     for (int i = 0; i < n_items; ++i) run_item(i);
@@ -368,6 +438,10 @@ PaperResult run_paper(const PaperOptions& opt) {
     res.all_ok = res.all_ok && res.cells.back().second.all_ok();
   }
   for (int c = 0; c < n_water; ++c) res.water_loss.emplace_back(t3[static_cast<std::size_t>(c)].cell, std::move(water[static_cast<std::size_t>(c)]));
+  for (int c = 0; c < n_tissue; ++c) {
+    res.tissue.emplace_back(opt.tissue_cells[static_cast<std::size_t>(c)], std::move(tissues[static_cast<std::size_t>(c)]));
+    res.all_ok = res.all_ok && res.tissue.back().second.all_ok();
+  }
   const double series_time = *std::max_element(series_done.begin(), series_done.end());
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -456,6 +530,7 @@ PaperResult run_paper(const PaperOptions& opt) {
                      mark(monotone), mark(carrot_most), mark(potato_least), mark(round), mark(stable), mark(mce_ok));
   rep += predicted_section(res, opt.sets);
   rep += fluid_section(res);
+  if (!res.tissue.empty()) rep += tissue_section(res, opt);
   if (!res.water_loss.empty()) rep += water_loss_section(res, opt.alternatives_resolution);
   if (!alt_rows.empty()) {
     rep += fmt::format(

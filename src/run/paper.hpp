@@ -1,6 +1,7 @@
 // The written products of a series and of the paper replication: per-state summaries, series.csv,
 // table3.csv and report.md. Every file is written atomically; a failed state is recorded, not lost.
 #pragma once
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -76,6 +77,12 @@ struct PaperOptions {
   /// (docs/model.md 4.9).
   bool water_loss = false;
   std::vector<double> water_loss_states = {1.0, 0.98, 0.96, 0.95, 0.9, 0.7, 0.5, 0.3, 0.1};
+  /// Also dry a tissue block (`tissue_blocks` cells of each of `tissue_cells`, the tissue.* keys
+  /// of `sets`) at `alternatives_resolution` through `states`, in DIR/tissue/<cell>, and report
+  /// it beside the single cell (docs/model.md 14).
+  bool tissue = false;
+  std::vector<std::string> tissue_cells = {"apple", "potato"};
+  std::array<int, 3> tissue_blocks = {2, 2, 2};
   std::int64_t dump_every = 0;
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
@@ -102,6 +109,8 @@ struct PaperResult {
   /// PaperOptions::water_loss: every cell's water-loss series (its numerical failures are
   /// reported, and do not count against all_ok: docs/model-choices.md, "Drying by water loss")
   std::vector<std::pair<std::string, SeriesResult>> water_loss;
+  /// PaperOptions::tissue: every tissue's series (its failures count against all_ok)
+  std::vector<std::pair<std::string, SeriesResult>> tissue;
   double wall_time = 0;
   bool all_ok = true;
 };

@@ -496,7 +496,7 @@ std::string voronoi_summary(const VoronoiTissue& t, const Model& m) {
   for (const CellModel& c : m.cells) nw.push_back(c.n_wall()), nf.push_back(c.n_fluid());
   const Spread r = spread_of(radius), w = spread_of(nw), f = spread_of(nf);
   return fmt::format(
-      "Voronoi cells: lattice spacing {:.4g} um, porosity {:.4f} (the gaps alone {:.4f}), rounding softness {:.3g} "
+      "Voronoi cells: lattice spacing {:.4g} um, porosity {:.4f} (the gaps alone {:.4f}), rounding softness {:.4g} "
       "um; volume-equivalent radius {:.4g} um (sd {:.3g}, {:.4g} to {:.4g}); {:.0f} to {:.0f} wall and {:.0f} to {:.0f} "
       "fluid particles a cell; mesh edges {:.2f} to {:.2f} of the mean, smallest angle {:.1f} deg, {} negative "
       "cotangent weights",
