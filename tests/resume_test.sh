@@ -43,4 +43,26 @@ rc=$?
 set -e
 test "$rc" -eq 2 || { echo "expected exit 2 for another configuration, got $rc"; exit 1; }
 grep -q "fluid.viscosity_pa_s" "$work/third.log"
+# a tissue whose middle lamella forms at the fresh steady state (tissue.lamella_formed =
+# fresh_state): killed in its dried state, it forms the same bonds again from the fresh state's
+# checkpoint and resumes to the same tissue.csv and final particles
+targs=(tissue apple --cells 2,1,1 --geometry voronoi --resolution coarse --states 1,0.7 --checkpoint-every 500
+       --set tissue.lamella_formed=fresh_state --threads 1)
+"$celldry" "${targs[@]}" --out "$work/tissue-whole" > "$work/tissue-whole.log" 2>&1
+"$celldry" "${targs[@]}" --out "$work/tissue-killed" > "$work/tissue-first.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 1200); do
+  [ -f "$work/tissue-killed/state_0.7/checkpoint.ckpt" ] && break
+  sleep 0.1
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+test -f "$work/tissue-killed/state_0.7/checkpoint.ckpt" || { echo "no tissue checkpoint was written before the kill"; exit 1; }
+test ! -f "$work/tissue-killed/tissue.csv" || { echo "the tissue series finished before it was killed"; exit 1; }
+"$celldry" "${targs[@]}" --out "$work/tissue-killed" > "$work/tissue-second.log" 2>&1
+grep -q "middle-lamella bonds formed at the steady state" "$work/tissue-second.log" ||
+  { echo "the resumed tissue did not form its bonds"; cat "$work/tissue-second.log"; exit 1; }
+grep -q "state X/X0=0.7: resuming from step" "$work/tissue-second.log" || { echo "the tissue's dried state did not resume"; exit 1; }
+diff <(strip "$work/tissue-whole/tissue.csv") <(strip "$work/tissue-killed/tissue.csv")
+cmp "$work/tissue-whole/state_0.7/final.xyz" "$work/tissue-killed/state_0.7/final.xyz"
 echo "resume test passed"

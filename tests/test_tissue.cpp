@@ -17,6 +17,7 @@
 #include "run/health.hpp"
 #include "run/integrator.hpp"
 #include "run/setup.hpp"
+#include "run/simulation.hpp"
 #include "run/tissue.hpp"
 #include "test_util.hpp"
 
@@ -147,6 +148,45 @@ TEST(Tissue, MiddleLamellaBondsJoinFacingParticlesOfDifferentCellsOnceEach) {
   build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1", "tissue.adhesion=false"}, m3, s3);
   EXPECT_TRUE(m3.tissue.lamella.empty());
   EXPECT_TRUE(m3.tissue.contact);
+}
+
+TEST(Tissue, ALamellaFormedAtTheFreshStateJoinsTheCellsWhereTheyArePullingNothing) {
+  // tissue.lamella_formed = fresh_state: contact alone at set-up; the bonds form where the cells
+  // are at the fresh steady state (here: cell 1 moved as the turgor might have moved it)
+  const std::vector<std::string> sets = {"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1",
+                                         "tissue.lamella_formed=fresh_state"};
+  Model m;
+  State s;
+  build(sets, m, s);
+  EXPECT_TRUE(m.tissue.contact);
+  EXPECT_TRUE(m.tissue.lamella.empty());
+  EXPECT_TRUE(s.lamella_broken_at.empty());
+  move_cell(m, s, 1, Vec3{1.5e-6, 0.4e-6, -0.2e-6});
+  Simulation sim(m, s);
+  const int formed = sim.form_fresh_lamella();
+  const TissueModel& T = sim.model().tissue;
+  ASSERT_GT(formed, 5);
+  ASSERT_EQ(T.lamella.size(), static_cast<std::size_t>(formed));
+  EXPECT_EQ(sim.state().lamella_broken_at, std::vector<std::int64_t>(T.lamella.size(), -1));
+  // the bonds the set-up would form at these positions, each at rest at its present length
+  Model mu;
+  State su;
+  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, mu, su);
+  move_cell(mu, su, 1, Vec3{1.5e-6, 0.4e-6, -0.2e-6});
+  form_lamella(mu, su, true);
+  EXPECT_EQ(T.lamella, mu.tissue.lamella);
+  EXPECT_EQ(T.lamella_l0, mu.tissue.lamella_l0);
+  ForceSwitches lamella_only = tissue_only();
+  lamella_only.contact = false;
+  Workspace w;
+  compute_forces(sim.model(), sim.state(), w, lamella_only);
+  EXPECT_EQ(largest(w.fw), 0.0);
+  // the forces the run goes on with are those it had (the bonds pull nothing yet)
+  Simulation before(m, s);
+  EXPECT_TRUE(celldry::testing::same_bits(sim.workspace().fw, before.workspace().fw));
+  // the default forms them at set-up, and has nothing to form at the fresh state
+  Simulation set_up(mu, su);
+  EXPECT_EQ(set_up.form_fresh_lamella(), -1);
 }
 
 TEST(Tissue, AOneCellTissueIsTheSingleCellBitForBit) {

@@ -88,6 +88,9 @@ enum class TissueGeometry { spheres, voronoi };
 CELLDRY_OPTION_NAMES(TissueGeometry, "spheres", "voronoi");
 
 /// The lattice of a tissue's cell centres.
+enum class LamellaFormed { set_up, fresh_state };
+CELLDRY_OPTION_NAMES(LamellaFormed, "set_up", "fresh_state");
+
 enum class TissueLattice { cubic, hexagonal };
 CELLDRY_OPTION_NAMES(TissueLattice, "cubic", "hexagonal");
 /// How water leaves a cell between the compression test's plates.

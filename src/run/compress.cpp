@@ -616,6 +616,8 @@ CompressionResult run_compression(const Model& model, const State& initial, cons
   sim.set_moisture(1.0);
   r.fresh = run_state(sim, "fresh state", out.log, out.progress);
   if (!r.fresh.ok()) return finish();
+  const int formed = sim.form_fresh_lamella();
+  if (formed >= 0 && out.log) out.log(fmt::format("fresh state: {} middle-lamella bonds formed at the steady state", formed));
   if (x < 1.0) {
     sim.record_fresh_reference();
     sim.set_moisture(x);

@@ -1,5 +1,7 @@
 #include "run/integrator.hpp"
 
+#include "run/tissue.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -8,6 +10,7 @@
 #include "physics/contraction.hpp"
 #include "physics/pressure.hpp"
 #include "run/health.hpp"
+#include "run/tissue.hpp"
 
 namespace celldry {
 
@@ -81,6 +84,12 @@ void Integrator::update_drying() {
     pl.lower = law::ramped(pl.lower_from, pl.lower_to, s_.time, s_.ramp_time);
     pl.upper = law::ramped(pl.upper_from, pl.upper_to, s_.time, s_.ramp_time);
   }
+}
+
+void Integrator::form_lamella() {
+  celldry::form_lamella(m_, s_, true);
+  w_.tissue_rows_at_build = -1;  // the rows the tissue's forces reach include the bonded particles
+  refresh_forces();
 }
 
 void Integrator::refresh_forces() {

@@ -50,6 +50,10 @@ class Integrator {
   /// instability) has a large half-step speed while the full-step speed stays small.
   double wall_half_step_rms() const { return wall_half_step_rms_; }
 
+  /// Forms the middle-lamella bonds at the present positions (form_lamella, run/tissue.hpp): the
+  /// model's one change between states, at the fresh steady state under tissue.lamella_formed =
+  /// fresh_state. The bonds are at rest, so the forces stay as they were.
+  void form_lamella();
   const Model& model() const { return m_; }
   const State& state() const { return s_; }
   State& mutable_state() { return s_; }

@@ -75,6 +75,7 @@ ProcedureResult run_procedure(const Model& model, const State& initial, double x
   pr.fresh = run_state(sim, "fresh state", log, progress);
   if (x < 1.0 && pr.fresh.ok()) {
     sim.record_fresh_reference();
+    sim.form_fresh_lamella();
     pr.dried = run_dried_state(sim, x, log, progress);
   }
   return pr;

@@ -95,7 +95,11 @@ SeriesResult run_series(const Model& model, const State& initial, const std::vec
   r.fresh = run_checkpointed(base, 1.0, "fresh state", log, progress, ck);
   base.set_observer(0, {});
   if (hooks.after_state) hooks.after_state(base, r.fresh);
-  if (r.fresh.ok()) base.record_fresh_reference();
+  if (r.fresh.ok()) {
+    base.record_fresh_reference();
+    const int formed = base.form_fresh_lamella();
+    if (formed >= 0 && log) log(fmt::format("fresh state: {} middle-lamella bonds formed at the steady state", formed));
+  }
   r.states.resize(xs.size());
   std::vector<std::size_t> dried;  // the entries of xs that run from the fresh steady state
   for (std::size_t k = 0; k < xs.size(); ++k) {

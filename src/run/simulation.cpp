@@ -38,6 +38,13 @@ void Simulation::record_fresh_reference() {
   }
 }
 
+int Simulation::form_fresh_lamella() {
+  const Model& m = model();
+  if (!m.tissue.contact || !m.p.adhesion || m.p.lamella_formed != LamellaFormed::fresh_state) return -1;
+  integrator_.form_lamella();
+  return static_cast<int>(model().tissue.lamella.size());
+}
+
 void Simulation::set_moisture(double X) {
   check_moisture(X, "X/X0");
   State& s = mutable_state();

@@ -67,6 +67,10 @@ class Simulation {
   void set_moisture(double x_over_x0);
   /// Records the current bond lengths as L0' (the fully turgid reference).
   void record_fresh_reference();
+  /// Under tissue.lamella_formed = fresh_state (with tissue.adhesion, in a tissue): forms the
+  /// middle-lamella bonds at the present positions, the fresh steady state (Integrator::form_lamella);
+  /// returns how many. Otherwise does nothing and returns -1.
+  int form_fresh_lamella();
   /// The compression test's plates (State::plates): moves them to target.lower and
   /// target.upper, from where they are over the relaxation ramp (relaxation.ramp_time_s, or
   /// procedure.ramp_time_s), or puts them there at once if they were not active. Every cell's

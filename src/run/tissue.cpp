@@ -241,7 +241,23 @@ void add_tissue_forces(Model& m, State& s) {
     for (int k = m.cells[c].sites.begin; k < m.cells[c].sites.end; ++k) T.site_cell[k] = c;
   T.lamella_thickness = m.p.lamella_thickness;
   T.lamella_breaking_strain = m.p.lamella_breaking_strain;
-  if (m.p.adhesion) {
+  form_lamella(m, s, m.p.adhesion && m.p.lamella_formed == LamellaFormed::set_up);
+  // wall particle -> the midpoint sites of its bonds
+  T.vertex_midpoint_offset.assign(static_cast<std::size_t>(s.n_wall()) + 1, 0);
+  if (m.virtual_sites) {
+    for (const auto& b : m.top.bonds) ++T.vertex_midpoint_offset[b[0] + 1], ++T.vertex_midpoint_offset[b[1] + 1];
+    for (int i = 0; i < s.n_wall(); ++i) T.vertex_midpoint_offset[i + 1] += T.vertex_midpoint_offset[i];
+    T.vertex_midpoint.resize(static_cast<std::size_t>(T.vertex_midpoint_offset.back()));
+    std::vector<int> next(T.vertex_midpoint_offset.begin(), T.vertex_midpoint_offset.end() - 1);
+    for (int k = 0; k < static_cast<int>(m.top.bonds.size()); ++k)
+      for (int end : m.top.bonds[k]) T.vertex_midpoint[next[end]++] = midpoint_site(m, k);
+  }
+}
+
+void form_lamella(Model& m, State& s, bool bonds) {
+  TissueModel& T = m.tissue;
+  T.lamella.clear(), T.lamella_l0.clear(), T.lamella_k.clear();
+  if (bonds && T.contact) {
     // every pair of wall particles of different cells within the capture distance, nearest first
     // (ties by index), then each taken if neither particle is bonded yet
     const double capture = m.p.lamella_capture;
@@ -276,16 +292,6 @@ void add_tissue_forces(Model& m, State& s) {
   for (int b = 0; b < static_cast<int>(T.lamella.size()); ++b)
     for (int end : T.lamella[b]) T.vertex_lamella[fill[end]++] = b;
   s.lamella_broken_at.assign(T.lamella.size(), -1);
-  // wall particle -> the midpoint sites of its bonds
-  T.vertex_midpoint_offset.assign(static_cast<std::size_t>(s.n_wall()) + 1, 0);
-  if (m.virtual_sites) {
-    for (const auto& b : m.top.bonds) ++T.vertex_midpoint_offset[b[0] + 1], ++T.vertex_midpoint_offset[b[1] + 1];
-    for (int i = 0; i < s.n_wall(); ++i) T.vertex_midpoint_offset[i + 1] += T.vertex_midpoint_offset[i];
-    T.vertex_midpoint.resize(static_cast<std::size_t>(T.vertex_midpoint_offset.back()));
-    std::vector<int> next(T.vertex_midpoint_offset.begin(), T.vertex_midpoint_offset.end() - 1);
-    for (int k = 0; k < static_cast<int>(m.top.bonds.size()); ++k)
-      for (int end : m.top.bonds[k]) T.vertex_midpoint[next[end]++] = midpoint_site(m, k);
-  }
 }
 
 void initialise_tissue(const Params& p, Resolution res, Model& m, State& s, VoronoiTissue* voronoi) {

@@ -52,11 +52,20 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res);
 double contact_distance(const Params& p, Resolution res);
 
 /// Adds the forces between the cells of a built system (Model::tissue): the contact between
-/// the sites of every pair of cells and, with tissue.adhesion, the middle-lamella bonds: each
+/// the sites of every pair of cells and, with tissue.adhesion and tissue.lamella_formed = set_up,
+/// the middle-lamella bonds (form_lamella): each
 /// wall particle bonded to at most one wall particle of another cell, the pairs nearer than
 /// tissue.lamella_capture_over_contact contact distances taken nearest first. A system of one
 /// cell gets none (it is the single cell, bit for bit).
 void add_tissue_forces(Model& m, State& s);
+
+/// (Re)forms the middle-lamella bonds of a built tissue at the present positions (with `bonds`;
+/// without, none): each wall particle bonded to at most one wall particle of another cell, the
+/// pairs nearer than tissue.lamella_capture_over_contact contact distances taken nearest first, at
+/// rest at their present lengths; every bond intact (State::lamella_broken_at). Called by
+/// add_tissue_forces under tissue.lamella_formed = set_up, and by Simulation::form_fresh_lamella
+/// at the fresh steady state under fresh_state.
+void form_lamella(Model& m, State& s, bool bonds);
 
 /// tissue_cells, initialise and add_tissue_forces; a Voronoi tissue's set-up goes to `voronoi`
 /// where it is given.
