@@ -356,9 +356,10 @@ def series(cell, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolution="paper", set=No
 
 def tissue(cell, cells=(2, 2, 2), states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolution="paper", set=None, out=None,
            jobs=1, threads=None, progress=None, log=None, dump_every=0, checkpoint_every=50000, resume=True,
-           memory_check=True):
+           memory_check=True, geometry=None):
     """A block of `cells` = (NX, NY, NZ) cells bonded by the middle lamella, dried through `states`
-    together, as `celldry tissue` (the `tissue.*` keys of `schema()` in `set`). Returns the loaded
+    together, as `celldry tissue` (the `tissue.*` keys of `schema()` in `set`; `geometry` 'spheres'
+    or 'voronoi' is tissue.geometry, as `--geometry`). Returns the loaded
     Result: `.tables["tissue"]` (one row per state: volumes, porosity, the spread of the cells'
     D/D0, broken bonds, the tissue's consistency error), `.tables["cells"]` (one row per cell and
     state) and tissue.json as the summary."""
@@ -367,6 +368,8 @@ def tissue(cell, cells=(2, 2, 2), states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolutio
         raise InputError(f"cells = {cells!r} is not allowed; allowed: three whole numbers (NX, NY, NZ)")
     name, sets = _source(cell, set)
     sets = sets + [f"tissue.cells_{a}={int(n)}" for a, n in zip("xyz", cells)]
+    if geometry is not None:
+        sets.append(f"tissue.geometry={geometry}")
     out = _out(out, "tissue")
     _celldry.tissue(name, sets, [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
                     progress, log, int(dump_every), int(checkpoint_every), bool(resume), bool(memory_check))
@@ -375,14 +378,15 @@ def tissue(cell, cells=(2, 2, 2), states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolutio
 
 def compress(cell, moisture=1.0, strain=0.3, steps=6, drainage=None, unload=False, cells=None, speed_m_per_s=0.0,
              hold_s=0.0, resolution="paper", set=None, out=None, threads=None, progress=None, log=None,
-             memory_check=True):
+             memory_check=True, geometry=None):
     """The compression test of `celldry compress`: the cell (or, with `cells` = (NX, NY, NZ), a tissue
     block) at X/X0 = `moisture` pressed between two frictionless plates in `steps` displacement steps
     to the nominal `strain`, each run to its steady state, `drainage` 'undrained' (the default),
     'drained' or 'timed', with `unload` back again (the `compression.*` keys of `schema()` in `set`).
     A closing speed `speed_m_per_s` or a hold `hold_s` gives the test a time in which water leaves
     through the wall (compression.permeability_m_per_pa_s), and selects 'timed' drainage unless
-    `drainage` is given. Returns the loaded Result: `.tables["compression"]` (one row per step: time,
+    `drainage` is given; `geometry` ('spheres' or 'voronoi', with `cells`) is tissue.geometry.
+    Returns the loaded Result: `.tables["compression"]` (one row per step: time,
     plate forces, contact areas, pressure, F = P A, the water held, the largest wall stretch) and
     compression.json as the summary."""
     name, sets = _source(cell, set)
@@ -397,6 +401,10 @@ def compress(cell, moisture=1.0, strain=0.3, steps=6, drainage=None, unload=Fals
                 or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) for n in cells)):
             raise InputError(f"cells = {cells!r} is not allowed; allowed: three whole numbers (NX, NY, NZ)")
         sets = sets + [f"tissue.cells_{a}={int(n)}" for a, n in zip("xyz", cells)]
+        if geometry is not None:
+            sets.append(f"tissue.geometry={geometry}")
+    elif geometry is not None:
+        raise InputError(f"geometry = {geometry!r} needs cells (a tissue block); allowed: cells=(NX, NY, NZ) with it")
     out = _out(out, "compress")
     _celldry.compress(name, sets, float(moisture), _resolution(resolution), out, tissue, threads, progress, log,
                       bool(memory_check))

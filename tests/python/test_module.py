@@ -193,6 +193,12 @@ def test_a_tissue_from_python(tmp_path):
         celldry.tissue("apple", cells=(2, 2), out=tmp_path / "bad")
     with pytest.raises(celldry.InputError, match="tissue.lattice"):
         celldry.tissue("apple", set={"tissue.lattice": "square"}, out=tmp_path / "bad")
+    with pytest.raises(celldry.InputError, match="tissue.geometry"):
+        celldry.tissue("apple", geometry="cubes", out=tmp_path / "bad")
+    with pytest.raises(celldry.InputError, match="tissue.lattice = hexagonal is not allowed with tissue.geometry = voronoi"):
+        celldry.tissue("apple", geometry="voronoi", set={"tissue.lattice": "hexagonal"}, out=tmp_path / "bad")
+    with pytest.raises(celldry.InputError, match="needs cells"):
+        celldry.compress("apple", geometry="voronoi", out=tmp_path / "bad")
 
 
 def test_a_compression_from_python(tmp_path):
