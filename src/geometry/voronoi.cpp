@@ -177,9 +177,14 @@ int flip_to_delaunay(const std::vector<Vec3>& x, std::vector<std::array<int, 3>>
           if (v != a && v != b) d = v;
         if (angle_at(x[c], x[a], x[b]) + angle_at(x[d], x[a], x[b]) <= std::numbers::pi * (1 + 1e-12)) continue;
         if (owner.count({c, d}) || owner.count({d, c})) continue;  // c-d is already an edge
-        // (a,b,c) and (b,a,d) -> (c,a,d) and (d,b,c): the quad's boundary b c a d keeps its orientation
+        // (a,b,c) and (b,a,d) -> (c,a,d) and (d,b,c): the quad's boundary b c a d keeps its
+        // orientation; the edge map follows, so that a later flip of this sweep sees the new edge
+        for (int k : {t, u})
+          for (int e2 = 0; e2 < 3; ++e2) owner.erase({triangles[k][e2], triangles[k][(e2 + 1) % 3]});
         triangles[t] = {c, a, d};
         triangles[u] = {d, b, c};
+        for (int k : {t, u})
+          for (int e2 = 0; e2 < 3; ++e2) owner[{triangles[k][e2], triangles[k][(e2 + 1) % 3]}] = k;
         touched[t] = touched[u] = 1;
         ++this_sweep;
       }
