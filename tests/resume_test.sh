@@ -6,21 +6,31 @@ set -euo pipefail
 celldry="$1"
 work="$2"
 rm -rf "$work" && mkdir -p "$work"
+
+# kill_when FILE LOG RESULT ARGS...: runs celldry ARGS (output to LOG) in the background, kills it
+# (SIGKILL) as soon as the checkpoint FILE appears, and checks that it was killed in the middle:
+# FILE written, RESULT (the finished run's table) not
+kill_when() {
+  local file="$1" log="$2" result="$3"
+  shift 3
+  "$celldry" "$@" > "$log" 2>&1 &
+  local pid=$!
+  for _ in $(seq 1 1200); do
+    [ -f "$file" ] && break
+    sleep 0.1
+  done
+  kill -9 "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+  test -f "$file" || { echo "no checkpoint $file was written before the kill"; exit 1; }
+  test ! -f "$result" || { echo "the run finished ($result) before it was killed"; exit 1; }
+}
+
 # the dynamic method: its states are long enough to be killed in the middle (the relaxation
 # method restarts bit for bit too: test_restart)
 args=(series apple --resolution coarse --states 1,0.5 --checkpoint-every 2000 --set steady.method=dynamic)
 "$celldry" "${args[@]}" --out "$work/whole" > "$work/whole.log" 2>&1
 
-"$celldry" "${args[@]}" --out "$work/killed" > "$work/first.log" 2>&1 &
-pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$work/killed/state_0.5/checkpoint.ckpt" ] && break
-  sleep 0.1
-done
-kill -9 "$pid" 2>/dev/null || true
-wait "$pid" 2>/dev/null || true
-test -f "$work/killed/state_0.5/checkpoint.ckpt" || { echo "no checkpoint was written before the kill"; exit 1; }
-test ! -f "$work/killed/series.csv" || { echo "the series finished before it was killed"; exit 1; }
+kill_when "$work/killed/state_0.5/checkpoint.ckpt" "$work/first.log" "$work/killed/series.csv" "${args[@]}" --out "$work/killed"
 
 "$celldry" "${args[@]}" --out "$work/killed" > "$work/second.log" 2>&1
 grep -q "fresh state: finished earlier" "$work/second.log" || { echo "the finished fresh state was run again"; cat "$work/second.log"; exit 1; }
@@ -49,16 +59,8 @@ grep -q "fluid.viscosity_pa_s" "$work/third.log"
 targs=(tissue apple --cells 2,1,1 --geometry voronoi --resolution coarse --states 1,0.7 --checkpoint-every 500
        --set tissue.lamella_formed=fresh_state --threads 1)
 "$celldry" "${targs[@]}" --out "$work/tissue-whole" > "$work/tissue-whole.log" 2>&1
-"$celldry" "${targs[@]}" --out "$work/tissue-killed" > "$work/tissue-first.log" 2>&1 &
-pid=$!
-for _ in $(seq 1 1200); do
-  [ -f "$work/tissue-killed/state_0.7/checkpoint.ckpt" ] && break
-  sleep 0.1
-done
-kill -9 "$pid" 2>/dev/null || true
-wait "$pid" 2>/dev/null || true
-test -f "$work/tissue-killed/state_0.7/checkpoint.ckpt" || { echo "no tissue checkpoint was written before the kill"; exit 1; }
-test ! -f "$work/tissue-killed/tissue.csv" || { echo "the tissue series finished before it was killed"; exit 1; }
+kill_when "$work/tissue-killed/state_0.7/checkpoint.ckpt" "$work/tissue-first.log" "$work/tissue-killed/tissue.csv" \
+  "${targs[@]}" --out "$work/tissue-killed"
 "$celldry" "${targs[@]}" --out "$work/tissue-killed" > "$work/tissue-second.log" 2>&1
 grep -q "middle-lamella bonds formed at the steady state" "$work/tissue-second.log" ||
   { echo "the resumed tissue did not form its bonds"; cat "$work/tissue-second.log"; exit 1; }
