@@ -215,6 +215,14 @@ std::vector<Vec3> lattice_points(double s, double rmax, LatticeKind kind) {
   return out;
 }
 
+void sort_slab_order(std::vector<Vec3>& points) {
+  std::sort(points.begin(), points.end(), [](const Vec3& p, const Vec3& q) {
+    if (p.z != q.z) return p.z < q.z;
+    if (p.y != q.y) return p.y < q.y;
+    return p.x < q.x;
+  });
+}
+
 FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind) {
   auto count = [&](double s) {
     double rmax = radius - gap_over_spacing * s;
@@ -241,13 +249,7 @@ FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, Lattic
     return p.z < q.z;
   });
   pts.resize(static_cast<std::size_t>(n));
-  // stored in slab order (z, then y, then x): neighbours get nearby indices, so a thread's block
-  // of particles is a block of space (cache locality, and few pairs shared between threads)
-  std::sort(pts.begin(), pts.end(), [](const Vec3& p, const Vec3& q) {
-    if (p.z != q.z) return p.z < q.z;
-    if (p.y != q.y) return p.y < q.y;
-    return p.x < q.x;
-  });
+  sort_slab_order(pts);
   FluidLattice fl;
   fl.points = std::move(pts);
   fl.spacing = s;

@@ -34,6 +34,11 @@ struct FluidLattice {
 /// per point) about the origin, within distance rmax of it, in no particular order.
 std::vector<Vec3> lattice_points(double s, double rmax, LatticeKind kind);
 
+/// Sorts points into slab order (z, then y, then x), the order every fluid is stored in:
+/// neighbours get nearby indices, so a thread's block of particles is a block of space (cache
+/// locality, and few pairs shared between threads).
+void sort_slab_order(std::vector<Vec3>& points);
+
 /// Exactly n lattice points (LatticeKind) closest to the origin, all inside radius
 /// R - gap_over_spacing * s, with the largest spacing s for which that is possible.
 FluidLattice fluid_lattice(int n, double radius, double gap_over_spacing, LatticeKind kind);

@@ -157,11 +157,11 @@ double angle_at(const Vec3& apex, const Vec3& a, const Vec3& b) {
 
 int flip_to_delaunay(const std::vector<Vec3>& x, std::vector<std::array<int, 3>>& triangles, int max_sweeps) {
   int flips = 0;
+  // directed edge (a, b) -> triangle in which it runs a -> b, kept up to date by every flip
+  std::map<std::pair<int, int>, int> owner;
+  for (int t = 0; t < static_cast<int>(triangles.size()); ++t)
+    for (int e = 0; e < 3; ++e) owner[{triangles[t][e], triangles[t][(e + 1) % 3]}] = t;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
-    // directed edge (a, b) -> triangle in which it runs a -> b
-    std::map<std::pair<int, int>, int> owner;
-    for (int t = 0; t < static_cast<int>(triangles.size()); ++t)
-      for (int e = 0; e < 3; ++e) owner[{triangles[t][e], triangles[t][(e + 1) % 3]}] = t;
     std::vector<char> touched(triangles.size(), 0);
     int this_sweep = 0;
     for (int t = 0; t < static_cast<int>(triangles.size()); ++t) {
@@ -178,7 +178,7 @@ int flip_to_delaunay(const std::vector<Vec3>& x, std::vector<std::array<int, 3>>
         if (angle_at(x[c], x[a], x[b]) + angle_at(x[d], x[a], x[b]) <= std::numbers::pi * (1 + 1e-12)) continue;
         if (owner.count({c, d}) || owner.count({d, c})) continue;  // c-d is already an edge
         // (a,b,c) and (b,a,d) -> (c,a,d) and (d,b,c): the quad's boundary b c a d keeps its
-        // orientation; the edge map follows, so that a later flip of this sweep sees the new edge
+        // orientation; the edge map follows, so that every later flip sees the new edge
         for (int k : {t, u})
           for (int e2 = 0; e2 < 3; ++e2) owner.erase({triangles[k][e2], triangles[k][(e2 + 1) % 3]});
         triangles[t] = {c, a, d};

@@ -278,9 +278,7 @@ std::string tissue_section(const PaperResult& res, const PaperOptions& opt) {
       "single cell D/D0 | single cell V/V0 | bonds broken | tissue MCE [%] | steps | wall time [s] |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       to_string(opt.alternatives_resolution), opt.tissue_blocks[0], opt.tissue_blocks[1], opt.tissue_blocks[2],
-      p0.tissue_geometry == TissueGeometry::voronoi
-          ? fmt::format("Voronoi cells, porosity {:g} at set-up", p0.tissue_porosity)
-          : fmt::format("spheres on a {} lattice", option_name(p0.tissue_lattice)),
+      geometry_description(p0),
       to_string(opt.resolution));
   for (const auto& [cell, r] : res.tissue) {
     const SeriesResult* single = nullptr;
@@ -296,18 +294,11 @@ std::string tissue_section(const PaperResult& res, const PaperOptions& opt) {
         continue;
       }
       const TissueMeasurements &t = st.metrics.tissue, &t0 = r.fresh.metrics.tissue;
-      double sum = 0, sum2 = 0, lo = 1e300, hi = -1e300;
-      const std::size_t n = std::min(st.metrics.cells.size(), r.fresh.metrics.cells.size());
-      for (std::size_t c = 0; c < n; ++c) {
-        const double d = st.metrics.cells[c].projected.mean.diameter / r.fresh.metrics.cells[c].projected.mean.diameter;
-        sum += d, sum2 += d * d, lo = std::min(lo, d), hi = std::max(hi, d);
-      }
-      const double mean = sum / static_cast<double>(n);
-      const double sd = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+      const Spread d = cell_diameter_spread(r.fresh, st);
       out += fmt::format("| {} | {:g} | {} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f} | {:.4f}-{:.4f} | {} | {} | {}/{} | "
                          "{:+.3f} | {} | {:.1f} |\n",
                          cell, st.x_over_x0, st.outcome.stop_reason, t.cells_volume / t0.cells_volume,
-                         t.envelope_volume / t0.envelope_volume, t.porosity(), mean, sd, lo, hi, single_d, single_v,
+                         t.envelope_volume / t0.envelope_volume, t.porosity(), d.mean, d.sd, d.min, d.max, single_d, single_v,
                          t.lamella_broken, t.lamella_bonds, 100 * t.consistency.error, st.outcome.steps,
                          st.outcome.wall_time);
     }

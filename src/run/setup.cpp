@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "geometry/initial.hpp"
+#include "geometry/voronoi.hpp"
 #include "physics/stability.hpp"
 #include "physics/stiff_bond.hpp"
 #include "physics/fluid_packing.hpp"
@@ -77,9 +78,9 @@ BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>&
     Vec3 centroid{};
     for (const Vec3& v : s.xw) centroid += v;
     centroid = centroid / static_cast<double>(s.xw.size());
-    double distance = 0, area = 0;
+    double distance = 0;
     for (const Vec3& v : s.xw) distance += norm(v - centroid);
-    for (const auto& t : shape->triangles) area += 0.5 * norm(cross(s.xw[t[1]] - s.xw[t[0]], s.xw[t[2]] - s.xw[t[0]]));
+    const double area = mesh_volume_area(s.xw, shape->triangles)[1];
     c.R0 = distance / static_cast<double>(s.xw.size());
     c.site_area = area / static_cast<double>(s.xw.size());
   } else {

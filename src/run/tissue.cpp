@@ -136,7 +136,7 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
   // the porosity grows with the softness: bracket, then bisect
   const auto softness_for = [&](double target) {
     double lo = 0, hi = 0.01 * a;
-    if (measure(0.0, nullptr) >= target) return 0.0;
+    if (t.gap_porosity >= target) return 0.0;
     for (;;) {
       const double phi = measure(hi, nullptr);
       if (phi < 0 || hi > a)
@@ -156,12 +156,13 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
   const double sphere_area = 4.0 * std::numbers::pi * p.radius * p.radius;
   const double fluid_spacing = fluid_lattice(counts.n_fluid, p.radius, p.gap_over_spacing, p.fluid_lattice).spacing;
   const double gap = p.gap_over_spacing * fluid_spacing;
+  // returns the probe's porosity at l, for the correction below
   const auto build = [&](double l) {
     t.softness = l;
     t.cells.clear(), t.volume.clear();
     t.worst = MeshQuality{1e300, 0, 180, 0};
     std::vector<double> areas;
-    measure(l, &areas);
+    const double probe = measure(l, &areas);
     double volume = 0;
     for (std::size_t c = 0; c < planes.size(); ++c) {
       const RoundedPolytope shape{planes[c], l};
@@ -175,12 +176,7 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
       for (const Vec3& v : mesh.x) reach = std::max(reach, norm(v));
       for (const Vec3& q : lattice_points(fluid_spacing, reach, p.fluid_lattice))
         if (shape.level(mesh.centre + q) <= -gap) cs->fluid.push_back(q);
-      // slab order (z, then y, then x), as the single cell's lattice (geometry/initial.cpp)
-      std::sort(cs->fluid.begin(), cs->fluid.end(), [](const Vec3& u, const Vec3& v) {
-        if (u.z != v.z) return u.z < v.z;
-        if (u.y != v.y) return u.y < v.y;
-        return u.x < v.x;
-      });
+      sort_slab_order(cs->fluid);
       const MeshQuality q = mesh_quality(mesh.x, mesh.triangles);
       t.worst.shortest = std::min(t.worst.shortest, q.shortest);
       t.worst.longest = std::max(t.worst.longest, q.longest);
@@ -191,12 +187,12 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
       t.cells.push_back(CellSpec{varied_cell(p, static_cast<int>(c)), seeds[c] + mesh.centre, {}, std::move(cs)});
     }
     t.porosity = 1.0 - volume / box;
+    return probe;
   };
   // the probe's coarse cast and the final meshes differ in volume by their discretisation: one
   // correction by the difference found at the first softness
-  const double l1 = softness_for(p.tissue_porosity);
-  build(l1);
-  if (std::abs(t.porosity - p.tissue_porosity) > 1e-3) build(softness_for(p.tissue_porosity - (t.porosity - measure(l1, nullptr))));
+  const double probe = build(softness_for(p.tissue_porosity));
+  if (std::abs(t.porosity - p.tissue_porosity) > 1e-3) build(softness_for(p.tissue_porosity - (t.porosity - probe)));
   return t;
 }
 
@@ -315,24 +311,6 @@ std::vector<double> cell_diameter_ratios(const StateResult& fresh, const StateRe
   return d;
 }
 
-struct Spread {
-  double mean = NAN, sd = NAN, min = NAN, max = NAN;
-};
-Spread spread_of(const std::vector<double>& v) {
-  Spread s;
-  if (v.empty()) return s;
-  double sum = 0;
-  for (double x : v) sum += x;
-  const double n = static_cast<double>(v.size());
-  s.mean = sum / n;
-  double ss = 0;
-  for (double x : v) ss += (x - s.mean) * (x - s.mean);
-  s.sd = v.size() > 1 ? std::sqrt(ss / (n - 1.0)) : 0.0;
-  s.min = *std::min_element(v.begin(), v.end());
-  s.max = *std::max_element(v.begin(), v.end());
-  return s;
-}
-
 double mean_pressure(const StateResult& st) {
   double sum = 0;
   for (const auto& c : st.metrics.cells) sum += c.fluid.mean_pressure;
@@ -348,6 +326,31 @@ int leaked(const StateResult& st) {
 
 }  // namespace
 
+Spread spread_of(const std::vector<double>& v) {
+  Spread s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  const double n = static_cast<double>(v.size());
+  s.mean = sum / n;
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / (n - 1.0)) : 0.0;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  return s;
+}
+
+Spread cell_diameter_spread(const StateResult& fresh, const StateResult& st) {
+  return spread_of(cell_diameter_ratios(fresh, st));
+}
+
+std::string geometry_description(const Params& p) {
+  return p.tissue_geometry == TissueGeometry::voronoi
+             ? fmt::format("Voronoi cells of porosity {:g} at set-up", p.tissue_porosity)
+             : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice));
+}
+
 std::string tissue_csv(const SeriesResult& r, const Params& p) {
   std::string out = fmt::format(
       "# celldry {} tissue moisture series, cell {}, {}x{}x{} cells ({}); ratios normalised by the "
@@ -355,10 +358,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
       "convex hull of every wall particle, porosity = 1 - cells volume / envelope volume; cell_diameter_ratio_* the "
       "spread over the cells of each cell's projected D/D0; the net force on a cell is the sum of the forces from "
       "other cells on it, over the load P_T0 pi R0^2 = {:.4g} N\n",
-      version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
-      p.tissue_geometry == TissueGeometry::voronoi
-          ? fmt::format("Voronoi cells of porosity {:g} at set-up", p.tissue_porosity)
-          : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice)),
+      version_string(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z, geometry_description(p),
       net_force_load(p));
   out += provenance_comment(p);
   out += "x_over_x0,steady,stop_reason,cells_volume_ratio,envelope_volume_ratio,porosity,cell_diameter_ratio_mean,"
@@ -372,7 +372,7 @@ std::string tissue_csv(const SeriesResult& r, const Params& p) {
     const bool have = st.ok() && r.fresh.ok();
     auto num = [&](double v, int digits = 6) { return have ? fmt::format("{:.{}f}", v, digits) : std::string("nan"); };
     auto sci = [&](double v) { return have ? fmt::format("{:.4e}", v) : std::string("nan"); };
-    const Spread d = spread_of(cell_diameter_ratios(r.fresh, st));
+    const Spread d = cell_diameter_spread(r.fresh, st);
     out += fmt::format("{:g},{},{},{},{},{},{},{},{},{},", st.x_over_x0, st.ok() ? "true" : "false", st.outcome.stop_reason,
                        num(t.cells_volume / f.cells_volume), num(t.envelope_volume / f.envelope_volume), num(t.porosity()),
                        num(d.mean), num(d.sd), num(d.min), num(d.max));
@@ -518,9 +518,7 @@ TissueResult write_tissue(const Params& p, Resolution res, const std::vector<dou
   if (out.log) {
     out.log(fmt::format("tissue of {} {} cells ({}x{}x{}, {}): {} middle-lamella bonds, contact distance {:.3g} um",
                         model.n_cells(), p.cell_name, p.tissue_cells_x, p.tissue_cells_y, p.tissue_cells_z,
-                        p.tissue_geometry == TissueGeometry::voronoi
-                            ? std::string("Voronoi cells")
-                            : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice)),
+                        geometry_description(p),
                         model.tissue.lamella.size(),
                         model.tissue.contact_distance.empty() ? 0.0 : model.tissue.contact_distance.front() * 1e6));
     if (p.tissue_geometry == TissueGeometry::voronoi)

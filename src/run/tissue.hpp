@@ -2,6 +2,7 @@
 // touching their neighbours through the contact forces and bonded to them by the middle lamella
 // (docs/model.md 14), dried through the moisture states like the single cell.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -85,6 +86,19 @@ struct TissueResult {
 /// parameters, version and seed) and DIR/state_<X>/final.{xyz,data,vtp,pvd} with the cell of
 /// every particle. `out` as for a series (run/paper.hpp; its hooks run before the tissue's own).
 TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& states, const SeriesOutput& out);
+
+/// The block's geometry in words, as every file and report names it: "spheres on a cubic
+/// lattice" or "Voronoi cells of porosity 0.2 at set-up".
+std::string geometry_description(const Params& p);
+
+/// The spread of a value over the cells: mean, sample standard deviation (0 for one cell), least
+/// and greatest; all NaN for none.
+struct Spread {
+  double mean = NAN, sd = NAN, min = NAN, max = NAN;
+};
+Spread spread_of(const std::vector<double>& v);
+/// The spread over the cells of each cell's projected D/D0 at state st against its fresh state.
+Spread cell_diameter_spread(const StateResult& fresh, const StateResult& st);
 
 /// tissue.csv's text; p is the tissue's configuration (its cells' mean values).
 std::string tissue_csv(const SeriesResult& r, const Params& p);
