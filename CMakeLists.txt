@@ -62,6 +62,7 @@ add_library(celldry_lib
   src/core/memory.cpp
   src/state/size.cpp
   src/geometry/initial.cpp
+  src/geometry/inside.cpp
   src/geometry/voronoi.cpp
   src/neighbours/cell_list.cpp
   src/neighbours/nearest_direction.cpp

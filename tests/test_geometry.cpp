@@ -1,11 +1,14 @@
-// Initial geometry (docs/model.md, section 3): closed wall mesh with exactly n_w vertices; fluid lattice.
+// Initial geometry (docs/model.md, section 3): closed wall mesh with exactly n_w vertices; fluid lattice;
+// the winding number of a closed mesh counted along a ray (geometry/inside.hpp) against the solid-angle sum.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <set>
 
 #include "geometry/initial.hpp"
+#include "geometry/inside.hpp"
 
 using namespace celldry;
 
@@ -90,4 +93,95 @@ TEST(Fluid, LatticeHasExactCountInsideTheGap) {
     for (const auto& p : lat.points) unique.insert({p.x, p.y, p.z});
     EXPECT_EQ(unique.size(), 3082u);
   }
+}
+
+namespace {
+
+/// The octahedron |x| + |y| + |z| = 1, outward: its vertex and edge shadows lie on the axes, where
+/// a ray along z passes exactly through them.
+void octahedron(std::vector<Vec3>& x, std::vector<std::array<int, 3>>& tris) {
+  x = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  tris.clear();
+  for (int sx : {0, 1})
+    for (int sy : {2, 3})
+      for (int sz : {4, 5}) {
+        std::array<int, 3> t{sx, sy, sz};
+        const Vec3 n = cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]);
+        if (dot(n, x[t[0]] + x[t[1]] + x[t[2]]) < 0) std::swap(t[1], t[2]);
+        tris.push_back(t);
+      }
+}
+
+int rounded(double w) { return static_cast<int>(std::lround(w)); }
+
+}  // namespace
+
+TEST(Winding, TheCountedWindingNumberIsTheSolidAngleSumsIntegerForADentedMesh) {
+  // a sphere mesh with a bumpy radius and a deep dent, so that a ray along z crosses it up to
+  // four times
+  std::vector<Vec3> x = sphere_points(600, 3);
+  const auto tris = convex_hull_triangles(x);
+  for (Vec3& v : x) {
+    const double r = 1.0 + 0.1 * std::sin(5 * v.x) * std::cos(3 * v.y) - 0.6 * std::exp(-8 * (v.x * v.x + v.y * v.y)) * (v.z > 0);
+    v = v * r;
+  }
+  const SurfaceWinding surface(x, tris);
+  std::mt19937_64 random(12345);
+  int inside = 0, tested = 0;
+  for (int k = 0; k < 4000; ++k) {
+    double u[3];
+    for (double& v : u) v = 2.4 * (static_cast<double>(random() >> 11) * 0x1.0p-53) - 1.2;
+    const Vec3 p{u[0], u[1], u[2]};
+    const double reference = solid_angle_winding(p, x, tris.data(), tris.data() + tris.size());
+    if (std::abs(reference - std::round(reference)) > 1e-6) continue;  // on the surface
+    ++tested;
+    EXPECT_EQ(surface.winding(p), rounded(reference)) << p.x << " " << p.y << " " << p.z;
+    inside += surface.winding(p);
+  }
+  EXPECT_GT(tested, 3900);
+  EXPECT_GT(inside, 600);  // the test reaches both sides
+  EXPECT_LT(inside, tested - 600);
+  // inside the dent (above the dented wall, below the sphere's top): outside the cell
+  EXPECT_EQ(surface.winding(Vec3{0.01, 0.02, 0.9}), 0);
+  EXPECT_EQ(surface.winding(Vec3{0.01, 0.02, 0.1}), 1);
+}
+
+TEST(Winding, ARayThroughAVertexOrAnEdgeIsCountedOnce) {
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 3>> tris;
+  octahedron(x, tris);
+  const SurfaceWinding surface(x, tris);
+  // through the top and bottom vertices, where four triangles meet
+  EXPECT_EQ(surface.winding(Vec3{0, 0, 0}), 1);
+  EXPECT_EQ(surface.winding(Vec3{0, 0, -0.99}), 1);
+  EXPECT_EQ(surface.winding(Vec3{0, 0, 0.99}), 1);
+  EXPECT_EQ(surface.winding(Vec3{0, 0, -1.01}), 0);  // below the box: 0 without a test
+  // through the shadows of edges on the axes, each shared by an upper and a lower triangle's shadow
+  for (const Vec3& p : {Vec3{0.5, 0, 0}, Vec3{-0.3, 0, 0.2}, Vec3{0, 0.7, -0.1}, Vec3{0, -0.25, 0}, Vec3{0.5, 0, -0.45}})
+    EXPECT_EQ(surface.winding(p), 1) << p.x << " " << p.y << " " << p.z;
+  // below the surface, the ray crosses both halves through edges: 0
+  for (const Vec3& p : {Vec3{0.5, 0, -0.6}, Vec3{0, 0.2, -0.85}, Vec3{0, -0.5, -3}})
+    EXPECT_EQ(surface.winding(p), 0) << p.x << " " << p.y << " " << p.z;
+  // grazing the silhouette: the shadow on the equator's edge (1,0,0)-(0,1,0), which an upper and a
+  // lower triangle share with opposite turns
+  for (const Vec3& p : {Vec3{0.5, 0.5, -0.5}, Vec3{0.3, 0.7, -2}, Vec3{-0.25, -0.75, -0.1}})
+    EXPECT_EQ(surface.winding(p), 0) << p.x << " " << p.y << " " << p.z;
+}
+
+TEST(Winding, AFoldedSurfaceWindsTwiceAndAnInvertedOneBackwards) {
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 3>> tris;
+  octahedron(x, tris);
+  // the same octahedron at half the size, as more triangles of the same surface list
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i) x.push_back(x[i] * 0.5);
+  const std::size_t nt = tris.size();
+  for (std::size_t k = 0; k < nt; ++k) tris.push_back({tris[k][0] + n, tris[k][1] + n, tris[k][2] + n});
+  const SurfaceWinding twice(x, tris);
+  EXPECT_EQ(twice.winding(Vec3{0.05, 0.1, 0}), 2);
+  EXPECT_EQ(twice.winding(Vec3{0.05, 0.1, 0.7}), 1);
+  // turned inside out
+  std::vector<std::array<int, 3>> inverted(tris.begin(), tris.begin() + static_cast<long>(nt));
+  for (auto& t : inverted) std::swap(t[1], t[2]);
+  EXPECT_EQ(SurfaceWinding(x, inverted).winding(Vec3{0.05, 0.1, 0}), -1);
 }

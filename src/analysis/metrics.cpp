@@ -6,6 +6,8 @@
 
 #include <omp.h>
 
+#include "geometry/inside.hpp"
+
 namespace celldry {
 
 namespace {
@@ -263,41 +265,31 @@ FluidSummary fluid_summary(const Model& m, const State& s, int cell, const std::
 }
 
 double winding_number(const Vec3& p, const Model& m, const State& s, int cell) {
-  // the sum of the solid angles of the cell's triangles seen from p (van Oosterom & Strackee
-  // 1983), over 4 pi: 1 inside a closed outward surface, 0 outside
-  double total = 0;
-  for (int k = m.cells[cell].triangles.begin; k < m.cells[cell].triangles.end; ++k) {
-    const auto& t = m.top.triangles[k];
-    const Vec3 a = s.xw[t[0]] - p, b = s.xw[t[1]] - p, c = s.xw[t[2]] - p;
-    const double la = norm(a), lb = norm(b), lc = norm(c);
-    const double numerator = dot(a, cross(b, c));
-    const double denominator = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    total += 2.0 * std::atan2(numerator, denominator);
-  }
-  return total / (4.0 * std::numbers::pi);
+  const Range t = m.cells[cell].triangles;
+  return solid_angle_winding(p, s.xw, m.top.triangles.data() + t.begin, m.top.triangles.data() + t.end);
 }
 
 std::vector<int> wall_inside_other_cells(const Model& m, const State& s) {
   std::vector<int> inside;
   const int nc = m.n_cells();
   if (nc < 2) return inside;
-  // each cell's bounding sphere about its wall's mean position: only the wall particles of other
-  // cells within it are tested
-  std::vector<Vec3> centre(static_cast<std::size_t>(nc));
-  std::vector<double> reach(static_cast<std::size_t>(nc), 0.0);
+  // each cell's wall as a surface whose winding number is counted along a ray (geometry/inside.hpp);
+  // only the wall particles of other cells within its bounding box are tested
+  std::vector<SurfaceWinding> surface;
+  surface.reserve(static_cast<std::size_t>(nc));
   for (int c = 0; c < nc; ++c) {
-    const Range w = m.cells[c].wall;
-    Vec3 sum{};
-    for (int i = w.begin; i < w.end; ++i) sum += s.xw[i];
-    centre[c] = sum / static_cast<double>(w.size());
-    for (int i = w.begin; i < w.end; ++i) reach[c] = std::max(reach[c], norm(s.xw[i] - centre[c]));
+    const Range t = m.cells[c].triangles;
+    surface.emplace_back(s.xw, std::vector<std::array<int, 3>>(m.top.triangles.begin() + t.begin,
+                                                               m.top.triangles.begin() + t.end));
   }
-  for (int i = 0; i < s.n_wall(); ++i)
-    for (int c = 0; c < nc; ++c)
-      if (c != m.wall_cell[i] && norm(s.xw[i] - centre[c]) < reach[c] && winding_number(s.xw[i], m, s, c) > 0.5) {
-        inside.push_back(i);
-        break;
-      }
+  const int nv = s.n_wall();
+  std::vector<char> flag(static_cast<std::size_t>(nv), 0);
+#pragma omp parallel for schedule(static)
+  for (int i = 0; i < nv; ++i)
+    for (int c = 0; c < nc && !flag[i]; ++c)
+      if (c != m.wall_cell[i] && surface[c].in_box(s.xw[i]) && surface[c].winding(s.xw[i]) > 0) flag[i] = 1;
+  for (int i = 0; i < nv; ++i)
+    if (flag[i]) inside.push_back(i);
   return inside;
 }
 

@@ -76,10 +76,13 @@ struct FluidSummary {
 /// (physics/pressure.hpp).
 FluidSummary fluid_summary(const Model& m, const State& s, int cell, const std::vector<double>& pressure);
 
-/// The generalised winding number of `cell`'s wall about the point p: 1 inside, 0 outside.
+/// The generalised winding number of `cell`'s wall about the point p: 1 inside, 0 outside. The
+/// sum of its triangles' solid angles: one arctangent per triangle, the reference for the counted
+/// winding number (geometry/inside.hpp) that wall_inside_other_cells uses.
 double winding_number(const Vec3& p, const Model& m, const State& s, int cell);
 /// The wall particles that lie inside another cell's wall (a tissue's interpenetration), in
-/// increasing order.
+/// increasing order: those about which another cell's wall winds at least once, counted along a
+/// ray (SurfaceWinding).
 std::vector<int> wall_inside_other_cells(const Model& m, const State& s);
 
 /// The largest principal stretch of a triangle whose unstressed edge lengths are l01 = |x1 - x0|,
