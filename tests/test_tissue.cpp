@@ -1,7 +1,7 @@
 // A tissue's forces between cells (physics/cell_contact.hpp, run/tissue.hpp): the contact and
 // middle-lamella laws on their own, the tissue's set-up, the optimised kernel against the
 // reference implementation, Newton's third law, force = -grad energy, bond breaking, the
-// interpenetration check and the same bits on 1 and 2 threads.
+// interpenetration check, the tissue's own damping rate and the same bits on 1 and 2 threads.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -341,6 +341,31 @@ TEST(Tissue, AStepGivesTheSameBitsOnOneAndTwoThreads) {
   EXPECT_TRUE(celldry::testing::same_bits(a.vw, b.vw));
   EXPECT_TRUE(celldry::testing::same_bits(a.xf, b.xf));
   EXPECT_EQ(a.lamella_broken_at, b.lamella_broken_at);
+}
+
+TEST(Tissue, ATissueIsDampedAtItsOwnRateAndOneCellAtTheSingleCellsRate) {
+  // the relaxation stage's damped steps from one state, with either rate changed
+  const auto damped_steps = [](int cells, const std::string& change) {
+    Model m;
+    State s;
+    std::vector<std::string> sets = {"tissue.cells_x=" + std::to_string(cells), "tissue.cells_y=1", "tissue.cells_z=1"};
+    if (!change.empty()) sets.push_back(change);
+    build(sets, m, s);
+    if (cells > 1) move_cell(m, s, 1, Vec3{-2e-6, 0.5e-6, 0});
+    s.damped = true;
+    return celldry::testing::steps_on_threads(m, s, 50, 1);
+  };
+  for (int cells : {2, 1}) {
+    const State base = damped_steps(cells, "");
+    const State single_rate = damped_steps(cells, "relaxation.damping_rate_per_s=1e6");
+    const State tissue_rate = damped_steps(cells, "tissue.damping_rate_per_s=1e6");
+    // a block of cells follows tissue.damping_rate_per_s only; one cell, relaxation.damping_rate_per_s only
+    const State& follows = cells > 1 ? tissue_rate : single_rate;
+    const State& ignores = cells > 1 ? single_rate : tissue_rate;
+    EXPECT_TRUE(celldry::testing::same_bits(base.vw, ignores.vw)) << cells;
+    EXPECT_TRUE(celldry::testing::same_bits(base.vf, ignores.vf)) << cells;
+    EXPECT_FALSE(celldry::testing::same_bits(base.vw, follows.vw)) << cells;
+  }
 }
 
 TEST(Tissue, TheCutAreaIsTheWallsCrossSection) {

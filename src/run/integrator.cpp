@@ -110,11 +110,13 @@ void Integrator::step(bool record_half_step) {
   const int* wall_cell = m_.wall_cell.data();
   const double* wall_kick = wall_kick_.data();
   // relaxation stage: dv/dt = -rate v, integrated exactly over the step (operator splitting) after
-  // the second half kick
+  // the second half kick; a tissue's cells move against each other on much softer springs than a
+  // wall's, and take their own, lower rate
   const bool damped = s_.damped;
   // the summation density of the positions the forces were computed at, or the continuity update
   const bool summation = m_.p.density_method == DensityMethod::summation;
-  const double f = damped ? std::exp(-m_.p.relaxation_rate * dt) : 1.0;
+  const double rate = m_.tissue.active() ? m_.p.tissue_damping_rate : m_.p.relaxation_rate;
+  const double f = damped ? std::exp(-rate * dt) : 1.0;
   const auto second_half_kick = [&] {
 #pragma omp for schedule(static) nowait
     for (int i = 0; i < nf; ++i) {
