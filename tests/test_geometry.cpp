@@ -125,7 +125,7 @@ TEST(Winding, TheCountedWindingNumberIsTheSolidAngleSumsIntegerForADentedMesh) {
     const double r = 1.0 + 0.1 * std::sin(5 * v.x) * std::cos(3 * v.y) - 0.6 * std::exp(-8 * (v.x * v.x + v.y * v.y)) * (v.z > 0);
     v = v * r;
   }
-  const SurfaceWinding surface(x, tris);
+  const SurfaceWinding surface(x, tris.data(), tris.data() + tris.size());
   std::mt19937_64 random(12345);
   int inside = 0, tested = 0;
   for (int k = 0; k < 4000; ++k) {
@@ -150,7 +150,7 @@ TEST(Winding, ARayThroughAVertexOrAnEdgeIsCountedOnce) {
   std::vector<Vec3> x;
   std::vector<std::array<int, 3>> tris;
   octahedron(x, tris);
-  const SurfaceWinding surface(x, tris);
+  const SurfaceWinding surface(x, tris.data(), tris.data() + tris.size());
   // through the top and bottom vertices, where four triangles meet
   EXPECT_EQ(surface.winding(Vec3{0, 0, 0}), 1);
   EXPECT_EQ(surface.winding(Vec3{0, 0, -0.99}), 1);
@@ -177,11 +177,11 @@ TEST(Winding, AFoldedSurfaceWindsTwiceAndAnInvertedOneBackwards) {
   for (int i = 0; i < n; ++i) x.push_back(x[i] * 0.5);
   const std::size_t nt = tris.size();
   for (std::size_t k = 0; k < nt; ++k) tris.push_back({tris[k][0] + n, tris[k][1] + n, tris[k][2] + n});
-  const SurfaceWinding twice(x, tris);
+  const SurfaceWinding twice(x, tris.data(), tris.data() + tris.size());
   EXPECT_EQ(twice.winding(Vec3{0.05, 0.1, 0}), 2);
   EXPECT_EQ(twice.winding(Vec3{0.05, 0.1, 0.7}), 1);
   // turned inside out
   std::vector<std::array<int, 3>> inverted(tris.begin(), tris.begin() + static_cast<long>(nt));
   for (auto& t : inverted) std::swap(t[1], t[2]);
-  EXPECT_EQ(SurfaceWinding(x, inverted).winding(Vec3{0.05, 0.1, 0}), -1);
+  EXPECT_EQ(SurfaceWinding(x, inverted.data(), inverted.data() + inverted.size()).winding(Vec3{0.05, 0.1, 0}), -1);
 }

@@ -279,15 +279,14 @@ std::vector<int> wall_inside_other_cells(const Model& m, const State& s) {
   surface.reserve(static_cast<std::size_t>(nc));
   for (int c = 0; c < nc; ++c) {
     const Range t = m.cells[c].triangles;
-    surface.emplace_back(s.xw, std::vector<std::array<int, 3>>(m.top.triangles.begin() + t.begin,
-                                                               m.top.triangles.begin() + t.end));
+    surface.emplace_back(s.xw, m.top.triangles.data() + t.begin, m.top.triangles.data() + t.end);
   }
   const int nv = s.n_wall();
   std::vector<char> flag(static_cast<std::size_t>(nv), 0);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < nv; ++i)
     for (int c = 0; c < nc && !flag[i]; ++c)
-      if (c != m.wall_cell[i] && surface[c].in_box(s.xw[i]) && surface[c].winding(s.xw[i]) > 0) flag[i] = 1;
+      if (c != m.wall_cell[i] && surface[c].winding(s.xw[i]) > 0) flag[i] = 1;  // 0 at once outside its box
   for (int i = 0; i < nv; ++i)
     if (flag[i]) inside.push_back(i);
   return inside;

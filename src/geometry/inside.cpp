@@ -7,27 +7,34 @@
 namespace celldry {
 namespace {
 
-/// The side of the shadow point (px, py) of the edge u -> v in the xy plane: > 0 to its left,
-/// < 0 to its right; never 0 unless u and v have the same shadow. Computed with the edge's
-/// vertices in index order, so the two triangles on an edge see the same side. A point on the
-/// edge's line is moved by (ε, ε²): to the left of an edge that runs down in y (or, if level, to
-/// the right in x).
-int side(const auto& u, const auto& v, double px, double py) {
+/// Where the shadow point (px, py) lies against the edge u -> v in the xy plane: `area`, twice the
+/// signed area of the shadow triangle (u, v, p), > 0 to the edge's left, and `sign`, its sign,
+/// never 0 unless u and v have the same shadow. Both are computed with the edge's vertices in
+/// index order (and turned for u -> v), so the two triangles on an edge see the same side. A point
+/// on the edge's line is moved by (ε, ε²): to the left of an edge that runs down in y (or, if
+/// level, to the right in x).
+struct EdgeSide {
+  int sign;
+  double area;
+};
+EdgeSide side(const auto& u, const auto& v, double px, double py) {
   const bool reversed = v.index < u.index;
   const auto& a = reversed ? v : u;
   const auto& b = reversed ? u : v;
   const double o = (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
   int s = o > 0 ? 1 : o < 0 ? -1 : 0;
   if (s == 0) s = b.y != a.y ? (b.y < a.y ? 1 : -1) : (b.x > a.x ? 1 : b.x < a.x ? -1 : 0);
-  return reversed ? -s : s;
+  return reversed ? EdgeSide{-s, -o} : EdgeSide{s, o};
 }
 
 }  // namespace
 
-SurfaceWinding::SurfaceWinding(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles) {
+SurfaceWinding::SurfaceWinding(const std::vector<Vec3>& x, const std::array<int, 3>* begin,
+                               const std::array<int, 3>* end) {
   lo_ = Vec3{1e300, 1e300, 1e300}, hi_ = Vec3{-1e300, -1e300, -1e300};
-  tri_.reserve(triangles.size());
-  for (const auto& t : triangles) {
+  tri_.reserve(static_cast<std::size_t>(end - begin));
+  for (const std::array<int, 3>* it = begin; it != end; ++it) {
+    const auto& t = *it;
     std::array<Corner, 3> c;
     for (int k = 0; k < 3; ++k) {
       const Vec3& v = x[t[k]];
@@ -69,18 +76,15 @@ int SurfaceWinding::winding(const Vec3& p) const {
   int w = 0;
   for (int e = offset_[b]; e < offset_[b + 1]; ++e) {
     const auto& c = tri_[entries_[e]];
-    const int s0 = side(c[1], c[2], p.x, p.y), s1 = side(c[2], c[0], p.x, p.y), s2 = side(c[0], c[1], p.x, p.y);
-    if (s0 == 0 || s0 != s1 || s1 != s2) continue;  // the shadow point is outside this triangle's shadow
-    // the ray's crossing lies above p: the barycentric mean of the corners' heights over p
-    const auto weight = [&](const Corner& u, const Corner& v) {
-      return (v.x - u.x) * (p.y - u.y) - (v.y - u.y) * (p.x - u.x);
-    };
-    const double w0 = weight(c[1], c[2]), w1 = weight(c[2], c[0]), w2 = weight(c[0], c[1]);
-    const double above = w0 * (c[0].z - p.z) + w1 * (c[1].z - p.z) + w2 * (c[2].z - p.z);
-    const double total = w0 + w1 + w2;
+    const EdgeSide s0 = side(c[1], c[2], p.x, p.y), s1 = side(c[2], c[0], p.x, p.y), s2 = side(c[0], c[1], p.x, p.y);
+    if (s0.sign == 0 || s0.sign != s1.sign || s1.sign != s2.sign) continue;  // outside this triangle's shadow
+    // the ray's crossing lies above p: the barycentric mean of the corners' heights over p, the
+    // edges' areas the weights of the corners opposite them
+    const double above = s0.area * (c[0].z - p.z) + s1.area * (c[1].z - p.z) + s2.area * (c[2].z - p.z);
+    const double total = s0.area + s1.area + s2.area;
     if (total == 0 || !(above / total > 0)) continue;
     // leaving through a triangle whose shadow turns counter-clockwise (outward normal up)
-    w += s0;
+    w += s0.sign;
   }
   return w;
 }

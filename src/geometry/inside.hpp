@@ -13,9 +13,9 @@ namespace celldry {
 
 class SurfaceWinding {
  public:
-  /// The closed surface of `triangles` (outward-oriented, indices into x; x may hold other
-  /// points too). x is read now and not kept.
-  SurfaceWinding(const std::vector<Vec3>& x, const std::vector<std::array<int, 3>>& triangles);
+  /// The closed surface of the triangles [begin, end) (outward-oriented, indices into x; x may
+  /// hold other points too). x and the triangles are read now and not kept.
+  SurfaceWinding(const std::vector<Vec3>& x, const std::array<int, 3>* begin, const std::array<int, 3>* end);
 
   /// The surface's winding number about p: 1 inside a closed outward surface, 0 outside (2 or -1
   /// where a folded surface wraps p twice or inside out). A ray through a shared edge is counted
@@ -25,12 +25,11 @@ class SurfaceWinding {
   /// on the surface itself, can be miscounted, as the solid-angle sum is there.
   int winding(const Vec3& p) const;
 
+ private:
   /// False where p lies outside the surface's bounding box (so its winding number is 0).
   bool in_box(const Vec3& p) const {
     return p.x >= lo_.x && p.x <= hi_.x && p.y >= lo_.y && p.y <= hi_.y && p.z >= lo_.z && p.z <= hi_.z;
   }
-
- private:
   struct Corner {
     double x, y, z;
     int index;

@@ -323,7 +323,6 @@ int leaked(const StateResult& st) {
   return n;
 }
 
-
 }  // namespace
 
 Spread spread_of(const std::vector<double>& v) {
