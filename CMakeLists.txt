@@ -63,6 +63,7 @@ add_library(celldry_lib
   src/state/size.cpp
   src/geometry/initial.cpp
   src/geometry/inside.cpp
+  src/geometry/packing.cpp
   src/geometry/voronoi.cpp
   src/neighbours/cell_list.cpp
   src/neighbours/nearest_direction.cpp

@@ -12,6 +12,7 @@
 #include "config/params.hpp"
 #include "core/error.hpp"
 #include "geometry/initial.hpp"
+#include "geometry/packing.hpp"
 #include "geometry/voronoi.hpp"
 #include "neighbours/cell_list.hpp"
 #include "run/tissue.hpp"
@@ -200,4 +201,121 @@ TEST(Voronoi, TheOtherGeometrysKeysAreRefused) {
   EXPECT_THROW(load_params("apple", {"tissue.porosity=0.3"}), InputError);
   EXPECT_THROW(load_params("apple", {"tissue.jitter=0.1"}), InputError);
   EXPECT_NO_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.porosity=0.3", "tissue.jitter=0"}));
+}
+
+TEST(Voronoi, TheSeedsKeysAreRefusedWhereTheyDoNotApply) {
+  EXPECT_THROW(load_params("apple", {"tissue.seeds=random_packing"}), InputError);  // spheres
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.radius_cv=0.2"}), InputError);
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.seeds=random_packing", "tissue.jitter=0.1"}),
+               InputError);
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.seeds=random_packing", "tissue.radius_cv=0.6"}),
+               InputError);
+  try {
+    load_params("apple", {"tissue.geometry=voronoi", "tissue.radius_cv=0.2"});
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("tissue.radius_cv = 0.2"), std::string::npos) << m;
+    EXPECT_NE(m.find("tissue.seeds = random_packing"), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.seeds=random_packing", "tissue.radius_cv=0.3"}));
+}
+
+TEST(Packing, TheSpheresLieInTheBoxWithoutOverlapAndJam) {
+  const Vec3 lo{0, 0, 0}, hi{4, 4, 4};
+  for (const double cv : {0.0, 0.25}) {
+    const SpherePacking s = random_sphere_packing(64, lo, hi, cv, 3);
+    ASSERT_EQ(s.centre.size(), 64u);
+    double mean = 0, volume = 0;
+    for (double r : s.radius) mean += r / 64.0, volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    EXPECT_LE(largest_overlap(s, lo, hi), 1e-6 * mean) << cv;
+    EXPECT_NEAR(s.fraction, volume / 64.0, 1e-12) << cv;
+    // jammed: no sphere can grow by 1% alone without an overlap, and the packing is far denser than
+    // the 10% it starts from (a random packing of equal spheres in a box of 4 diameters or so)
+    EXPECT_GT(s.fraction, 0.45) << cv;
+    int free_to_grow = 0;
+    for (std::size_t i = 0; i < s.radius.size(); ++i) {
+      SpherePacking grown = s;
+      grown.radius[i] *= 1.01;
+      if (largest_overlap(grown, lo, hi) <= 1e-6 * mean) ++free_to_grow;
+    }
+    EXPECT_LT(free_to_grow, 16) << cv;  // a few rattlers may be loose
+    // the radii's spread is the one asked for, to the sampling error of 64 draws
+    double var = 0;
+    for (double r : s.radius) var += (r - mean) * (r - mean) / 63.0;
+    EXPECT_NEAR(std::sqrt(var) / mean, cv, 0.06) << cv;
+  }
+}
+
+TEST(Packing, TheSameSeedGivesTheSameBitsAndAnotherSeedAnotherPacking) {
+  const Vec3 lo{0, 0, 0}, hi{3, 2, 2};
+  const SpherePacking a = random_sphere_packing(12, lo, hi, 0.2, 5), b = random_sphere_packing(12, lo, hi, 0.2, 5),
+                      c = random_sphere_packing(12, lo, hi, 0.2, 6);
+  EXPECT_TRUE(celldry::testing::same_bits(a.centre, b.centre));
+  EXPECT_EQ(a.radius, b.radius);
+  EXPECT_NE(a.centre[0].x, c.centre[0].x);
+}
+
+TEST(Voronoi, ALaguerreFaceIsTheRadicalPlaneAndEqualRadiiGiveTheVoronoiCells) {
+  const std::vector<Vec3> seeds = {{0, 0, 0}, {3, 0, 0}};
+  const Vec3 lo{-2, -2, -2}, hi{5, 2, 2};
+  const double r0 = 1.2, r1 = 0.7;
+  const auto cells = voronoi_cells(seeds, lo, hi, 0.0, {r0, r1});
+  // cell 0's face towards seed 1: the radical plane x = (d^2 + r0^2 - r1^2) / (2d), where a point
+  // has the same power |x - s|^2 - r^2 about both spheres
+  const double at = (9.0 + r0 * r0 - r1 * r1) / 6.0;
+  bool found = false;
+  for (const HalfSpace& h : cells[0])
+    if (h.n.x > 0.5) {
+      found = true;
+      EXPECT_NEAR(h.d, at, 1e-12);
+      const Vec3 x{at, 0.3, -0.4};
+      EXPECT_NEAR(norm2(x - seeds[0]) - r0 * r0, norm2(x - seeds[1]) - r1 * r1, 1e-12);
+    }
+  EXPECT_TRUE(found);
+  // the larger sphere's cell is the larger; equal radii give the bisector, bit for bit
+  EXPECT_GT(at, 1.5);
+  const auto equal = voronoi_cells(seeds, lo, hi, 0.1, {1.0, 1.0}), plain = voronoi_cells(seeds, lo, hi, 0.1);
+  ASSERT_EQ(equal.size(), plain.size());
+  for (std::size_t c = 0; c < equal.size(); ++c) {
+    ASSERT_EQ(equal[c].size(), plain[c].size());
+    for (std::size_t k = 0; k < equal[c].size(); ++k) EXPECT_EQ(equal[c][k].d, plain[c][k].d);
+  }
+}
+
+TEST(Voronoi, ARandomPackingsLargerSpheresMakeTheLargerCells) {
+  const std::vector<std::string> base = {"tissue.geometry=voronoi", "tissue.seeds=random_packing", "tissue.cells_x=3",
+                                         "tissue.cells_y=3", "tissue.cells_z=2"};
+  auto varied_sets = base;
+  varied_sets.push_back("tissue.radius_cv=0.25");
+  const Params p = load_params("apple", varied_sets);
+  const VoronoiTissue t = voronoi_tissue(p, Resolution::Coarse);
+  ASSERT_EQ(t.cells.size(), 18u);
+  ASSERT_EQ(t.packing.radius.size(), 18u);
+  EXPECT_NEAR(t.porosity, p.tissue_porosity, 1e-3);
+  for (const auto& c : t.cells) EXPECT_NO_THROW(build_topology(c.shape->wall, c.shape->triangles));
+  // the rank correlation of the spheres' radii with the cells' volumes (Spearman's rho)
+  const auto ranks = [](const std::vector<double>& v) {
+    std::vector<int> order(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return v[a] < v[b]; });
+    std::vector<double> rank(v.size());
+    for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<double>(k);
+    return rank;
+  };
+  const auto rr = ranks(t.packing.radius), rv = ranks(t.volume);
+  double d2 = 0;
+  for (std::size_t i = 0; i < rr.size(); ++i) d2 += (rr[i] - rv[i]) * (rr[i] - rv[i]);
+  const double n = static_cast<double>(rr.size()), rho = 1.0 - 6.0 * d2 / (n * (n * n - 1.0));
+  EXPECT_GT(rho, 0.7);
+  // and the cells spread more in size than those of the packing of equal spheres
+  const auto cv_of = [](const std::vector<double>& volume) {
+    std::vector<double> r;
+    for (double v : volume) r.push_back(std::cbrt(v));
+    double m = 0, s = 0;
+    for (double x : r) m += x / static_cast<double>(r.size());
+    for (double x : r) s += (x - m) * (x - m) / static_cast<double>(r.size() - 1);
+    return std::sqrt(s) / m;
+  };
+  const VoronoiTissue equal = voronoi_tissue(load_params("apple", base), Resolution::Coarse);
+  EXPECT_GT(cv_of(t.volume), 1.5 * cv_of(equal.volume));
 }

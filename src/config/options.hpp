@@ -87,12 +87,18 @@ CELLDRY_OPTION_NAMES(OutlineMethod, "raster", "convex_hull");
 enum class TissueGeometry { spheres, voronoi };
 CELLDRY_OPTION_NAMES(TissueGeometry, "spheres", "voronoi");
 
-/// The lattice of a tissue's cell centres.
+/// When a tissue's middle-lamella bonds form.
 enum class LamellaFormed { set_up, fresh_state };
 CELLDRY_OPTION_NAMES(LamellaFormed, "set_up", "fresh_state");
 
+/// The lattice of a tissue's cell centres (tissue.geometry = spheres).
 enum class TissueLattice { cubic, hexagonal };
 CELLDRY_OPTION_NAMES(TissueLattice, "cubic", "hexagonal");
+
+/// Where a Voronoi tissue's seeds lie.
+enum class TissueSeeds { jittered_lattice, random_packing };
+CELLDRY_OPTION_NAMES(TissueSeeds, "jittered_lattice", "random_packing");
+
 /// How water leaves a cell between the compression test's plates.
 enum class Drainage { undrained, drained, timed };
 CELLDRY_OPTION_NAMES(Drainage, "undrained", "drained", "timed");

@@ -384,9 +384,21 @@ void validate(const Params& p, const std::string& source) {
   const Params defaults;
   if (p.tissue_geometry == TissueGeometry::voronoi && p.tissue_lattice != defaults.tissue_lattice)
     throw InputError(fmt::format("{}: tissue.lattice = {} is not allowed with tissue.geometry = voronoi; allowed: the "
-                                 "default ({}; a Voronoi tissue's seeds are a jittered cubic lattice, tissue.jitter), or "
+                                 "default ({}; a Voronoi tissue's seeds are set by tissue.seeds), or "
                                  "tissue.geometry = spheres",
                                  source, option_name(p.tissue_lattice), option_name(defaults.tissue_lattice)));
+  if (p.tissue_geometry == TissueGeometry::spheres && p.tissue_seeds != defaults.tissue_seeds)
+    throw InputError(fmt::format("{}: tissue.seeds = {} is not allowed with tissue.geometry = spheres; allowed: the "
+                                 "default ({}; the spheres lie on tissue.lattice), or tissue.geometry = voronoi",
+                                 source, option_name(p.tissue_seeds), option_name(defaults.tissue_seeds)));
+  if (p.tissue_seeds == TissueSeeds::random_packing && p.tissue_jitter != defaults.tissue_jitter)
+    throw InputError(fmt::format("{}: tissue.jitter = {:g} is not allowed with tissue.seeds = random_packing (the "
+                                 "packing places the seeds); allowed: the default ({:g}), or tissue.seeds = jittered_lattice",
+                                 source, p.tissue_jitter, defaults.tissue_jitter));
+  if (p.tissue_seeds != TissueSeeds::random_packing && p.tissue_radius_cv != defaults.tissue_radius_cv)
+    throw InputError(fmt::format("{}: tissue.radius_cv = {:g} is not allowed with tissue.seeds = {}; allowed: the "
+                                 "default ({:g}), or tissue.seeds = random_packing (the radii are the packed spheres')",
+                                 source, p.tissue_radius_cv, option_name(p.tissue_seeds), defaults.tissue_radius_cv));
   if (p.tissue_geometry == TissueGeometry::spheres)
     for (const auto& [key, value, fallback] : {std::tuple{"tissue.porosity", p.tissue_porosity, defaults.tissue_porosity},
                                                std::tuple{"tissue.jitter", p.tissue_jitter, defaults.tissue_jitter}})

@@ -87,7 +87,9 @@ Vec3 central_point(const std::vector<HalfSpace>& planes) {
 }
 
 std::vector<std::vector<HalfSpace>> voronoi_cells(const std::vector<Vec3>& seeds, const Vec3& lo, const Vec3& hi,
-                                                  double gap) {
+                                                  double gap, const std::vector<double>& power_radii) {
+  if (!power_radii.empty() && power_radii.size() != seeds.size())
+    throw std::invalid_argument("voronoi_cells: one power radius per seed");
   std::vector<std::vector<HalfSpace>> cells(seeds.size());
   for (std::size_t i = 0; i < seeds.size(); ++i) {
     const Vec3 s = seeds[i];
@@ -97,7 +99,8 @@ std::vector<std::vector<HalfSpace>> voronoi_cells(const std::vector<Vec3>& seeds
       const Vec3 e = seeds[j] - s;
       const double r = norm(e);
       if (!(r > 0)) throw std::runtime_error(fmt::format("seeds {} and {} of the Voronoi tissue coincide", i, j));
-      all.push_back({e / r, 0.5 * r - 0.5 * gap});
+      const double w = power_radii.empty() ? 0.0 : power_radii[i] * power_radii[i] - power_radii[j] * power_radii[j];
+      all.push_back({e / r, (w == 0.0 ? 0.5 * r : 0.5 * (r + w / r)) - 0.5 * gap});
     }
     all.push_back({{-1, 0, 0}, s.x - lo.x});
     all.push_back({{1, 0, 0}, hi.x - s.x});

@@ -40,10 +40,13 @@ Vec3 central_point(const std::vector<HalfSpace>& planes);
 /// The Voronoi cell of every seed, clipped to the box [lo, hi]: for each seed the half-spaces of
 /// its faces (x relative to the seed), the redundant ones dropped (Qhull's half-space
 /// intersection). The bisector planes of two seeds are moved towards each seed by `gap / 2`, so
-/// that neighbouring faces lie `gap` apart; the box's planes are not moved. Throws
-/// std::runtime_error if Qhull fails.
+/// that neighbouring faces lie `gap` apart; the box's planes are not moved. With `power_radii`
+/// (one per seed) the cells are the Laguerre (power) cells of the spheres about the seeds: the face
+/// between seeds i and j is the radical plane, where |x - s_i|^2 - r_i^2 = |x - s_j|^2 - r_j^2,
+/// which lies at (d^2 + r_i^2 - r_j^2) / (2 d) from seed i (d = |s_j - s_i|); equal radii give the
+/// Voronoi cells. Throws std::runtime_error if Qhull fails or a seed lies outside its own cell.
 std::vector<std::vector<HalfSpace>> voronoi_cells(const std::vector<Vec3>& seeds, const Vec3& lo, const Vec3& hi,
-                                                  double gap);
+                                                  double gap, const std::vector<double>& power_radii = {});
 
 /// A closed, outward-oriented triangle mesh of a cell's wall.
 struct CellMesh {

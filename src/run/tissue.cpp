@@ -11,8 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/random.hpp"
 #include "core/version.hpp"
 #include "geometry/initial.hpp"
+#include "geometry/packing.hpp"
 #include "io/files.hpp"
 #include "neighbours/cell_list.hpp"
 #include "physics/forces.hpp"
@@ -31,32 +33,6 @@ double contact_distance(const Params& p, Resolution res) {
   for (double l : top.bond_l0) sum += l;
   return p.contact_distance_over_spacing * sum / static_cast<double>(top.bond_l0.size());
 }
-
-namespace {
-
-/// splitmix64: a portable stream of 64-bit values (the same on every platform and library).
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-/// A standard normal deviate (Box-Muller) from the stream.
-double standard_normal(std::uint64_t& state) {
-  const double u1 = (static_cast<double>(splitmix64(state) >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
-  const double u2 = static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
-/// `mean` times a log-normal factor of mean 1 and coefficient of variation cv.
-double varied(double mean, double cv, double z) {
-  if (cv == 0.0) return mean;
-  const double sigma = std::sqrt(std::log1p(cv * cv));
-  return mean * std::exp(sigma * z - 0.5 * sigma * sigma);
-}
-
-}  // namespace
 
 Params varied_cell(const Params& p, int index) {
   Params c = p;
@@ -91,19 +67,40 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
   t.lo = Vec3{-0.5 * a, -0.5 * a, -0.5 * a};
   t.hi = Vec3{(nx - 0.5) * a, (ny - 0.5) * a, (nz - 0.5) * a};
   const double box = (t.hi.x - t.lo.x) * (t.hi.y - t.lo.y) * (t.hi.z - t.lo.z);
-  // seeds: one stream from the seed, three uniform deviates per cell in cell order
-  std::uint64_t state = p.seed * 0x9e3779b97f4a7c15ULL + 0x7f4a7c15ULL;
   std::vector<Vec3> seeds;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        double u[3];
-        for (double& v : u) v = 2.0 * (static_cast<double>(splitmix64(state) >> 11) * 0x1.0p-53) - 1.0;
-        seeds.push_back(Vec3{(i + p.tissue_jitter * u[0]) * a, (j + p.tissue_jitter * u[1]) * a,
-                             (k + p.tissue_jitter * u[2]) * a});
-      }
+  if (p.tissue_seeds == TissueSeeds::jittered_lattice) {
+    // one stream from the seed, three uniform deviates per cell in cell order
+    std::uint64_t state = p.seed * 0x9e3779b97f4a7c15ULL + 0x7f4a7c15ULL;
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          double u[3];
+          for (double& v : u) v = 2.0 * uniform01(state) - 1.0;
+          seeds.push_back(Vec3{(i + p.tissue_jitter * u[0]) * a, (j + p.tissue_jitter * u[1]) * a,
+                               (k + p.tissue_jitter * u[2]) * a});
+        }
+  } else {
+    // the spheres' centres, in the slab order of the lattice's cells (z, then y, then x) so that the
+    // cells' indices run through the block as they do on the lattice
+    t.packing = random_sphere_packing(nx * ny * nz, t.lo, t.hi, p.tissue_radius_cv, p.seed);
+    std::vector<int> order(t.packing.centre.size());
+    for (std::size_t c = 0; c < order.size(); ++c) order[c] = static_cast<int>(c);
+    const auto key = [&](int c) {
+      const Vec3& x = t.packing.centre[static_cast<std::size_t>(c)];
+      return std::tuple{std::floor((x.z - t.lo.z) / a), std::floor((x.y - t.lo.y) / a), x.x};
+    };
+    std::stable_sort(order.begin(), order.end(), [&](int l, int r) { return key(l) < key(r); });
+    SpherePacking sorted;
+    sorted.fraction = t.packing.fraction;
+    for (int c : order) {
+      sorted.centre.push_back(t.packing.centre[static_cast<std::size_t>(c)]);
+      sorted.radius.push_back(t.packing.radius[static_cast<std::size_t>(c)]);
+    }
+    t.packing = std::move(sorted);
+    seeds = t.packing.centre;
+  }
   const double dc = contact_distance(p, res);
-  const auto planes = voronoi_cells(seeds, t.lo, t.hi, dc);
+  const auto planes = voronoi_cells(seeds, t.lo, t.hi, dc, t.packing.radius);
   const CellCounts counts = cell_counts(p, res);
   // the cells' volumes at softness l, cast along the single cell's mesh directions from a point
   // deep inside each cell
@@ -345,9 +342,13 @@ Spread cell_diameter_spread(const StateResult& fresh, const StateResult& st) {
 }
 
 std::string geometry_description(const Params& p) {
-  return p.tissue_geometry == TissueGeometry::voronoi
-             ? fmt::format("Voronoi cells of porosity {:g} at set-up", p.tissue_porosity)
-             : fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice));
+  if (p.tissue_geometry == TissueGeometry::spheres) return fmt::format("spheres on a {} lattice", option_name(p.tissue_lattice));
+  if (p.tissue_seeds == TissueSeeds::jittered_lattice)
+    return fmt::format("Voronoi cells of porosity {:g} at set-up", p.tissue_porosity);
+  return p.tissue_radius_cv == 0.0
+             ? fmt::format("Voronoi cells of a random sphere packing, porosity {:g} at set-up", p.tissue_porosity)
+             : fmt::format("Laguerre cells of a random sphere packing of radius cv {:g}, porosity {:g} at set-up",
+                           p.tissue_radius_cv, p.tissue_porosity);
 }
 
 std::string tissue_csv(const SeriesResult& r, const Params& p) {
@@ -500,13 +501,22 @@ std::string voronoi_summary(const VoronoiTissue& t, const Model& m) {
   for (double v : t.volume) radius.push_back(std::cbrt(3.0 * v / (4.0 * std::numbers::pi)) * 1e6);
   for (const CellModel& c : m.cells) nw.push_back(c.n_wall()), nf.push_back(c.n_fluid());
   const Spread r = spread_of(radius), w = spread_of(nw), f = spread_of(nf);
+  std::string seeds;
+  if (!t.packing.centre.empty()) {
+    std::vector<double> packed;
+    for (double v : t.packing.radius) packed.push_back(v * 1e6);
+    const Spread q = spread_of(packed);
+    seeds = fmt::format("; seeds a random packing of spheres filling {:.3f} of the box, radius {:.4g} um (cv {:.3f}), "
+                        "the cells' volume-equivalent radius cv {:.3f}",
+                        t.packing.fraction, q.mean, q.mean > 0 ? q.sd / q.mean : 0.0, r.mean > 0 ? r.sd / r.mean : 0.0);
+  }
   return fmt::format(
       "Voronoi cells: lattice spacing {:.4g} um, porosity {:.4f} (the gaps alone {:.4f}), rounding softness {:.4g} "
       "um; volume-equivalent radius {:.4g} um (sd {:.3g}, {:.4g} to {:.4g}); {:.0f} to {:.0f} wall and {:.0f} to {:.0f} "
       "fluid particles a cell; mesh edges {:.2f} to {:.2f} of the mean, smallest angle {:.1f} deg, {} negative "
-      "cotangent weights",
+      "cotangent weights{}",
       t.lattice_spacing * 1e6, t.porosity, t.gap_porosity, t.softness * 1e6, r.mean, r.sd, r.min, r.max, w.min, w.max,
-      f.min, f.max, t.worst.shortest, t.worst.longest, t.worst.smallest_angle_deg, t.worst.negative_cotangent);
+      f.min, f.max, t.worst.shortest, t.worst.longest, t.worst.smallest_angle_deg, t.worst.negative_cotangent, seeds);
 }
 
 TissueResult write_tissue(const Params& p, Resolution res, const std::vector<double>& xs, const SeriesOutput& out) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/packing.hpp"
 #include "geometry/voronoi.hpp"
 #include "run/paper.hpp"
 #include "run/series.hpp"
@@ -42,6 +43,7 @@ struct VoronoiTissue {
   double gap_porosity = 0;     // the same with sharp edges (l = 0): the least porosity possible
   std::vector<double> volume;  // each cell's volume as meshed [m^3]
   MeshQuality worst;           // the worst of every cell's mesh quality
+  SpherePacking packing;       // tissue.seeds = random_packing: the spheres, in cell order (else empty)
 };
 
 /// Throws InputError, naming tissue.porosity, if the porosity asked for is below the gaps' share
