@@ -271,8 +271,12 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
     const Drifts d = steady.drifts(out.history, ms, s);
     const double now_s = std::chrono::duration<double>(Clock::now() - t_start).count();
     const bool criteria = steady.criteria_hold(d, ms, s, v_half);
+    // the end of the relaxation method's verification: the net forces too (criteria_hold asks for
+    // them only while damped); a cell pushed again sends the state back to the damped stage
+    const bool verified = criteria && !s.damped;
+    const bool forces_hold = !verified || !m.relaxation() || steady.net_forces_hold(ms);
     // a report every 2 s of wall time, and one at the end of the state (steady or out of budget)
-    const bool last = s.step == budget || (criteria && !s.damped);
+    const bool last = s.step == budget || (verified && forces_hold);
     if (progress && (std::chrono::duration<double>(Clock::now() - last_report).count() > 2.0 || last)) {
       last_report = Clock::now();
       Progress pr;
@@ -292,6 +296,12 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       // relaxation method: the damped stage has settled; verify with the undamped equations
       s.damped = false;
       s.verify_from = s.time;
+    } else if (verified && !forces_hold) {
+      // the undamped window left a cell with a net force above the tolerance: damp again, and
+      // verify again once the damped stage has settled
+      s.damped = true;
+      s.verify_from = -1;
+      ++out.reverifications;
     } else if (criteria) {
       out.steady = true;
       out.stop_reason = "steady_state";
@@ -305,6 +315,10 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
         out.message += fmt::format(" (relaxation method, dt = {:.3g} s: damping switched off at t = {:.3g} s, then "
                                    "steady over {:.3g} s of the undamped equations)",
                                    m.dt, s.verify_from, s.time - s.verify_from);
+      if (out.reverifications > 0)
+        out.message += fmt::format("; {} earlier verification{} left a cell's net force above steady.net_force_tol "
+                                   "and the damping went back on",
+                                   out.reverifications, out.reverifications == 1 ? "" : "s");
       break;
     }
     last_good_ = s;

@@ -44,8 +44,15 @@ bool SteadyStateDetector::criteria_hold(const Drifts& d, const MonitorSample& no
   // fluid damps only slowly); in the dynamic method at every check
   const bool forces = s.damped || !p_.relaxation();
   for (const auto& c : now.cells)
-    if (!(c.rms_speed < p_.steady_speed_tol) || (forces && !(c.net_force < p_.steady_net_force_tol))) return false;
+    if (!(c.rms_speed < p_.steady_speed_tol)) return false;
+  if (forces && !net_forces_hold(now)) return false;
   return wall_half_step_speed < p_.steady_speed_tol;
+}
+
+bool SteadyStateDetector::net_forces_hold(const MonitorSample& now) const {
+  for (const auto& c : now.cells)
+    if (!(c.net_force < p_.steady_net_force_tol)) return false;
+  return true;
 }
 
 }  // namespace celldry

@@ -46,6 +46,11 @@ class SteadyStateDetector {
   /// and the rms fluid speed of every cell and the wall's half-step speed below tolerance.
   bool criteria_hold(const Drifts& d, const MonitorSample& now, const State& s, double wall_half_step_speed) const;
 
+  /// Whether the net force on every cell is below steady.net_force_tol (a NaN is not). Under the
+  /// relaxation method criteria_hold asks it only while the damping is on; the end of the undamped
+  /// verification asks it again, so that a steady state is one where every criterion holds at once.
+  bool net_forces_hold(const MonitorSample& now) const;
+
   double window() const { return window_; }
 
  private:
