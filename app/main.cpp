@@ -654,7 +654,7 @@ int main(int argc, char** argv) {
   bool paper_tissue = false;
   paper->add_flag("--tissue", paper_tissue,
                   "also dry a 2x2x2 tissue block of apple and of potato cells (the tissue.* keys of --set, e.g. "
-                  "tissue.geometry=voronoi) at coarse resolution through the same states (DIR/tissue/<cell>/) and report "
+                  "tissue.geometry=spheres) at coarse resolution through the same states (DIR/tissue/<cell>/) and report "
                   "it beside the single cell (a few minutes more on 2 cores; docs/model.md 14)");
 
   CommonOptions compress_o;
@@ -681,7 +681,7 @@ int main(int argc, char** argv) {
   compress->add_flag("--unload", compress_c.unload, "then move the plates back in as many steps (compression.unload)");
   compress->add_option("--cells", compress_c.cells, "compress a tissue block of NX,NY,NZ cells instead of one cell");
   compress->add_option("--geometry", compress_c.geometry,
-                       "the block's cells with --cells: spheres (default) or voronoi (tissue.geometry)")
+                       "the block's cells with --cells: voronoi (default) or spheres (tissue.geometry)")
       ->check(CLI::IsMember({"spheres", "voronoi"}));
   compress->add_option("--lattice", compress_c.lattice, "the block's lattice with --cells: cubic (default) or hexagonal")
       ->check(CLI::IsMember({"cubic", "hexagonal"}));
@@ -698,8 +698,8 @@ int main(int argc, char** argv) {
   add_common(tissue, tissue_o);
   tissue->add_option("--cells", tissue_cells, "cells of the block along x, y and z, NX,NY,NZ (tissue.cells_*; default 2,2,2)");
   tissue->add_option("--geometry", tissue_geometry,
-                     "spheres (default): each cell's sphere on a lattice (--lattice); voronoi: the Voronoi cells of "
-                     "jittered seeds, rounded to the porosity tissue.porosity (tissue.geometry)")
+                     "voronoi (default): the Voronoi cells of seeds (tissue.seeds), rounded to the porosity "
+                     "tissue.porosity; spheres: each cell's sphere on a lattice (--lattice) (tissue.geometry)")
       ->check(CLI::IsMember({"spheres", "voronoi"}));
   tissue->add_option("--lattice", tissue_lattice, "with spheres: cubic (default) or hexagonal close packing (tissue.lattice)")
       ->check(CLI::IsMember({"cubic", "hexagonal"}));

@@ -74,22 +74,30 @@ void BM_StepPreset(benchmark::State& st) {
 BENCHMARK(BM_StepPreset)->ArgsProduct({{0, 1, 2, 3}, {1, 2}})->ArgNames({"cell", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 /// A tissue of NxNxN apple cells (run/tissue.hpp) at coarse resolution: the cost of a step per
-/// particle against the single cell (N = 1), for 1, 8, 27 and 64 cells. Args: N, threads.
+/// particle against the single cell (N = 1), for 1, 8, 27 and 64 cells, spheres on the cubic
+/// lattice or the default Voronoi cells, both with their lamella formed at set-up. Args: N,
+/// threads, voronoi (0 or 1).
 void BM_StepTissue(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   omp_set_num_threads(static_cast<int>(st.range(1)));
+  const bool voronoi = st.range(2) != 0;
   const std::string side = std::to_string(n);
+  std::vector<std::string> sets = {"tissue.cells_x=" + side, "tissue.cells_y=" + side, "tissue.cells_z=" + side};
+  if (!voronoi) sets.insert(sets.end(), {"tissue.geometry=spheres", "tissue.lamella_formed=set_up"});
   Model m;
   State s;
-  initialise_tissue(load_params("apple", {"tissue.cells_x=" + side, "tissue.cells_y=" + side, "tissue.cells_z=" + side}),
-                    Resolution::Coarse, m, s);
+  initialise_tissue(load_params("apple", sets), Resolution::Coarse, m, s);
   Simulation sim(m, s);
   sim.set_moisture(1.0);
   for (int i = 0; i < 2000; ++i) sim.step();
-  st.SetLabel(fmt::format("{} apple cells, coarse", n * n * n));
+  st.SetLabel(fmt::format("{} apple cells, {}, coarse", n * n * n, voronoi ? "Voronoi" : "spheres"));
   steps(st, sim);
 }
-BENCHMARK(BM_StepTissue)->ArgsProduct({{1, 2, 3, 4}, {1, 2}})->ArgNames({"side", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StepTissue)
+    ->ArgsProduct({{1, 2, 3, 4}, {1, 2}, {0, 1}})
+    ->ArgNames({"side", "threads", "voronoi"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 /// The fresh apple with more threads than the CPUs the process may use: a multiple (arg) of them.
 /// The step waits at every barrier for descheduled threads (docs/performance.md, "Under load");

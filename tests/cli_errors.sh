@@ -87,10 +87,13 @@ expect 2 "tissue.cells_x" -- tissue apple --cells 0,2,2
 expect 2 "tissue.lattice" -- tissue apple --set tissue.lattice=square
 expect 2 "tissue.lamella_breaking_strain" -- tissue apple --set tissue.lamella_breaking_strain=-1
 expect 2 "tissue.lattice = hexagonal is not allowed with tissue.geometry = voronoi" -- tissue apple --geometry voronoi --lattice hexagonal
-expect 2 "tissue.porosity = 0.3 is not allowed with tissue.geometry = spheres" -- tissue apple --set tissue.porosity=0.3
+expect 2 "tissue.porosity = 0.3 is not allowed with tissue.geometry = spheres" -- tissue apple --geometry spheres --set tissue.porosity=0.3
+expect 2 "tissue.lattice = hexagonal is not allowed with tissue.geometry = voronoi" -- tissue apple --lattice hexagonal
+expect 2 "tissue.radius_cv = 0.2 is not allowed with tissue.seeds = jittered_lattice" -- tissue apple --set tissue.radius_cv=0.2
 expect 2 "tissue.jitter = 0.5 is not allowed" -- tissue apple --geometry voronoi --set tissue.jitter=0.5
 expect 2 "tissue.porosity = 0.05 is not allowed here (coarse resolution, 2x2x2 cells" -- tissue apple --geometry voronoi --resolution coarse --set tissue.porosity=0.05
 expect 2 "--geometry" -- tissue apple --geometry cubes
+expect 2 "tissue.radius_cv = 0.5 is not allowed for a 1x1x30 block" -- tissue apple --cells 1,1,30 --resolution coarse --set tissue.seeds=random_packing --set tissue.radius_cv=0.5
 # compression
 expect 2 "compression.drainage" -- compress apple --drainage sideways
 expect 2 "compression.strain = 1.5" -- compress apple --strain 1.5

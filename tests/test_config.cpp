@@ -186,8 +186,8 @@ TEST(Config, EveryOptionNameParsesBackToItsValue) {
       std::vector<std::string> sets = {s.key + "=" + name};
       // the mirror and water-loss drying need the summed density
       if (s.key == "coupling.pressure_boundary" || s.key == "procedure.drying") sets.emplace_back("fluid.density_method=summation");
-      // a Voronoi tissue's seeds
-      if (s.key == "tissue.seeds") sets.emplace_back("tissue.geometry=voronoi");
+      // the lattice of a tissue of spheres (the default tissue is Voronoi cells)
+      if (s.key == "tissue.lattice") sets.emplace_back("tissue.geometry=spheres");
       Params p = load_params("apple", sets);
       EXPECT_EQ(s.get_text(p), name) << s.key;
       EXPECT_EQ(params_to_json(p)[s.key], name) << s.key;

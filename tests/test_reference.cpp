@@ -196,8 +196,8 @@ TEST(Reference, EveryKernelEqualsTheReferenceTermByTerm) {
 // rounded edges, pressed together and pulled apart so that the contact and the middle lamella act
 // beside every single-cell term, on 1 and 2 threads with the machine's own kernels.
 TEST(Reference, AVoronoiTissuesTermsEqualTheReference) {
-  const std::vector<std::string> sets = {"tissue.geometry=voronoi", "tissue.cells_x=2", "tissue.cells_y=2",
-                                         "tissue.cells_z=1", "wall.contraction_mode=two_sided",
+  const std::vector<std::string> sets = {"tissue.geometry=voronoi", "tissue.lamella_formed=set_up", "tissue.cells_x=2",
+                                         "tissue.cells_y=2", "tissue.cells_z=1", "wall.contraction_mode=two_sided",
                                          "coupling.attraction_ratio=0.05"};
   const Params p = load_params("apple", sets);
   System sys = prepared("Voronoi block", voronoi_tissue(p, Resolution::Coarse).cells, Resolution::Coarse);

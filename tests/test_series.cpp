@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run/paper.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
 namespace fs = std::filesystem;
@@ -193,6 +194,9 @@ TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
   opt.tissue = true;
   opt.tissue_cells = {"apple"};
   opt.tissue_blocks = {2, 1, 1};
+  // spheres, whose cells shrink as the single cell does (the default Voronoi cells are rounded
+  // polyhedra, whose projected D/D0 differs from a sphere's by a few thousandths)
+  opt.sets = celldry::testing::spheres({});
   opt.jobs = 2;
   const PaperResult r = run_paper(opt);
   EXPECT_TRUE(r.all_ok);

@@ -25,9 +25,10 @@ using namespace celldry;
 
 namespace {
 
-/// A coarse tissue of apple cells, with extra --set values.
+/// A coarse tissue of apple cells, spheres with the lamella formed at set-up unless `sets` names
+/// other choices, with extra --set values.
 void build(std::vector<std::string> sets, Model& m, State& s) {
-  initialise_tissue(load_params("apple", sets), Resolution::Coarse, m, s);
+  initialise_tissue(load_params("apple", celldry::testing::spheres(std::move(sets))), Resolution::Coarse, m, s);
 }
 
 /// Moves cell c's particles by d (to press cells together after the set-up).
@@ -79,7 +80,7 @@ TEST(LamellaBond, TensionIsTheEnergysDerivativeAndTheStrainIsOverTheThickness) {
 }
 
 TEST(Tissue, TheBlockHasItsCellsOnTheLatticeWithMirroredNeighbours) {
-  const Params p = load_params("apple", {"tissue.cells_x=3", "tissue.cells_y=2", "tissue.cells_z=1"});
+  const Params p = load_params("apple", celldry::testing::spheres({"tissue.cells_x=3", "tissue.cells_y=2", "tissue.cells_z=1"}));
   const auto cells = tissue_cells(p, Resolution::Coarse);
   ASSERT_EQ(cells.size(), 6u);
   const double spacing = 2 * p.radius + contact_distance(p, Resolution::Coarse);
@@ -90,7 +91,7 @@ TEST(Tissue, TheBlockHasItsCellsOnTheLatticeWithMirroredNeighbours) {
   EXPECT_FALSE(cells[2].mirror[0]);
   EXPECT_TRUE(cells[4].mirror[1] && cells[4].mirror[0]);
   // hexagonal: every neighbour at the same distance
-  const Params h = load_params("apple", {"tissue.lattice=hexagonal", "tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=2"});
+  const Params h = load_params("apple", celldry::testing::spheres({"tissue.lattice=hexagonal", "tissue.cells_x=2", "tissue.cells_y=2", "tissue.cells_z=2"}));
   const auto hc = tissue_cells(h, Resolution::Coarse);
   for (std::size_t a = 0; a < hc.size(); ++a)
     for (std::size_t b = a + 1; b < hc.size(); ++b) EXPECT_GE(norm(hc[a].centre - hc[b].centre), spacing * (1 - 1e-12));
@@ -184,7 +185,7 @@ TEST(Tissue, ALamellaFormedAtTheFreshStateJoinsTheCellsWhereTheyArePullingNothin
   // the forces the run goes on with are those it had (the bonds pull nothing yet)
   Simulation before(m, s);
   EXPECT_TRUE(celldry::testing::same_bits(sim.workspace().fw, before.workspace().fw));
-  // the default forms them at set-up, and has nothing to form at the fresh state
+  // set_up forms them at set-up, and has nothing to form at the fresh state
   Simulation set_up(mu, su);
   EXPECT_EQ(set_up.form_fresh_lamella(), -1);
 }
@@ -332,15 +333,20 @@ TEST(Tissue, TheContactListsHoldEveryPairInRange) {
 }
 
 TEST(Tissue, AStepGivesTheSameBitsOnOneAndTwoThreads) {
-  Model m;
-  State s;
-  build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}, m, s);
-  move_cell(m, s, 1, Vec3{-2e-6, 0.5e-6, 0});
-  const State a = celldry::testing::steps_on_threads(m, s, 300, 1), b = celldry::testing::steps_on_threads(m, s, 300, 2);
-  EXPECT_TRUE(celldry::testing::same_bits(a.xw, b.xw));
-  EXPECT_TRUE(celldry::testing::same_bits(a.vw, b.vw));
-  EXPECT_TRUE(celldry::testing::same_bits(a.xf, b.xf));
-  EXPECT_EQ(a.lamella_broken_at, b.lamella_broken_at);
+  // spheres, and the default Voronoi cells (with their lamella at set-up, so that it is stepped too)
+  for (const char* geometry : {"tissue.geometry=spheres", "tissue.geometry=voronoi"}) {
+    SCOPED_TRACE(geometry);
+    Model m;
+    State s;
+    build({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1", geometry}, m, s);
+    ASSERT_FALSE(m.tissue.lamella.empty());
+    move_cell(m, s, 1, Vec3{-2e-6, 0.5e-6, 0});
+    const State a = celldry::testing::steps_on_threads(m, s, 300, 1), b = celldry::testing::steps_on_threads(m, s, 300, 2);
+    EXPECT_TRUE(celldry::testing::same_bits(a.xw, b.xw));
+    EXPECT_TRUE(celldry::testing::same_bits(a.vw, b.vw));
+    EXPECT_TRUE(celldry::testing::same_bits(a.xf, b.xf));
+    EXPECT_EQ(a.lamella_broken_at, b.lamella_broken_at);
+  }
 }
 
 TEST(Tissue, ATissueIsDampedAtItsOwnRateAndOneCellAtTheSingleCellsRate) {

@@ -10,6 +10,7 @@
 
 #include "config/params.hpp"
 #include "run/tissue.hpp"
+#include "test_util.hpp"
 
 using namespace celldry;
 namespace fs = std::filesystem;
@@ -23,7 +24,7 @@ TissueResult run(const std::vector<std::string>& sets, const std::vector<double>
   out.dir = dir.string();
   out.checkpoint_every = 0;
   out.resume = false;
-  return write_tissue(load_params("apple", sets), Resolution::Coarse, states, out);
+  return write_tissue(load_params("apple", celldry::testing::spheres(sets)), Resolution::Coarse, states, out);
 }
 
 /// Every state steady, with no leak, no interpenetration, every cell's net force below the
@@ -116,13 +117,17 @@ TEST(TissueSeries, WaterLossDryingRunsInTheTissue) {
 }
 
 TEST(TissueSeries, AVoronoiBlockIsHealthyFreshAndDried) {
-  // rounded Voronoi cells (tissue.geometry = voronoi): flat faces pressed together by the turgor
+  // the default tissue: rounded Voronoi cells, flat faces pressed together by the turgor, bonded by
+  // the middle lamella from set-up
   const std::vector<std::string> sets = {"tissue.geometry=voronoi", "tissue.cells_x=2", "tissue.cells_y=2",
                                          "tissue.cells_z=1"};
   const TissueResult r = run(sets, {1.0, 0.5}, "voronoi");
   expect_healthy(r, load_params("apple", sets));
   ASSERT_EQ(r.n_cells, 4);
   EXPECT_GT(r.series.fresh.metrics.tissue.contact_pairs, 0);
+  // the bonds hold the block together while the turgor inflates it
+  EXPECT_GT(r.series.fresh.metrics.tissue.lamella_bonds, 0);
+  EXPECT_EQ(r.series.fresh.metrics.tissue.lamella_broken, 0);
   // dried, every cell shrinks (the contraction law), by nearly as much as a single cell
   for (std::size_t c = 0; c < 4; ++c) {
     const double v = r.series.states.back().metrics.cells[c].wall.volume / r.series.fresh.metrics.cells[c].wall.volume;

@@ -1,9 +1,10 @@
-// Helpers shared by the tests: central differences, a perturbed state, and steps on a given number
-// of threads.
+// Helpers shared by the tests: central differences, a perturbed state, steps on a given number of
+// threads, and the keys of a block of spheres.
 #pragma once
 #include <cstring>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <omp.h>
@@ -42,6 +43,20 @@ inline State steps_on_threads(const Model& m, const State& s, int steps, int thr
 /// Whether two particle arrays hold the same bits.
 inline bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(Vec3) * a.size()) == 0;
+}
+
+/// `sets` for a block of spheres with the lamella formed at set-up, whose symmetric cells and bonds
+/// many tests build on (the default tissue is Voronoi cells): tissue.geometry = spheres and
+/// tissue.lamella_formed = set_up, each unless `sets` names it.
+inline std::vector<std::string> spheres(std::vector<std::string> sets) {
+  const auto names = [&](const std::string& key) {
+    for (const auto& s : sets)
+      if (s.rfind(key + "=", 0) == 0) return true;
+    return false;
+  };
+  if (!names("tissue.geometry")) sets.push_back("tissue.geometry=spheres");
+  if (!names("tissue.lamella_formed")) sets.push_back("tissue.lamella_formed=set_up");
+  return sets;
 }
 
 }  // namespace celldry::testing

@@ -198,13 +198,15 @@ TEST(Voronoi, APorosityBelowTheGapsShareIsRefusedNamingTheKey) {
 
 TEST(Voronoi, TheOtherGeometrysKeysAreRefused) {
   EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.lattice=hexagonal"}), InputError);
-  EXPECT_THROW(load_params("apple", {"tissue.porosity=0.3"}), InputError);
-  EXPECT_THROW(load_params("apple", {"tissue.jitter=0.1"}), InputError);
-  EXPECT_NO_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.porosity=0.3", "tissue.jitter=0"}));
+  EXPECT_THROW(load_params("apple", {"tissue.lattice=hexagonal"}), InputError);  // Voronoi is the default
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=spheres", "tissue.porosity=0.3"}), InputError);
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=spheres", "tissue.jitter=0.1"}), InputError);
+  EXPECT_NO_THROW(load_params("apple", {"tissue.porosity=0.3", "tissue.jitter=0"}));
+  EXPECT_NO_THROW(load_params("apple", {"tissue.geometry=spheres", "tissue.lattice=hexagonal"}));
 }
 
 TEST(Voronoi, TheSeedsKeysAreRefusedWhereTheyDoNotApply) {
-  EXPECT_THROW(load_params("apple", {"tissue.seeds=random_packing"}), InputError);  // spheres
+  EXPECT_THROW(load_params("apple", {"tissue.geometry=spheres", "tissue.seeds=random_packing"}), InputError);
   EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.radius_cv=0.2"}), InputError);
   EXPECT_THROW(load_params("apple", {"tissue.geometry=voronoi", "tissue.seeds=random_packing", "tissue.jitter=0.1"}),
                InputError);

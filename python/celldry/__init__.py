@@ -358,8 +358,8 @@ def tissue(cell, cells=(2, 2, 2), states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), resolutio
            jobs=1, threads=None, progress=None, log=None, dump_every=0, checkpoint_every=50000, resume=True,
            memory_check=True, geometry=None):
     """A block of `cells` = (NX, NY, NZ) cells bonded by the middle lamella, dried through `states`
-    together, as `celldry tissue` (the `tissue.*` keys of `schema()` in `set`; `geometry` 'spheres'
-    or 'voronoi' is tissue.geometry, as `--geometry`). Returns the loaded
+    together, as `celldry tissue` (the `tissue.*` keys of `schema()` in `set`; `geometry` 'voronoi'
+    (the default) or 'spheres' is tissue.geometry, as `--geometry`). Returns the loaded
     Result: `.tables["tissue"]` (one row per state: volumes, porosity, the spread of the cells'
     D/D0, broken bonds, the tissue's consistency error), `.tables["cells"]` (one row per cell and
     state) and tissue.json as the summary."""
@@ -385,7 +385,7 @@ def compress(cell, moisture=1.0, strain=0.3, steps=6, drainage=None, unload=Fals
     'drained' or 'timed', with `unload` back again (the `compression.*` keys of `schema()` in `set`).
     A closing speed `speed_m_per_s` or a hold `hold_s` gives the test a time in which water leaves
     through the wall (compression.permeability_m_per_pa_s), and selects 'timed' drainage unless
-    `drainage` is given; `geometry` ('spheres' or 'voronoi', with `cells`) is tissue.geometry.
+    `drainage` is given; `geometry` ('voronoi', the default, or 'spheres', with `cells`) is tissue.geometry.
     Returns the loaded Result: `.tables["compression"]` (one row per step: time,
     plate forces, contact areas, pressure, F = P A, the water held, the largest wall stretch) and
     compression.json as the summary."""

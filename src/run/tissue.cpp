@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <numbers>
+#include <stdexcept>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -82,7 +83,13 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
   } else {
     // the spheres' centres, in the slab order of the lattice's cells (z, then y, then x) so that the
     // cells' indices run through the block as they do on the lattice
-    t.packing = random_sphere_packing(nx * ny * nz, t.lo, t.hi, p.tissue_radius_cv, p.seed);
+    try {
+      t.packing = random_sphere_packing(nx * ny * nz, t.lo, t.hi, p.tissue_radius_cv, p.seed);
+    } catch (const std::runtime_error& e) {
+      throw InputError(fmt::format("tissue.radius_cv = {:g} is not allowed for a {}x{}x{} block ({}); allowed: a smaller "
+                                   "tissue.radius_cv, or a block thicker along its thinnest side",
+                                   p.tissue_radius_cv, nx, ny, nz, e.what()));
+    }
     std::vector<int> order(t.packing.centre.size());
     for (std::size_t c = 0; c < order.size(); ++c) order[c] = static_cast<int>(c);
     const auto key = [&](int c) {
