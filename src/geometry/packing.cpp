@@ -100,13 +100,11 @@ SpherePacking random_sphere_packing(int n, const Vec3& lo, const Vec3& hi, doubl
   const auto relax = [&](double s, std::vector<Vec3>& pos) {
     for (std::size_t i = 0; i < q.size(); ++i) r[i] = s * q[i];
     const double reach = 2.0 * s * qmax, tolerance = 1e-6 * s * mean_q;
-    for (int sweep = 0; sweep < 2000; ++sweep) {
+    for (int sweep = 0;; ++sweep) {
       list.build(pos, reach);
       if (overlap_with(pos, r, lo, hi, list, reach) < tolerance) return true;
-      if (!relax_sweep(pos, r, lo, hi, list, reach)) return false;
+      if (sweep == 2000 || !relax_sweep(pos, r, lo, hi, list, reach)) return false;
     }
-    list.build(pos, reach);
-    return overlap_with(pos, r, lo, hi, list, reach) < tolerance;
   };
   double s = std::cbrt(0.1 * box / (4.0 / 3.0 * std::numbers::pi * q3));
   if (!relax(s, x)) throw std::runtime_error("random_sphere_packing: the spheres do not fit the box at 10% of its volume");
