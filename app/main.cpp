@@ -364,9 +364,7 @@ int cmd_compress(CommonOptions o, const CompressOptions& c) {
                "stretch {:.4f}  {}\n",
                st.phase, st.strain, st.measured.force(), st.measured.area() * 1e12, st.measured.pressure / 1e3,
                st.measured.pressure_area_error(), st.measured.max_stretch, st.outcome.stop_reason);
-  if (r.failure_step >= 0)
-    fmt::print("  wall-failure indicator: a triangle's stretch passed {:g} between strains {:.4f} and {:.4f}\n",
-               p.failure_stretch, r.failure_strain_before, r.steps[r.failure_step].strain);
+  fmt::print("  wall-failure indicator: {}\n", wall_failure_text(r, p));
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
@@ -404,8 +402,8 @@ int cmd_plot(const std::string& dir, const std::string& out, const std::string& 
 }
 
 int cmd_paper(const std::string& resolution, const std::vector<std::string>& sets, int threads, int jobs,
-              const std::string& states, bool alternatives, bool water_loss, bool tissue, const OutputOptions& oo,
-              const std::string& out_dir) {
+              const std::string& states, bool alternatives, bool water_loss, bool tissue, bool compress,
+              const OutputOptions& oo, const std::string& out_dir) {
   set_threads(threads);
   PaperOptions opt;
   opt.jobs = jobs > 0 ? jobs : std::min(4, omp_get_max_threads());
@@ -416,6 +414,7 @@ int cmd_paper(const std::string& resolution, const std::vector<std::string>& set
   opt.alternatives = alternatives;
   opt.water_loss = water_loss;
   opt.tissue = tissue;
+  opt.compress = compress;
   opt.dump_every = oo.dump_every;
   opt.checkpoint_every = oo.checkpoint_every;
   opt.resume = !oo.no_resume;
@@ -657,6 +656,13 @@ int main(int argc, char** argv) {
                   "tissue.geometry=spheres) at coarse resolution through the same states (DIR/tissue/<cell>/) and report "
                   "it beside the single cell (a few minutes more on 2 cores; docs/model.md 14)");
 
+  bool paper_compress = false;
+  paper->add_flag("--compress", paper_compress,
+                  "also press the apple cell between two plates from X/X0 = 1, 0.5 and 0.1, and a fresh 2x2x2 apple tissue "
+                  "block (the compression.* and tissue.* keys of --set; by default undrained, to strain 0.3 in 6 steps), at "
+                  "coarse resolution (DIR/compression/<test>/), and report force, pressure and F = P A per step (a few "
+                  "minutes more on 2 cores; docs/model.md 15)");
+
   CommonOptions compress_o;
   CompressOptions compress_c;
   auto* compress = app.add_subcommand(
@@ -831,7 +837,7 @@ int main(int argc, char** argv) {
     if (*compress) return cmd_compress(compress_o, compress_c);
     if (*tissue) return cmd_tissue(tissue_o, tissue_cells, tissue_geometry, tissue_lattice, tissue_states, tissue_jobs, tissue_out);
     if (*paper) return cmd_paper(paper_res, paper_sets, paper_threads, paper_jobs, paper_states, !no_alternatives,
-                                       paper_water_loss, paper_tissue, paper_oo, paper_out);
+                                       paper_water_loss, paper_tissue, paper_compress, paper_oo, paper_out);
     if (*convergence) return cmd_convergence(conv_o, conv_levels, conv_states, conv_jobs, conv_out);
     if (*sensitivity) return cmd_sensitivity(sens_o, sens_keys, sens_step, sens_states, sens_jobs, sens_out);
     if (*calibrate)

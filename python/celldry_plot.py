@@ -515,18 +515,21 @@ def compression_folders(root):
             if os.path.isfile(os.path.join(root, e, "compression.csv"))]
 
 
-def plot_compression(folders, figdir, formats):
+def read_compression(folder):
+    """(folder, rows of compression.csv, compression.json) of one `celldry compress` folder."""
+    rows = read_csv(os.path.join(folder, "compression.csv"))
+    with open(os.path.join(folder, "compression.json")) as f:
+        info = json.load(f)
+    return folder, rows, info
+
+
+def plot_compression(folders, figdir, formats, name=None):
     """The figures of `celldry compress` folders (one, or several side by side, e.g. one per dryness
     state): the force-strain curves on one plot, pressure and contact area against strain, and
-    sections of the first test's cell between its plates at every step."""
-    tests = []
-    for folder in folders:
-        path = os.path.join(folder, "compression.csv")
-        rows = read_csv(path)
-        with open(os.path.join(folder, "compression.json")) as f:
-            info = json.load(f)
-        tests.append((folder, rows, info))
-    cell = tests[0][2].get("cell", "cell")
+    sections of the first test's cell between its plates at every step. The figures' names start
+    with `name` (default: the first test's cell)."""
+    tests = [read_compression(folder) for folder in folders]
+    cell = name or tests[0][2].get("cell", "cell")
     def label(info):
         text = f"X/X0 = {info['x_over_x0']:g}, {info['drainage']}"
         if info["drainage"] == "timed":
@@ -592,32 +595,62 @@ def plot_compression(folders, figdir, formats):
     steps = [(k, os.path.join(folder, f"step_{k:03d}", "final.xyz")) for k in range(len(rows))]
     steps = [(k, p) for k, p in steps if os.path.isfile(p) and rows[k]["phase"] in ("start", "load")]
     if steps:
-        fig, axes = plt.subplots(1, len(steps), figsize=(2.4 * len(steps), 2.9), squeeze=False)
-        first = read_xyz(steps[0][1])["wall"]
-        centre = first.mean(axis=0)
-        radius = np.abs(first - centre).max()
+        first, first_ids = read_xyz_cells(steps[0][1])["wall"]
+        cell_ids = list(np.unique(first_ids))
+        centres = np.array([first[first_ids == c].mean(axis=0) for c in cell_ids])
+        radius = np.median([np.abs(first[first_ids == c] - centres[i]).max() for i, c in enumerate(cell_ids)])
+        # the plane y = the centre of the cell nearest the wall's middle in y (one cell: its centre;
+        # a tissue block: through a layer of cells, not along the walls between them), followed
+        # through every step; the lower of two equally near, whatever the rounding
+        middle = 0.5 * (first[:, 1].min() + first[:, 1].max())
+        key = [(round(abs(y - middle) / (0.05 * radius)), y) for y in centres[:, 1]]
+        section_cell = cell_ids[min(range(len(key)), key=lambda k: key[k])]
+        lo, hi = first.min(axis=0), first.max(axis=0)
+        width = (hi[0] - lo[0]) + 0.8 * radius
+        fig, axes = plt.subplots(1, len(steps), figsize=(2.4 * len(steps) * max(1.0, width / (2.8 * radius)), 2.9),
+                                 squeeze=False)
+        colours = plt.get_cmap("tab10")
         for ax, (k, p) in zip(axes[0], steps):
-            f = read_xyz(p)
-            wall = f["wall"]
+            f = read_xyz_cells(p)
+            wall, ids = f["wall"]
+            yc = wall[ids == section_cell, 1].mean()
             slab = 0.08 * radius
-            near = np.abs(wall[:, 1] - centre[1]) < slab
+            near = np.abs(wall[:, 1] - yc) < slab
             if "fluid" in f:
-                fl = f["fluid"]
-                nf = np.abs(fl[:, 1] - centre[1]) < slab
+                fl = f["fluid"][0]
+                nf = np.abs(fl[:, 1] - yc) < slab
                 ax.scatter(fl[nf, 0], fl[nf, 2], s=2, color=FLUID_BLUE, alpha=0.4, linewidths=0)
-            ax.scatter(wall[near, 0], wall[near, 2], s=3, color=WALL_GREEN, linewidths=0)
+            ax.scatter(wall[near, 0], wall[near, 2], s=3, linewidths=0,
+                       c=[colours(c % 10) for c in ids[near]] if len(cell_ids) > 1 else WALL_GREEN)
             m = info["steps"][k]["measured"]
             reach = info.get("plate_range_m", 0.0)  # where the plate's push begins: the surface the wall meets
             for z in (m["lower_plate_m"] + reach, m["upper_plate_m"] - reach):
                 ax.axhline(z * 1e6, color="k", lw=1.5)
-            ax.set_xlim(centre[0] - 1.4 * radius, centre[0] + 1.4 * radius)
-            ax.set_ylim(centre[2] - 1.15 * radius, centre[2] + 1.15 * radius)
+            ax.set_xlim(lo[0] - 0.4 * radius, hi[0] + 0.4 * radius)
+            ax.set_ylim(lo[2] - 0.15 * radius, hi[2] + 0.15 * radius)
             ax.set_aspect("equal")
             ax.set_title(f"strain {num(rows[k]['strain']):.2f}", fontsize=9)
             ax.set_xlabel("x [um]")
         axes[0][0].set_ylabel("z [um]")
-        fig.suptitle(f"{cell}, {label(info)}: section between the plates (wall green, fluid blue)")
+        walls = "walls by cell" if len(cell_ids) > 1 else "wall green"
+        fig.suptitle(f"{cell}, {label(info)}: section between the plates ({walls}, fluid blue)")
         paths += save(fig, figdir, f"{cell}_compression_sections", formats)
+    return paths
+
+
+def plot_paper_compression(root, figdir, formats):
+    """The compression tests of a `celldry paper --compress` folder (root/compression/<test>): the
+    single cell's tests on one set of figures, fresh first, and the tissue block's on its own."""
+    folder = os.path.join(root, "compression")
+    if not os.path.isdir(folder):
+        return []
+    tests = [read_compression(f) for f in compression_folders(folder)]
+    paths = []
+    for tissue in (False, True):
+        pick = sorted([t for t in tests if (t[2].get("cells", 1) > 1) == tissue], key=lambda t: -t[2]["x_over_x0"])
+        if pick:
+            cell = pick[0][2].get("cell", "cell")
+            paths += plot_compression([t[0] for t in pick], figdir, formats, f"{cell}_tissue" if tissue else cell)
     return paths
 
 
@@ -681,6 +714,7 @@ def main(argv=None):
         written += files
     if loaded:
         written += plot_all_diameters(loaded, figdir, formats)
+    written += plot_paper_compression(a.dir, figdir, formats)
     if not series:  # a single `celldry run` folder
         written += plot_convergence(os.path.basename(os.path.abspath(a.dir)), a.dir, figdir, formats)
     if not written:

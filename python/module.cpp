@@ -468,8 +468,8 @@ PYBIND11_MODULE(_celldry, mod) {
   mod.def(
       "paper",
       [](const std::vector<std::string>& sets, const std::vector<double>& states, const std::string& resolution,
-         const std::string& out, int jobs, std::optional<int> threads, bool alternatives, bool tissue,
-         py::object progress, py::object log, bool resume, long checkpoint_every, bool memory_check) {
+         const std::string& out, int jobs, std::optional<int> threads, bool alternatives, bool water_loss, bool tissue,
+         bool compress, py::object progress, py::object log, bool resume, long checkpoint_every, bool memory_check) {
         const ThreadScope thread_scope(threads);
         for (double x : states) check_moisture(x, "states");
         if (jobs < 0) throw InputError(fmt::format("jobs = {} is not allowed; allowed: 0 (as many as threads, at most 4) or more", jobs));
@@ -481,7 +481,9 @@ PYBIND11_MODULE(_celldry, mod) {
         opt.out_dir = out;
         opt.jobs = jobs > 0 ? jobs : std::min(4, omp_get_max_threads());
         opt.alternatives = alternatives;
+        opt.water_loss = water_loss;
         opt.tissue = tissue;
+        opt.compress = compress;
         opt.resume = resume;
         for (const auto& row : paper_table3()) {
           const Params p = load_params(row.cell, sets, "set");
@@ -498,7 +500,8 @@ PYBIND11_MODULE(_celldry, mod) {
         return all_ok;
       },
       py::arg("sets"), py::arg("states"), py::arg("resolution"), py::arg("out"), py::arg("jobs"), py::arg("threads"),
-      py::arg("alternatives"), py::arg("tissue"), py::arg("progress"), py::arg("log"), py::arg("resume"), py::arg("checkpoint_every"),
+      py::arg("alternatives"), py::arg("water_loss"), py::arg("tissue"), py::arg("compress"), py::arg("progress"), py::arg("log"),
+      py::arg("resume"), py::arg("checkpoint_every"),
       py::arg("memory_check"));
 
   // the studies (run/study.hpp, run/calibrate.hpp): their files in `out`, loaded by the Python side

@@ -175,10 +175,7 @@ TEST(Paper, CoarseReplicationWritesWellFormedTable3AndReport) {
   EXPECT_NE(rep.find("figures/diameter_all_cells.png"), std::string::npos);
 }
 
-// `paper --jobs`: the cells and the alternative runs side by side, each on its share of the
-// threads, give the very files of one-after-the-other (every state is identical for any thread
-// count); only the wall times differ.
-TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
+TEST(Paper, TheWaterLossRunsTheTissueAndTheCompressionTestsAreReportedBesideThePaperModel) {
   // --water-loss: every cell's water-loss series in DIR/water_loss/<cell>, and a report section with
   // its turgor and shapes beside the paper model's D/D0 (X/X0 = 0.97: every cell keeps a turgor);
   // --tissue (here one block of two apple cells): DIR/tissue/<cell> and its section
@@ -194,9 +191,13 @@ TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
   opt.tissue = true;
   opt.tissue_cells = {"apple"};
   opt.tissue_blocks = {2, 1, 1};
+  // --compress (here the fresh cell and the fresh block, to strain 0.05 in one step):
+  // DIR/compression/<test> and its section
+  opt.compress = true;
+  opt.compress_states = {1.0};
   // spheres, whose cells shrink as the single cell does (the default Voronoi cells are rounded
   // polyhedra, whose projected D/D0 differs from a sphere's by a few thousandths)
-  opt.sets = celldry::testing::spheres({});
+  opt.sets = celldry::testing::spheres({"compression.strain=0.05", "compression.steps=1"});
   opt.jobs = 2;
   const PaperResult r = run_paper(opt);
   EXPECT_TRUE(r.all_ok);
@@ -218,6 +219,23 @@ TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
   EXPECT_NE(tissue_rep.find("## Tissue (docs/model.md 14), coarse resolution"), std::string::npos) << tissue_rep;
   EXPECT_NE(tissue_rep.find("| apple | 0.1 | steady_state |"), std::string::npos) << tissue_rep;
   const std::string rep = read(dir / "report.md");
+  // the compression tests: steady, the plates balanced, a force that follows the strain
+  ASSERT_EQ(r.compression.size(), 2u);
+  EXPECT_EQ(r.compression[0].first, "apple_state_1");
+  EXPECT_EQ(r.compression[1].first, "apple_tissue_2x1x1_state_1");
+  EXPECT_NE(rep.find("## Compression between two plates (docs/model.md 15), coarse resolution"), std::string::npos) << rep;
+  for (const auto& [name, c] : r.compression) {
+    ASSERT_TRUE(c.all_ok()) << name;
+    ASSERT_EQ(c.steps.size(), 2u) << name;
+    EXPECT_TRUE(fs::exists(dir / "compression" / name / "compression.csv")) << name;
+    const CompressionMeasurements& m = c.steps.back().measured;
+    EXPECT_NEAR(c.steps.back().strain, 0.05, 1e-12) << name;
+    EXPECT_GT(m.force(), 100 * std::abs(c.steps.front().measured.force())) << name;
+    EXPECT_NEAR(m.force_lower, m.force_upper, 1e-3 * m.force()) << name;
+    EXPECT_NE(rep.find(fmt::format("| {} | 1 | 0.050 | yes | {:.4g} |", name, 1e3 * m.force())), std::string::npos)
+        << name << "\n" << rep;
+  }
+  EXPECT_EQ(r.compression[1].second.n_cells, 2);
   EXPECT_NE(rep.find("## Drying by water loss"), std::string::npos) << rep;
   for (const auto& [cell, sr] : r.water_loss) {
     ASSERT_TRUE(sr.all_ok()) << cell;
@@ -230,6 +248,9 @@ TEST(Paper, TheWaterLossRunsAndTheTissueAreReportedBesideThePaperModel) {
   }
 }
 
+// `paper --jobs`: the cells and the alternative runs side by side, each on its share of the
+// threads, give the very files of one-after-the-other (every state is identical for any thread
+// count); only the wall times differ.
 TEST(Paper, SameFilesForAnyNumberOfJobs) {
   auto run = [](int jobs) {
     const fs::path dir = fresh_dir("paper_jobs_" + std::to_string(jobs));

@@ -190,7 +190,8 @@ def _provenance(path):
 
 class Result(dict):
     """A result folder: the summary (this dict), its tables as numpy arrays (`tables`), its parts
-    (`states` of a series by X/X0, `cells` of a paper folder by name, `fresh` of a dried run), and
+    (`states` of a series by X/X0, `cells` of a paper folder by name and `compression` its compression
+    tests by folder name, `fresh` of a dried run), and
     the folder, kind ('run', 'series', 'tissue', 'paper' or a study's), parameters, version and seed."""
 
     def __init__(self, folder, kind, summary, tables, parameters, version, seed):
@@ -203,6 +204,7 @@ class Result(dict):
         self.seed = seed
         self.states = {}
         self.cells = {}
+        self.compression = {}
         self.fresh = None
 
     def __repr__(self):
@@ -287,6 +289,11 @@ def _load_paper(folder):
         sub = os.path.join(folder, entry)
         if os.path.exists(os.path.join(sub, "series.csv")):
             r.cells[entry] = _load_series(sub)
+    tests = os.path.join(folder, "compression")  # paper --compress
+    if os.path.isdir(tests):
+        for entry in sorted(os.listdir(tests)):
+            if os.path.exists(os.path.join(tests, entry, "compression.csv")):
+                r.compression[entry] = _load_compression(os.path.join(tests, entry))
     r["all_steady"] = all(c["all_steady"] for c in r.cells.values())
     if r.version is None and r.cells:
         first = next(iter(r.cells.values()))
@@ -412,16 +419,18 @@ def compress(cell, moisture=1.0, strain=0.3, steps=6, drainage=None, unload=Fals
 
 
 def paper(resolution="paper", set=None, states=(1, 0.9, 0.7, 0.5, 0.3, 0.1), out=None, jobs=0, threads=None,
-          alternatives=True, tissue=False, progress=None, log=None, resume=True, checkpoint_every=50000,
-          memory_check=True):
+          alternatives=True, water_loss=False, tissue=False, compress=False, progress=None, log=None, resume=True,
+          checkpoint_every=50000, memory_check=True):
     """The replication of the paper (the four presets' series, Table 3, report.md), as `celldry paper`;
-    `tissue=True` also dries 2x2x2 apple and potato tissue blocks at coarse resolution and reports them
-    (`celldry paper --tissue`). Returns the loaded Result: `.tables["table3"]` (when `states` include 0.1,
-    the state of Table 3), `.cells[name]`, `.report`."""
+    `water_loss=True` also dries every cell by water loss (`--water-loss`), `tissue=True` 2x2x2 apple and
+    potato tissue blocks (`--tissue`), and `compress=True` presses the apple cell from X/X0 = 1, 0.5 and 0.1
+    and a fresh apple block between two plates (`--compress`), all at coarse resolution. Returns the
+    loaded Result: `.tables["table3"]` (when `states` include 0.1, the state of Table 3), `.cells[name]`,
+    `.compression[test]` (the tests by their folder's name), `.report`."""
     out = _out(out, "paper")
     _celldry.paper(_overrides(set), [float(x) for x in states], _resolution(resolution), out, int(jobs), threads,
-                   bool(alternatives), bool(tissue), progress, log, bool(resume), int(checkpoint_every),
-                   bool(memory_check))
+                   bool(alternatives), bool(water_loss), bool(tissue), bool(compress), progress, log, bool(resume),
+                   int(checkpoint_every), bool(memory_check))
     return _load_paper(out)
 
 

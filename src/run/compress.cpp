@@ -440,9 +440,16 @@ std::string compression_csv(const CompressionResult& r, const Params& p) {
   return out;
 }
 
-namespace {
+std::string wall_failure_text(const CompressionResult& r, const Params& p) {
+  if (r.failure_step < 0) return fmt::format("no triangle's stretch passed {:g}", p.failure_stretch);
+  const CompressionStep& st = r.steps[static_cast<std::size_t>(r.failure_step)];
+  if (r.failure_step == 0)
+    return fmt::format("a triangle's stretch is past {:g} at the start, before the plates push ({:.4f})", p.failure_stretch,
+                       st.measured.max_stretch);
+  return fmt::format("a triangle's stretch passed {:g} between strains {:.4f} and {:.4f} ({:.4f})", p.failure_stretch,
+                     r.failure_strain_before, st.strain, st.measured.max_stretch);
+}
 
-/// The combinations run_compression cannot run, refused before anything runs.
 void check_compression(const Model& model, const Params& p, double x) {
   check_moisture(x, "--moisture");
   const Drainage d = p.compression_drainage;
@@ -472,6 +479,8 @@ void check_compression(const Model& model, const Params& p, double x) {
                                  option_name(d)));
   check_plates_stability(model, plate_law(model, p), p);
 }
+
+namespace {
 
 /// One point of the plates' path: the phase, the strain, and the test's time (timed drainage).
 struct PathPoint {

@@ -130,6 +130,15 @@ struct CompressionOutput {
 CompressionResult run_compression(const Model& model, const State& initial, const Params& p, double x,
                                   const CompressionOutput& out);
 
+/// Refuses, with an InputError naming the key, a combination run_compression cannot run (the
+/// moisture x, drained or timed water-loss drying, a speed or a hold without timed drainage, plates
+/// too stiff for the time step); run_compression calls it before anything runs.
+void check_compression(const Model& model, const Params& p, double x);
+
+/// The wall-failure indicator of r in words: where a triangle's stretch first passed
+/// compression.failure_stretch (at the start, or between two steps' strains), or that none did.
+std::string wall_failure_text(const CompressionResult& r, const Params& p);
+
 /// compression.csv's text.
 std::string compression_csv(const CompressionResult& r, const Params& p);
 

@@ -306,6 +306,73 @@ std::string tissue_section(const PaperResult& res, const PaperOptions& opt) {
   return out;
 }
 
+/// The parameters of a tissue block of `cell` in the paper run: the tissue.* keys of opt.sets, in
+/// a block of opt.tissue_blocks cells.
+Params tissue_params(const PaperOptions& opt, const std::string& cell) {
+  auto sets = opt.sets;
+  sets.push_back(fmt::format("tissue.cells_x={}", opt.tissue_blocks[0]));
+  sets.push_back(fmt::format("tissue.cells_y={}", opt.tissue_blocks[1]));
+  sets.push_back(fmt::format("tissue.cells_z={}", opt.tissue_blocks[2]));
+  return load_params(cell, sets);
+}
+
+/// The folder under DIR/compression of a compression test of the paper run: the cell, "tissue" and
+/// the block for a tissue, and the state it starts from.
+std::string compression_name(const std::string& cell, const std::array<int, 3>* block, double x) {
+  return block ? fmt::format("{}_tissue_{}x{}x{}_state_{:g}", cell, (*block)[0], (*block)[1], (*block)[2], x)
+               : fmt::format("{}_state_{:g}", cell, x);
+}
+
+/// report.md: the compression tests (PaperOptions::compress), one row per step.
+std::string compression_section(const PaperResult& res, const PaperOptions& opt) {
+  const Params p = load_params(opt.compress_cell, opt.sets);
+  std::string out = fmt::format(
+      "\n## Compression between two plates (docs/model.md 15), {} resolution\n\n"
+      "The {} cell, and a fresh {}x{}x{} tissue block of it ({}), pressed between two rigid, flat, frictionless plates "
+      "in {} displacement steps to a nominal strain of {:g}, each step run to its steady state ({} limit). The force is "
+      "the plates' mean; the contact area the projected vertex areas of the wall particles a plate pushes; F/(P A) - 1 "
+      "the force against the wall pressure times that area (exact for a membrane without bending between "
+      "frictionless plates), split into bending's share and the bonds' tension's share; the stretch the largest "
+      "principal stretch of any wall triangle against its unstressed shape (the wall-failure indicator is "
+      "compression.failure_stretch = {:g}). In a tissue the pressure is the cells' volume-weighted mean, and the load "
+      "also passes through the walls between cells, so F = P A is not expected there. Files: "
+      "compression/<test>/compression.csv and .json, step_<k>/final.*.\n\n"
+      "| test | X/X0 | strain | steady | force [mN] | contact area [um^2] | pressure [kPa] | F/(P A) - 1 | bending share | "
+      "bonds' share | largest stretch | time steps | wall time [s] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      to_string(opt.alternatives_resolution), opt.compress_cell, opt.tissue_blocks[0], opt.tissue_blocks[1],
+      opt.tissue_blocks[2], geometry_description(p), p.compression_steps, p.compression_strain,
+      option_name(p.compression_drainage), p.failure_stretch);
+  std::string failures;
+  for (const auto& [name, r] : res.compression) {
+    if (!r.fresh.ok() || (r.dried && !r.dried->ok())) {
+      out += fmt::format("| {} | {:g} | - | **no**: {} | - | - | - | - | - | - | - | - | {:.1f} |\n", name, r.x_over_x0,
+                         r.start().outcome.stop_reason, r.wall_time);
+      continue;
+    }
+    for (const CompressionStep& st : r.steps) {
+      const CompressionMeasurements& c = st.measured;
+      // the plates only touch at the start: no force to compare with P A yet
+      if (st.ok() && st.phase == "start") {
+        out += fmt::format("| {} | {:g} | {:.3f} | yes | {:.3g} | {:.0f} | {:.1f} | - | - | - | {:.4f} | {} | {:.1f} |\n",
+                           name, r.x_over_x0, st.strain, 1e3 * c.force(), 1e12 * c.area(), c.pressure / 1e3,
+                           c.max_stretch, st.outcome.steps, st.outcome.wall_time);
+        continue;
+      }
+      out += st.ok() ? fmt::format("| {} | {:g} | {:.3f} | yes | {:.4g} | {:.0f} | {:.1f} | {:+.4f} | {:+.4f} | {:+.4f} | {:.4f} | "
+                                   "{} | {:.1f} |\n",
+                                   name, r.x_over_x0, st.strain, 1e3 * c.force(), 1e12 * c.area(), c.pressure / 1e3,
+                                   c.pressure_area_error(), c.bending_share(), c.membrane_share(), c.max_stretch,
+                                   st.outcome.steps, st.outcome.wall_time)
+                     : fmt::format("| {} | {:g} | {:.3f} | **no**: {} | - | - | - | - | - | - | - | {} | {:.1f} |\n", name,
+                                   r.x_over_x0, st.strain, st.outcome.stop_reason, st.outcome.steps, st.outcome.wall_time);
+    }
+    failures += fmt::format("- {}: {}\n", name, wall_failure_text(r, p));
+  }
+  out += "\nThe wall-failure indicator (the wall does not break; docs/model.md 15):\n\n" + failures;
+  return out;
+}
+
 }  // namespace
 
 PaperResult run_paper(const PaperOptions& opt) {
@@ -317,6 +384,20 @@ PaperResult run_paper(const PaperOptions& opt) {
     Model m;
     State s;
     initialise(load_params(row.cell, opt.sets), opt.resolution, m, s);
+  }
+  // and the compression tests' (the compression.* keys, before any state runs)
+  if (opt.compress) {
+    const Params p = load_params(opt.compress_cell, opt.sets);
+    Model m;
+    State s;
+    initialise(p, opt.alternatives_resolution, m, s);
+    for (const double x : opt.compress_states) check_compression(m, p, x);
+    if (opt.compress_tissue) {
+      Model mt;
+      State st;
+      initialise_tissue(tissue_params(opt, opt.compress_cell), opt.alternatives_resolution, mt, st);
+      check_compression(mt, tissue_params(opt, opt.compress_cell), 1.0);
+    }
   }
   // The four series and the alternative readings are items of one pool of opt.jobs workers, each
   // on its share of the threads (the results are the same for any split: run/concurrent.hpp). A
@@ -396,30 +477,46 @@ PaperResult run_paper(const PaperOptions& opt) {
   const auto run_tissue = [&](int c) {
     const std::string& cell = opt.tissue_cells[static_cast<std::size_t>(c)];
     const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, tissue", cell));
-    auto sets = opt.sets;
-    sets.push_back(fmt::format("tissue.cells_x={}", opt.tissue_blocks[0]));
-    sets.push_back(fmt::format("tissue.cells_y={}", opt.tissue_blocks[1]));
-    sets.push_back(fmt::format("tissue.cells_z={}", opt.tissue_blocks[2]));
     SeriesOutput so{(fs::path(opt.out_dir) / "tissue" / cell).string(), io.log, io.progress, {}, opt.dump_every,
                     opt.checkpoint_every, opt.resume};
     so.pool = pool.get();
     so.pool_priority = kDriedPriority;
     if (io.log) io.log(fmt::format("tissue of {} cells:", cell));
     tissues[static_cast<std::size_t>(c)] =
-        write_tissue(load_params(cell, sets), opt.alternatives_resolution, opt.states, so).series;
+        write_tissue(tissue_params(opt, cell), opt.alternatives_resolution, opt.states, so).series;
   };
-  // the items: the cells, the tissues and the water-loss series (each as long as a cell or more),
-  // the alternatives
-  const int n_items = n_cells + n_tissue + n_water + static_cast<int>(alt_items.size());
+  // the compression tests: the cell from each of compress_states, then the fresh tissue block
+  const int n_compress_cell = opt.compress ? static_cast<int>(opt.compress_states.size()) : 0;
+  const int n_compress = n_compress_cell + (opt.compress && opt.compress_tissue ? 1 : 0);
+  std::vector<std::pair<std::string, CompressionResult>> compressions(static_cast<std::size_t>(n_compress));
+  const auto run_compress = [&](int k) {
+    const bool block = k == n_compress_cell;
+    const double x = block ? 1.0 : opt.compress_states[static_cast<std::size_t>(k)];
+    const std::string name = compression_name(opt.compress_cell, block ? &opt.tissue_blocks : nullptr, x);
+    const ItemOutput io = item_output(opt, concurrent, fmt::format("{}, compression", name));
+    const Params p = block ? tissue_params(opt, opt.compress_cell) : load_params(opt.compress_cell, opt.sets);
+    Model m;
+    State s;
+    if (block) initialise_tissue(p, opt.alternatives_resolution, m, s);
+    else initialise(p, opt.alternatives_resolution, m, s);
+    if (io.log) io.log(fmt::format("compression test {}:", name));
+    compressions[static_cast<std::size_t>(k)] = {
+        name, run_compression(m, s, p, x, {(fs::path(opt.out_dir) / "compression" / name).string(), io.log, io.progress})};
+  };
+  // the items: the cells, the tissues, the water-loss series and the compression tests (each as
+  // long as a cell or more), the alternatives
+  const int n_long = n_cells + n_tissue + n_water + n_compress;
+  const int n_items = n_long + static_cast<int>(alt_items.size());
   const auto run_item = [&](int i) {
     if (i < n_cells) run_cell(i);
     else if (i < n_cells + n_tissue) run_tissue(i - n_cells);
     else if (i < n_cells + n_tissue + n_water) run_water_loss(i - n_cells - n_tissue);
-    else run_alternative(i - n_cells - n_tissue - n_water);
+    else if (i < n_long) run_compress(i - n_cells - n_tissue - n_water);
+    else run_alternative(i - n_long);
   };
   if (pool) {
     pool->for_each(n_items, run_item, [&](int i) {
-      return i < n_cells + n_tissue ? kCellPriority : i < n_cells + n_tissue + n_water ? kDriedPriority : kAlternativePriority;
+      return i < n_cells + n_tissue ? kCellPriority : i < n_long ? kDriedPriority : kAlternativePriority;
     });
   } else {
     for (int i = 0; i < n_items; ++i) run_item(i);
@@ -432,6 +529,10 @@ PaperResult run_paper(const PaperOptions& opt) {
   for (int c = 0; c < n_tissue; ++c) {
     res.tissue.emplace_back(opt.tissue_cells[static_cast<std::size_t>(c)], std::move(tissues[static_cast<std::size_t>(c)]));
     res.all_ok = res.all_ok && res.tissue.back().second.all_ok();
+  }
+  for (auto& c : compressions) {
+    res.all_ok = res.all_ok && c.second.all_ok();
+    res.compression.push_back(std::move(c));
   }
   const double series_time = *std::max_element(series_done.begin(), series_done.end());
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -523,6 +624,7 @@ PaperResult run_paper(const PaperOptions& opt) {
   rep += fluid_section(res);
   if (!res.tissue.empty()) rep += tissue_section(res, opt);
   if (!res.water_loss.empty()) rep += water_loss_section(res, opt.alternatives_resolution);
+  if (!res.compression.empty()) rep += compression_section(res, opt);
   if (!alt_rows.empty()) {
     rep += fmt::format(
         "\n## Alternative readings (docs/model.md, section 12), {} resolution, X/X0 = 0.1\n\n"
@@ -542,6 +644,18 @@ PaperResult run_paper(const PaperOptions& opt) {
       rep += fmt::format("- {0}: [ratios](figures/{0}_ratios.png), [3-D views](figures/{0}_states_3d.png), "
                          "[sections](figures/{0}_states_section.png), [convergence](figures/{0}_convergence.png)\n",
                          cell);
+    if (!res.compression.empty()) {
+      const std::string& c = opt.compress_cell;
+      rep += fmt::format("- compression of the {0} cell: [force against strain](figures/{0}_compression_force.png), "
+                         "[pressure and contact area](figures/{0}_compression_pressure_area.png), "
+                         "[sections](figures/{0}_compression_sections.png)\n",
+                         c);
+      if (opt.compress_tissue)
+        rep += fmt::format("- compression of the {0} tissue: [force against strain](figures/{0}_tissue_compression_force.png), "
+                           "[pressure and contact area](figures/{0}_tissue_compression_pressure_area.png), "
+                           "[sections](figures/{0}_tissue_compression_sections.png)\n",
+                           c);
+    }
     rep += "\nParticle files of every state's final steady state: `<cell>/state_<X>/final.xyz` (OVITO), `final.data` "
            "(LAMMPS data with the wall bonds), `final.vtp`/`final.pvd` (ParaView).\n";
   }

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "run/compress.hpp"
 #include "run/series.hpp"
 
 namespace celldry {
@@ -83,6 +84,15 @@ struct PaperOptions {
   bool tissue = false;
   std::vector<std::string> tissue_cells = {"apple", "potato"};
   std::array<int, 3> tissue_blocks = {2, 2, 2};
+  /// Also press `compress_cell` between two plates (the compression.* keys of `sets`: by default
+  /// undrained, to strain 0.3 in 6 steps) at `alternatives_resolution`, from each of
+  /// `compress_states`, and a fresh tissue block of it (`tissue_blocks` cells; the tissue.* keys of
+  /// `sets`), in DIR/compression/<test>, and report the force, pressure and F = P A per step
+  /// (docs/model.md 15).
+  bool compress = false;
+  std::string compress_cell = "apple";
+  std::vector<double> compress_states = {1.0, 0.5, 0.1};
+  bool compress_tissue = true;
   std::int64_t dump_every = 0;
   std::int64_t checkpoint_every = 50000;
   bool resume = true;
@@ -111,6 +121,9 @@ struct PaperResult {
   std::vector<std::pair<std::string, SeriesResult>> water_loss;
   /// PaperOptions::tissue: every tissue's series (its failures count against all_ok)
   std::vector<std::pair<std::string, SeriesResult>> tissue;
+  /// PaperOptions::compress: every test, by its folder's name under DIR/compression (its failures
+  /// count against all_ok)
+  std::vector<std::pair<std::string, CompressionResult>> compression;
   double wall_time = 0;
   bool all_ok = true;
 };
