@@ -660,8 +660,8 @@ int main(int argc, char** argv) {
   paper->add_flag("--compress", paper_compress,
                   "also press the apple cell between two plates from X/X0 = 1, 0.5 and 0.1, and a fresh 2x2x2 apple tissue "
                   "block (the compression.* and tissue.* keys of --set; by default undrained, to strain 0.3 in 6 steps), at "
-                  "coarse resolution (DIR/compression/<test>/), and report force, pressure and F = P A per step (a few "
-                  "minutes more on 2 cores; docs/model.md 15)");
+                  "coarse resolution (DIR/compression/<test>/), and report force, pressure and F = P A per step (about a "
+                  "minute more on 2 cores; docs/model.md 15)");
 
   CommonOptions compress_o;
   CompressOptions compress_c;
