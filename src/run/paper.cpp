@@ -328,7 +328,7 @@ std::string compression_section(const PaperResult& res, const PaperOptions& opt)
   const Params p = load_params(opt.compress_cell, opt.sets);
   std::string out = fmt::format(
       "\n## Compression between two plates (docs/model.md 15), {} resolution\n\n"
-      "The {} cell, and a fresh {}x{}x{} tissue block of it ({}), pressed between two rigid, flat, frictionless plates "
+      "The {} cell{}, pressed between two rigid, flat, frictionless plates "
       "in {} displacement steps to a nominal strain of {:g}, each step run to its steady state ({} limit). The force is "
       "the plates' mean; the contact area the projected vertex areas of the wall particles a plate pushes; F/(P A) - 1 "
       "the force against the wall pressure times that area (exact for a membrane without bending between "
@@ -340,14 +340,18 @@ std::string compression_section(const PaperResult& res, const PaperOptions& opt)
       "| test | X/X0 | strain | steady | force [mN] | contact area [um^2] | pressure [kPa] | F/(P A) - 1 | bending share | "
       "bonds' share | largest stretch | time steps | wall time [s] |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-      to_string(opt.alternatives_resolution), opt.compress_cell, opt.tissue_blocks[0], opt.tissue_blocks[1],
-      opt.tissue_blocks[2], geometry_description(p), p.compression_steps, p.compression_strain,
+      to_string(opt.alternatives_resolution), opt.compress_cell,
+      opt.compress_tissue ? fmt::format(", and a fresh {}x{}x{} tissue block of it ({})", opt.tissue_blocks[0],
+                                        opt.tissue_blocks[1], opt.tissue_blocks[2], geometry_description(p))
+                          : std::string(),
+      p.compression_steps, p.compression_strain,
       option_name(p.compression_drainage), p.failure_stretch);
   std::string failures;
   for (const auto& [name, r] : res.compression) {
     if (!r.fresh.ok() || (r.dried && !r.dried->ok())) {
       out += fmt::format("| {} | {:g} | - | **no**: {} | - | - | - | - | - | - | - | - | {:.1f} |\n", name, r.x_over_x0,
                          r.start().outcome.stop_reason, r.wall_time);
+      failures += fmt::format("- {}: not pressed (the state it starts from is not steady)\n", name);
       continue;
     }
     for (const CompressionStep& st : r.steps) {
@@ -646,10 +650,11 @@ PaperResult run_paper(const PaperOptions& opt) {
                          cell);
     if (!res.compression.empty()) {
       const std::string& c = opt.compress_cell;
-      rep += fmt::format("- compression of the {0} cell: [force against strain](figures/{0}_compression_force.png), "
-                         "[pressure and contact area](figures/{0}_compression_pressure_area.png), "
-                         "[sections](figures/{0}_compression_sections.png)\n",
-                         c);
+      if (!opt.compress_states.empty())
+        rep += fmt::format("- compression of the {0} cell: [force against strain](figures/{0}_compression_force.png), "
+                           "[pressure and contact area](figures/{0}_compression_pressure_area.png), "
+                           "[sections](figures/{0}_compression_sections.png)\n",
+                           c);
       if (opt.compress_tissue)
         rep += fmt::format("- compression of the {0} tissue: [force against strain](figures/{0}_tissue_compression_force.png), "
                            "[pressure and contact area](figures/{0}_tissue_compression_pressure_area.png), "
