@@ -523,12 +523,11 @@ def read_compression(folder):
     return folder, rows, info
 
 
-def plot_compression(folders, figdir, formats, name=None):
-    """The figures of `celldry compress` folders (one, or several side by side, e.g. one per dryness
-    state): the force-strain curves on one plot, pressure and contact area against strain, and
-    sections of the first test's cell between its plates at every step. The figures' names start
-    with `name` (default: the first test's cell)."""
-    tests = [read_compression(folder) for folder in folders]
+def plot_compression(tests, figdir, formats, name=None):
+    """The figures of `celldry compress` tests (read_compression of one folder, or of several side
+    by side, e.g. one per dryness state): the force-strain curves on one plot, pressure and contact
+    area against strain, and sections of the first test's cell between its plates at every step.
+    The figures' names start with `name` (default: the first test's cell)."""
     cell = name or tests[0][2].get("cell", "cell")
     def label(info):
         text = f"X/X0 = {info['x_over_x0']:g}, {info['drainage']}"
@@ -650,7 +649,7 @@ def plot_paper_compression(root, figdir, formats):
         pick = sorted([t for t in tests if (t[2].get("cells", 1) > 1) == tissue], key=lambda t: -t[2]["x_over_x0"])
         if pick:
             cell = pick[0][2].get("cell", "cell")
-            paths += plot_compression([t[0] for t in pick], figdir, formats, f"{cell}_tissue" if tissue else cell)
+            paths += plot_compression(pick, figdir, formats, f"{cell}_tissue" if tissue else cell)
     return paths
 
 
@@ -690,9 +689,9 @@ def main(argv=None):
         for p in plot_tissue(a.dir, figdir, formats):
             print(p)
         return 0
-    tests = compression_folders(a.dir)
-    if tests:  # one compression test, or a folder of them: their curves on one plot
-        for p in plot_compression(tests, figdir, formats):
+    folders = compression_folders(a.dir)
+    if folders:  # one compression test, or a folder of them: their curves on one plot
+        for p in plot_compression([read_compression(f) for f in folders], figdir, formats):
             print(p)
         return 0
     written = plot_study(a.dir, figdir, formats)

@@ -397,10 +397,11 @@ PaperResult run_paper(const PaperOptions& opt) {
     initialise(p, opt.alternatives_resolution, m, s);
     for (const double x : opt.compress_states) check_compression(m, p, x);
     if (opt.compress_tissue) {
+      const Params pt = tissue_params(opt, opt.compress_cell);
       Model mt;
       State st;
-      initialise_tissue(tissue_params(opt, opt.compress_cell), opt.alternatives_resolution, mt, st);
-      check_compression(mt, tissue_params(opt, opt.compress_cell), 1.0);
+      initialise_tissue(pt, opt.alternatives_resolution, mt, st);
+      check_compression(mt, pt, 1.0);
     }
   }
   // The four series and the alternative readings are items of one pool of opt.jobs workers, each
