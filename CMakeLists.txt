@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.16.0 LANGUAGES CXX)
+project(celldry VERSION 0.17.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -77,6 +77,7 @@ add_library(celldry_lib
   src/analysis/metrics.cpp
   src/io/files.cpp
   src/io/dump.cpp
+  src/run/repack.cpp
   src/run/setup.cpp
   src/run/integrator.cpp
   src/run/health.cpp

@@ -51,6 +51,7 @@ struct CommonOptions {
   std::string resolution = "paper";
   std::vector<std::string> sets;
   bool paper_faithful = false;
+  bool consistent_fluid = false;
   int threads = 0;
   OutputOptions out;
 };
@@ -63,6 +64,19 @@ constexpr const char* kPaperFaithfulHelp =
 /// --paper-faithful is steady.method=dynamic, given before the --set values (which can override it).
 void apply_paper_faithful(bool on, std::vector<std::string>& sets) {
   if (on) sets.insert(sets.begin(), "steady.method=dynamic");
+}
+
+std::string consistent_fluid_help() {
+  std::string sets;
+  for (const auto& s : consistent_fluid_sets()) sets += " --set " + s;
+  return "the consistent fluid: its density summed over the particle positions, packed into the wall at the start "
+         "and again once each state's damped stage has settled, so that it fills the same share of the cell in every "
+         "state (same as" + sets + "; about 5 times slower than the default: docs/model.md 4.7, docs/model-choices.md)";
+}
+
+/// --consistent-fluid is consistent_fluid_sets(), given before the --set values (which can override them).
+void apply_consistent_fluid(bool on, std::vector<std::string>& sets) {
+  if (on) sets.insert(sets.begin(), consistent_fluid_sets().begin(), consistent_fluid_sets().end());
 }
 
 void add_output_options(CLI::App* sub, OutputOptions& o) {
@@ -96,6 +110,7 @@ void add_common(CLI::App* sub, CommonOptions& o, bool with_dump = true) {
   sub->add_option("--set", o.sets, "override a configuration value, key=value (see 'celldry schema'); repeatable")
       ->allow_extra_args(false);
   sub->add_flag("--paper-faithful", o.paper_faithful, kPaperFaithfulHelp);
+  sub->add_flag("--consistent-fluid", o.consistent_fluid, consistent_fluid_help());
   sub->add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS or the CPUs this process may use)")
       ->check(CLI::Range(1, 4096));
   if (with_dump) add_output_options(sub, o.out);
@@ -627,8 +642,9 @@ int main(int argc, char** argv) {
   paper->add_option("--out", paper_out, "output folder (default celldry-paper)");
   paper->add_option("--set", paper_sets, "override a configuration value for all four cells, key=value; repeatable")
       ->allow_extra_args(false);
-  bool paper_faithful = false;
+  bool paper_faithful = false, paper_consistent_fluid = false;
   paper->add_flag("--paper-faithful", paper_faithful, kPaperFaithfulHelp);
+  paper->add_flag("--consistent-fluid", paper_consistent_fluid, consistent_fluid_help());
   paper->add_option("--threads", paper_threads, "OpenMP threads (default: OMP_NUM_THREADS or the CPUs this process may use)")->check(CLI::Range(1, 4096));
   int paper_jobs = 0;
   paper->add_option("--jobs", paper_jobs,
@@ -827,7 +843,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitInputError;
   }
-  for (auto* o : {&run_o, &series_o, &check_o, &conv_o, &sens_o, &cal_o, &tissue_o, &compress_o}) apply_paper_faithful(o->paper_faithful, o->sets);
+  for (auto* o : {&run_o, &series_o, &check_o, &conv_o, &sens_o, &cal_o, &tissue_o, &compress_o}) {
+    apply_consistent_fluid(o->consistent_fluid, o->sets);
+    apply_paper_faithful(o->paper_faithful, o->sets);
+  }
+  apply_consistent_fluid(paper_consistent_fluid, paper_sets);
   apply_paper_faithful(paper_faithful, paper_sets);
   try {
     (void)kernel_isa();  // reads and checks CELLDRY_ISA before anything runs or is written

@@ -333,6 +333,7 @@ Params params_of(const std::optional<std::string>& cell, const std::vector<std::
 PYBIND11_MODULE(_celldry, mod) {
   mod.doc() = "celldry's engine (the compiled part of the celldry module; import celldry)";
   mod.attr("__version__") = version_string();
+  mod.attr("CONSISTENT_FLUID") = consistent_fluid_sets();
   py::register_exception<InputError>(mod, "InputError", PyExc_ValueError);
   py::register_exception<NumericalFailure>(mod, "NumericalFailure", PyExc_RuntimeError);
   py::register_exception<IoError>(mod, "IoError", PyExc_OSError);

@@ -104,6 +104,8 @@ expect 2 "moisture" -- compress apple --moisture 0
 expect 2 "compression.plate_stiffness_ratio = 1e+06" -- compress apple --set compression.plate_stiffness_ratio=1e6
 expect 2 "compression.drainage = drained is not allowed with procedure.drying = water_loss" -- compress apple --drainage drained --moisture 0.5 --set procedure.drying=water_loss --set fluid.density_method=summation
 expect 2 "compression.drainage = timed is not allowed with procedure.drying = water_loss" -- compress apple --hold-s 60 --moisture 0.5 --set procedure.drying=water_loss --set fluid.density_method=summation
+expect 2 "procedure.fluid_repack_iterations = 300 is not allowed" -- run apple --set procedure.fluid_repack_iterations=300
+expect 2 "steady.method = relaxation (the fluid is packed again" -- series apple --consistent-fluid --paper-faithful
 expect 2 "compression.speed_m_per_s = 1e-06 is not allowed with compression.drainage = undrained" -- compress apple --speed-m-per-s 1e-6 --drainage undrained
 expect 2 "compression.hold_s = 60 is not allowed with compression.drainage = drained" -- compress apple --hold-s 60 --drainage drained
 expect 2 "compression.drainage = timed is not allowed with compression.speed_m_per_s = 0" -- compress apple --drainage timed

@@ -124,6 +124,21 @@ TEST(Config, RefusesContradictoryTurgorAndOsmoticPotential) {
   EXPECT_NE(above.find("-1800"), std::string::npos) << above;
 }
 
+TEST(Config, RefusesTheFluidsRepackingWhereItsMassesAreNotFree) {
+  // the re-packing sets the masses from the summed density at the end of the damped stage: it needs
+  // the summed density and the relaxation method, and it would change the water a water-loss cell holds
+  const std::string repack = "procedure.fluid_repack_iterations=300", summation = "fluid.density_method=summation";
+  const std::string continuity = refusal([&] { load_params("apple", {repack}); });
+  EXPECT_NE(continuity.find("procedure.fluid_repack_iterations = 300"), std::string::npos) << continuity;
+  EXPECT_NE(continuity.find("fluid.density_method = summation"), std::string::npos) << continuity;
+  const std::string dynamic = refusal([&] { load_params("apple", {repack, summation, "steady.method=dynamic"}); });
+  EXPECT_NE(dynamic.find("steady.method = relaxation"), std::string::npos) << dynamic;
+  const std::string water = refusal([&] { load_params("apple", {repack, summation, "procedure.drying=water_loss"}); });
+  EXPECT_NE(water.find("procedure.drying = contraction"), std::string::npos) << water;
+  EXPECT_EQ(refusal([&] { load_params("apple", {repack, summation}); }), "");
+  EXPECT_EQ(refusal([&] { load_params("apple", {"procedure.fluid_repack_iterations=0"}); }), "");
+}
+
 TEST(Config, RefusesTurgorAboveWallLimitPressure) {
   // apple: (12/7) 7^(-1/6) G t0 / R0 = 1.2394 * 18e6 * 6e-6 / 75e-6 = 1784.7 kPa
   const std::string msg = refusal([] { load_params("apple", {"cell.turgor_kpa=1800", "cell.osmotic_potential_kpa=-1800"}); });

@@ -30,11 +30,12 @@ Simulation fresh_apple(const std::vector<std::string>& sets, RunOutcome* outcome
   return sim;
 }
 
-SeriesResult series(const std::vector<std::string>& sets) {
+SeriesResult series(const std::vector<std::string>& sets, const std::string& cell = "apple",
+                    const std::vector<double>& states = {1.0, 0.5, 0.1}) {
   Model m;
   State s;
-  initialise(load_params("apple", sets), Resolution::Coarse, m, s);
-  return run_series(m, s, {1.0, 0.5, 0.1});
+  initialise(load_params(cell, sets), Resolution::Coarse, m, s);
+  return run_series(m, s, states);
 }
 }  // namespace
 
@@ -48,6 +49,27 @@ TEST(FluidDensity, SummationKeepsTheFluidsShareOfTheCellAndAgreesWithThePosition
     EXPECT_NEAR(c.fluid_volume_share() / fresh, 1.0, 0.02) << "X/X0 = " << st.x_over_x0;
     EXPECT_NEAR(c.fluid_consistency.bulk_summation_density / c.fluid_consistency.bulk_density, 1.0, 1e-6)
         << "X/X0 = " << st.x_over_x0;
+  }
+}
+
+TEST(FluidDensity, TheConsistentFluidFillsTheSameShareOfTheCellInEveryState) {
+  // --consistent-fluid (consistent_fluid_sets()): grape and carrot, the cells that shrink most
+  // (D/D0 0.66 and 0.67 at X/X0 = 0.1). Without the re-packing the fresh carrot's wall inflates
+  // away from its fluid (share 0.880, then 0.955 once dried); with the re-packing and a fixed gap
+  // the dried states' layer at the wall grows (grape -4.5% at 0.1). Measured here: within 0.95%
+  // (grape) and 0.32% (carrot); at the paper's resolution within 0.44% in all 24 states
+  // (docs/model-choices.md, "The fluid's density").
+  for (const std::string cell : {"grape", "carrot"}) {
+    const SeriesResult r = series(consistent_fluid_sets(), cell, {1.0, 0.1});  // 0.1: the largest change
+    ASSERT_TRUE(r.all_ok()) << cell;
+    const double fresh = r.states.front().metrics.one_cell().fluid_volume_share();
+    EXPECT_GT(fresh, 0.94) << cell;
+    for (const StateResult& st : r.states) {
+      const CellMeasurements& c = st.metrics.one_cell();
+      EXPECT_NEAR(c.fluid_volume_share() / fresh, 1.0, 0.02) << cell << " X/X0 = " << st.x_over_x0;
+      EXPECT_NEAR(c.fluid_consistency.bulk_summation_density / c.fluid_consistency.bulk_density, 1.0, 0.01)
+          << cell << " X/X0 = " << st.x_over_x0;
+    }
   }
 }
 

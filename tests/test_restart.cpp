@@ -135,6 +135,20 @@ TEST(Restart, SummationDensityRestartsBitForBit) {
   expect_restart_is_bit_for_bit(r, "bits-summation", interval, off - interval / 2, off - interval, true);
 }
 
+TEST(Restart, TheConsistentFluidRestartsBitForBitAfterItsRepacking) {
+  // consistent_fluid_sets(): the fluid is packed again once the damped stage first settles. A run
+  // restored from a check after the re-packing must not pack again (State::repacked_at is
+  // checkpointed), and its steady window must still start at the re-packing
+  const Reference r = reference("relaxation", consistent_fluid_sets());
+  const State& end = r.dried.state();
+  ASSERT_GT(end.repacked_at, 0.0);
+  const int interval = r.m.p.check_interval;
+  const auto repacked = static_cast<std::int64_t>(std::llround(end.repacked_at / r.m.dt));
+  const auto off = static_cast<std::int64_t>(std::llround(r.full.damping_off_at / r.m.dt));
+  ASSERT_GE(off, repacked + interval) << "no check between the re-packing and the end of the damped stage";
+  expect_restart_is_bit_for_bit(r, "bits-repacked", interval, repacked + interval / 2, repacked, true);
+}
+
 TEST(Restart, DamagedForeignOrOtherVersionCheckpointsAreRefused) {
   Model m;
   State s0;

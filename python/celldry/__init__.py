@@ -54,7 +54,13 @@ from . import _celldry  # noqa: E402
 from ._celldry import InputError, IoError, NumericalFailure  # noqa: E402
 
 __version__ = _celldry.__version__
-__all__ = ["InputError", "IoError", "NumericalFailure", "Result", "Simulation", "calibrate", "config", "convergence",
+
+#: The ``set=`` values of the consistent fluid (the command line's ``--consistent-fluid``): the summed
+#: density, the fluid packed into the wall at the start and again once each state's damped stage has
+#: settled, the gap following h and the mirror boundary (docs/model.md 4.7). For example
+#: ``celldry.series("carrot", set=celldry.CONSISTENT_FLUID)``.
+CONSISTENT_FLUID = list(_celldry.CONSISTENT_FLUID)
+__all__ = ["CONSISTENT_FLUID", "InputError", "IoError", "NumericalFailure", "Result", "Simulation", "calibrate", "config", "convergence",
            "kernel_isa", "load", "paper", "plot", "presets", "run", "schema", "sensitivity", "series", "size",
            "tissue", "compress"]
 

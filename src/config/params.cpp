@@ -231,6 +231,13 @@ std::string preset_directory() {
 
 std::vector<std::string> preset_names() { return {"apple", "potato", "grape", "carrot"}; }
 
+const std::vector<std::string>& consistent_fluid_sets() {
+  static const std::vector<std::string> sets = {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                                                "procedure.fluid_repack_iterations=300", "coupling.gap_follows_smoothing=true",
+                                                "coupling.pressure_boundary=mirror"};
+  return sets;
+}
+
 Params load_params(const std::string& preset_or_file, const std::vector<std::string>& overrides,
                    const std::string& overrides_source) {
   std::string path = preset_or_file;
@@ -377,6 +384,19 @@ void validate(const Params& p, const std::string& source) {
                                  "allowed: fluid.density_method = summation (the water the cell holds sets its volume "
                                  "only if the fluid's volume sum m/rho follows the particle positions)",
                                  source, option_name(p.density_method)));
+  // the re-packing sets the fluid's masses from its summed density, at the end of the relaxation
+  // method's damped stage; under water loss the masses are the water the cell holds
+  if (p.fluid_repack > 0) {
+    const char* why = p.density_method != DensityMethod::summation ? "fluid.density_method = summation (the masses are set so that the summed density is rho0)"
+                      : !p.relaxation() ? "steady.method = relaxation (the fluid is packed again at the end of its damped stage)"
+                      : p.drying != Drying::contraction ? "procedure.drying = contraction (under water_loss the fluid's masses are the water the cell holds, which the re-packing would change)"
+                                                        : nullptr;
+    if (why)
+      throw InputError(fmt::format("{}: procedure.fluid_repack_iterations = {} is not allowed with fluid.density_method = "
+                                   "{}, steady.method = {} and procedure.drying = {}; allowed: 0, or a value > 0 with {}",
+                                   source, p.fluid_repack, option_name(p.density_method), option_name(p.steady_method),
+                                   option_name(p.drying), why));
+  }
   if (p.coarse_n_wall > p.n_wall)
     throw InputError(fmt::format("{}: numerics.coarse_n_wall = {} exceeds cell.n_wall = {}; allowed: <= cell.n_wall",
                                  source, p.coarse_n_wall, p.n_wall));

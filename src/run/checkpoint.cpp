@@ -39,7 +39,7 @@ nlohmann::json cells_json(const Model& m) {
 template <class Ar, class S, std::enable_if_t<std::is_same_v<std::remove_const_t<S>, State>, int> = 0>
 void serialize(Ar& ar, S& s) {
   ar(s.xf), ar(s.vf), ar(s.rho), ar(s.mass), ar(s.xw), ar(s.vw), ar(s.bond_ref), ar(s.cells), ar(s.lamella_broken_at);
-  ar(s.time), ar(s.step), ar(s.ramp_time), ar(s.damped), ar(s.verify_from);
+  ar(s.time), ar(s.step), ar(s.ramp_time), ar(s.damped), ar(s.verify_from), ar(s.repacked_at);
   if constexpr (Ar::reading)
     if (s.vf.size() != s.xf.size() || s.rho.size() != s.xf.size() || s.mass.size() != s.xf.size() ||
         s.vw.size() != s.xw.size())

@@ -14,8 +14,9 @@ namespace celldry {
 
 /// The version of the layout; a file of another is refused. 4: systems of several cells (per-cell
 /// drying state, smoothing length and monitor samples); 5: water-loss drying state; 6: the
-/// middle-lamella bonds broken so far (tissue); 7: the sealed content of the compression test.
-constexpr std::uint32_t kCheckpointFormat = 7;
+/// middle-lamella bonds broken so far (tissue); 7: the sealed content of the compression test; 8:
+/// whether the state's fluid has been packed again (procedure.fluid_repack_iterations).
+constexpr std::uint32_t kCheckpointFormat = 8;
 
 struct Checkpoint {
   std::string celldry_version;

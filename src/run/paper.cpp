@@ -199,29 +199,41 @@ std::string fluid_section(const PaperResult& res) {
   std::string out =
       "\n## The fluid's bookkeeping (docs/model.md, section 10)\n\n"
       "The fluid's volume sum m/rho as a share of the volume inside the wall; in the bulk (the fluid particles "
-      "within half the wall's radius of its centre) the mean continuity density the model carries and the mean "
-      "kernel summation sum_j m_j W over the particle positions; and the fluid's mass against the fresh state's. "
-      "A consistent fluid keeps the share near its fresh value and the two densities together; X/X0 is the "
-      "drying law's input, not the water the fluid holds.\n\n"
-      "| cell | X/X0 | fluid volume / wall volume | bulk particles | continuity density [kg/m^3] | "
-      "summation density [kg/m^3] | summation / continuity | fluid mass / fresh |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "within half the wall's radius of its centre) the mean density the model carries (the continuity density by "
+      "default, the summed one under fluid.density_method = summation) and the mean kernel summation sum_j m_j W over "
+      "the particle positions; and the fluid's mass against the fresh state's. "
+      "A consistent fluid keeps the share near its fresh value and the two densities together (the checks: the share "
+      "within 2% of the fresh state's in every state, the densities within 1%; `--consistent-fluid` is the fluid that "
+      "passes them, docs/model.md 4.7); X/X0 is the drying law's input, not the water the fluid holds.\n\n"
+      "| cell | X/X0 | fluid volume / wall volume | share / fresh share - 1 | bulk particles | model density [kg/m^3] | "
+      "summation density [kg/m^3] | summation / model | fluid mass / fresh |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  double worst_share = 0, worst_density = 0;
+  bool all_measured = true;
   for (const auto& [cell, r] : res.cells) {
     const double fresh_mass = r.fresh.ok() ? r.fresh.metrics.one_cell().fluid.total_mass : 0.0;
+    const double fresh_share = r.fresh.ok() ? r.fresh.metrics.one_cell().fluid_volume_share() : 0.0;
     for (const auto& st : r.states) {
-      if (!st.ok()) {
-        out += fmt::format("| {} | {:g} | failed | - | - | - | - | - |\n", cell, st.x_over_x0);
+      if (!st.ok() || !(fresh_share > 0)) {
+        out += fmt::format("| {} | {:g} | failed | - | - | - | - | - | - |\n", cell, st.x_over_x0);
+        all_measured = false;
         continue;
       }
       const CellMeasurements& mm = st.metrics.one_cell();
       const FluidConsistency& fc = mm.fluid_consistency;
-      out += fmt::format("| {} | {:g} | {:.4f} | {} | {:.2f} | {:.2f} | {:.4f} | {:.4f} |\n", cell, st.x_over_x0,
-                         mm.fluid_volume_share(), fc.bulk_particles,
-                         fc.bulk_density, fc.bulk_summation_density,
-                         fc.bulk_density > 0 ? fc.bulk_summation_density / fc.bulk_density : 0.0,
-                         fresh_mass > 0 ? mm.fluid.total_mass / fresh_mass : 0.0);
+      const double share_change = mm.fluid_volume_share() / fresh_share - 1.0;
+      const double density_ratio = fc.bulk_density > 0 ? fc.bulk_summation_density / fc.bulk_density : 0.0;
+      worst_share = std::max(worst_share, std::abs(share_change));
+      worst_density = std::max(worst_density, std::abs(density_ratio - 1.0));
+      out += fmt::format("| {} | {:g} | {:.4f} | {:+.2f}% | {} | {:.2f} | {:.2f} | {:.4f} | {:.4f} |\n", cell, st.x_over_x0,
+                         mm.fluid_volume_share(), 100 * share_change, fc.bulk_particles, fc.bulk_density,
+                         fc.bulk_summation_density, density_ratio, fresh_mass > 0 ? mm.fluid.total_mass / fresh_mass : 0.0);
     }
   }
+  out += fmt::format("\nLargest change of the share from the fresh state's: {:.2f}% ({} the 2% check); largest difference of "
+                     "the bulk's summed density from the model's: {:.2f}% ({} the 1% check){}.\n",
+                     100 * worst_share, worst_share <= 0.02 ? "passes" : "fails", 100 * worst_density,
+                     worst_density <= 0.01 ? "passes" : "fails", all_measured ? "" : "; a state that failed is not counted");
   return out;
 }
 

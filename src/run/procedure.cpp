@@ -1,9 +1,11 @@
 #include "run/procedure.hpp"
 
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "core/error.hpp"
 #include "physics/pressure.hpp"
 
 namespace celldry {
@@ -27,7 +29,14 @@ Measurements measure(const Simulation& sim) {
     cm.consistency = model_consistency(m, s, c);
     cm.fluid = fluid_summary(m, s, c, pressure);
     cm.wall = wall_geometry(m, s, c);
-    cm.fluid_consistency = fluid_consistency(m, s, c, cm.wall);
+    try {
+      cm.fluid_consistency = fluid_consistency(m, s, c, cm.wall);
+    } catch (const NumericalFailure&) {
+      // a state that blew up: its particles are spread too far for a neighbour search, and the
+      // state's failure is reported already; the fluid's consistency is not measured (NaN: null)
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      cm.fluid_consistency = {0, nan, nan, nan, nan, nan, nan};
+    }
     const CellSurface surface = cell_surface(m, s, c);
     cm.projected = projected_metrics(surface.x, surface.triangles, outline_options(m.cells[c].p));
     for (int i : health.particle_ids)

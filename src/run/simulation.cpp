@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include "analysis/metrics.hpp"
+#include "run/repack.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
 #include "physics/consistency.hpp"
@@ -207,6 +208,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   } else {
     s.damped = m.relaxation();  // the relaxation method starts every run with its damped stage
     s.verify_from = -1;
+    s.repacked_at = -1;
     out.history.push_back(sample());
   }
   last_good_ = s;
@@ -292,7 +294,14 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       pr.wall_speed = v_half;
       progress(pr);
     }
-    if (criteria && s.damped) {
+    if (criteria && s.damped && p.fluid_repack > 0 && s.repacked_at < 0) {
+      // the damped stage has settled with the wall where this state puts it: pack the fluid into
+      // it again, and let the damped stage settle once more, over a window of its own, before the
+      // verification
+      repack_fluid(m, s, p.fluid_repack);
+      s.repacked_at = s.time;
+      integrator_.refresh_forces();
+    } else if (criteria && s.damped) {
       // relaxation method: the damped stage has settled; verify with the undamped equations
       s.damped = false;
       s.verify_from = s.time;

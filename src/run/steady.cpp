@@ -18,7 +18,7 @@ Drifts SteadyStateDetector::drifts(const std::vector<MonitorSample>& history, co
   const MonitorSample* old = nullptr;
   for (auto it = history.rbegin(); it != history.rend(); ++it)
     if (it->time <= now.time - window_ + 0.5 * dt_) {
-      if (it->time >= s.verify_from - 0.5 * dt_) old = &*it;
+      if (it->time >= std::max(s.verify_from, s.repacked_at) - 0.5 * dt_) old = &*it;
       break;
     }
   if (!old) return d;

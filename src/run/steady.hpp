@@ -37,7 +37,8 @@ class SteadyStateDetector {
   SteadyStateDetector(const Params& p, double dt);
 
   /// Drifts of `now` from the newest sample in `history` at least a window older; under the
-  /// relaxation method's undamped verification only samples taken after `verify_from` count.
+  /// relaxation method's undamped verification only samples taken after `verify_from` count, and
+  /// after a re-packing of the fluid (State::repacked_at) only those taken since.
   /// Volume and radius drift relative to their value now, the mean pressure relative to the
   /// cell's turgor.
   Drifts drifts(const std::vector<MonitorSample>& history, const MonitorSample& now, const State& s) const;

@@ -103,6 +103,10 @@ struct State {
   // steady criteria first hold; then the undamped verification runs from `verify_from` [s]
   bool damped = false;
   double verify_from = -1;
+  // procedure.fluid_repack_iterations > 0: when this state's fluid was packed again
+  // (run/repack.hpp), once, at the end of its first damped stage [s] (-1: not yet); only samples
+  // taken since then count towards the steady criteria
+  double repacked_at = -1;
   // the compression test's plates (inactive otherwise; not checkpointed: a compression test
   // writes no checkpoints)
   Plates plates;
