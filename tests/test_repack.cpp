@@ -90,6 +90,7 @@ TEST(Repack, IsDoneOnceAtTheEndOfTheFirstDampedStageAndTheSteadyWindowStartsAfte
   ASSERT_TRUE(out.steady) << out.message;
   const State& end = sim.state();
   ASSERT_GT(end.repacked_at, 0.0);
+  EXPECT_EQ(out.repacked_at, end.repacked_at);  // summary.json's fluid_repacked_at_s
   EXPECT_LT(end.repacked_at, out.damping_off_at);
   EXPECT_GE(out.damping_off_at - end.repacked_at, m.p.relaxation_window * (1 - 1e-9));
   const double share = measure(sim).one_cell().fluid.volume / measure(sim).one_cell().wall.volume;

@@ -148,7 +148,7 @@ std::string series_csv(const SeriesResult& r, const Params& p) {
          "simulated_time_s,wall_time_s,area_ratio_spread,diameter_ratio_spread,perimeter_ratio_spread,"
          "roundness_ratio_spread,volume_ratio,wall_area_ratio,diameter_um,projected_area_um2,perimeter_um,volume_um3,"
          "wall_area_um2,mean_pressure_kpa,leaked_fluid_particles,fluid_mass_ratio,osmotic_potential_kpa,"
-         "water_potential_kpa\n";
+         "water_potential_kpa,fluid_volume_share\n";
   const auto& f = r.fresh.metrics.one_cell().projected.mean;
   const auto& fw = r.fresh.metrics.one_cell().wall;
   for (const auto& s : r.states) {
@@ -166,8 +166,9 @@ std::string series_csv(const SeriesResult& r, const Params& p) {
                        num(m.diameter * 1e6, 4), num(m.area * 1e12, 2), num(m.perimeter * 1e6, 3),
                        num(s.metrics.one_cell().wall.volume * 1e18, 1), num(s.metrics.one_cell().wall.area * 1e12, 2),
                        num(s.metrics.one_cell().fluid.mean_pressure / 1e3, 3), s.metrics.one_cell().leaked_fluid);
-    out += fmt::format("{},{},{}\n", num(s.metrics.one_cell().fluid.total_mass / r.fresh.metrics.one_cell().fluid.total_mass),
-                       num(s.osmotic / 1e3, 3), num(s.water_potential() / 1e3, 3));
+    out += fmt::format("{},{},{},{}\n", num(s.metrics.one_cell().fluid.total_mass / r.fresh.metrics.one_cell().fluid.total_mass),
+                       num(s.osmotic / 1e3, 3), num(s.water_potential() / 1e3, 3),
+                       num(s.metrics.one_cell().fluid_volume_share()));
   }
   return out;
 }

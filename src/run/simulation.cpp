@@ -343,6 +343,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
   out.steps = s.step;
   out.simulated_time = s.time;
   out.damping_off_at = s.verify_from;
+  out.repacked_at = s.repacked_at;
   out.time_step = m.dt;
   out.particles = s.n_fluid() + s.n_wall();
   out.phases = phase_times() - times0;

@@ -38,6 +38,7 @@ struct RunOutcome {
   std::string kernel_isa;           // instruction set of the force kernels (core/isa.hpp)
   double time_step = 0;  // dt used [s]
   double damping_off_at = -1;  // steady.method = relaxation: simulated time the damping went off [s] (-1: never)
+  double repacked_at = -1;     // procedure.fluid_repack_iterations: simulated time the fluid was packed again [s] (-1: never)
   // steady.method = relaxation: verifications that ended with a cell's net force above
   // steady.net_force_tol, the damping then going back on (in this run, since the last (re)start)
   int reverifications = 0;

@@ -79,6 +79,7 @@ nlohmann::json state_json(const StateResult& r) {
   j["time_step_s"] = r.outcome.time_step;
   // relaxation method: when the damped stage ended (the rest was the undamped verification)
   j["damping_switched_off_at_s"] = r.outcome.damping_off_at >= 0 ? nlohmann::json(r.outcome.damping_off_at) : nlohmann::json();
+  j["fluid_repacked_at_s"] = r.outcome.repacked_at >= 0 ? nlohmann::json(r.outcome.repacked_at) : nlohmann::json();
   j["wall_time_s"] = r.outcome.wall_time;
   j.update(measurements_json(r.metrics.one_cell()));
   if (!r.outcome.health.ok) j["failure"] = failure_json(r.outcome.health);
