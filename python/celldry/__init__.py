@@ -55,11 +55,23 @@ from ._celldry import InputError, IoError, NumericalFailure  # noqa: E402
 
 __version__ = _celldry.__version__
 
+
+def _typed(text):
+    """A `key=value` override's value as the Python value a ``set=`` dict takes."""
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return int(text)
+    except ValueError:
+        return text
+
+
 #: The ``set=`` values of the consistent fluid (the command line's ``--consistent-fluid``): the summed
 #: density, the fluid packed into the wall at the start and again once each state's damped stage has
 #: settled, the gap following h and the mirror boundary (docs/model.md 4.7). For example
-#: ``celldry.series("carrot", set=celldry.CONSISTENT_FLUID)``.
-CONSISTENT_FLUID = list(_celldry.CONSISTENT_FLUID)
+#: ``celldry.series("carrot", set=celldry.CONSISTENT_FLUID)``, or with more keys
+#: ``set={**celldry.CONSISTENT_FLUID, "cell.turgor_kpa": 300}``.
+CONSISTENT_FLUID = {k: _typed(v) for k, v in (s.split("=", 1) for s in _celldry.CONSISTENT_FLUID)}
 __all__ = ["CONSISTENT_FLUID", "InputError", "IoError", "NumericalFailure", "Result", "Simulation", "calibrate", "config", "convergence",
            "kernel_isa", "load", "paper", "plot", "presets", "run", "schema", "sensitivity", "series", "size",
            "tissue", "compress"]

@@ -91,6 +91,18 @@ def test_presets_and_kernel_isa():
 
 # ---- whole jobs and loading -------------------------------------------------------------------
 
+def test_the_consistent_fluid_is_a_list_of_set_values_that_resolves():
+    # the same values as the command line's --consistent-fluid (docs/model.md 4.7)
+    assert celldry.CONSISTENT_FLUID["procedure.fluid_repack_iterations"] == 300
+    c = celldry.config("carrot", set=celldry.CONSISTENT_FLUID)
+    assert c["fluid.density_method"] == "summation"
+    assert c["procedure.fluid_repack_iterations"] == 300
+    assert c["coupling.gap_follows_smoothing"] is True
+    # the re-packing is refused under the continuity density, naming the key
+    with pytest.raises(celldry.InputError, match="procedure.fluid_repack_iterations"):
+        celldry.config("carrot", set={"procedure.fluid_repack_iterations": 300})
+
+
 def test_run_returns_its_summary_tables_and_provenance(dried_run):
     r = dried_run
     assert r.kind == "run" and r["steady"] is True
