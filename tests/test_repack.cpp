@@ -98,6 +98,26 @@ TEST(Repack, IsDoneOnceAtTheEndOfTheFirstDampedStageAndTheSteadyWindowStartsAfte
   EXPECT_GT(share, 0.94);
 }
 
+TEST(Repack, ASimulationToldNotToPackAgainKeepsItsFluid) {
+  // Simulation::set_fluid_repacking(false), as the compression test's plates' steps run: the same
+  // state as above ends steady without a re-packing, its fluid left where the run put it
+  Model m;
+  State s;
+  initialise(load_params("carrot", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                                    "procedure.fluid_repack_iterations=300"}),
+             Resolution::Coarse, m, s);
+  Simulation sim(m, s);
+  sim.set_fluid_repacking(false);
+  sim.set_moisture(1.0);
+  const RunOutcome out = sim.run_to_steady();
+  ASSERT_TRUE(out.steady) << out.message;
+  EXPECT_LT(out.repacked_at, 0.0);
+  EXPECT_LT(sim.state().repacked_at, 0.0);
+  const Measurements mm = measure(sim);
+  // the inflation gap the re-packing closes (0.880 at coarse resolution, docs/model-choices.md)
+  EXPECT_LT(mm.one_cell().fluid.volume / mm.one_cell().wall.volume, 0.92);
+}
+
 TEST(Procedure, AStateThatBlewUpIsMeasuredWithoutANeighbourSearchOverItsSpread) {
   // the last state of a run that blew up: a wall particle a metre away would need a list of the
   // wall's sites over 1e13 cells; the fluid's consistency is left unmeasured (NaN) and the other

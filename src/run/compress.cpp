@@ -633,6 +633,10 @@ CompressionResult run_compression(const Model& model, const State& initial, cons
     r.dried = run_state(sim, fmt::format("state X/X0={:g}", x), out.log, out.progress);
     if (!r.dried->ok()) return finish();
   }
+  // the plates' steps keep the fluid the start state packed: the water the cells hold is the sealed
+  // content's or the drained fluid's, moved only by the mass transfer, which a re-packing's new
+  // masses would change between steps
+  sim.set_fluid_repacking(false);
   double breathing = 0;
   if (r.drainage != Drainage::drained) {
     sim.seal(p.content_bulk_modulus);

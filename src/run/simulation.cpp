@@ -294,7 +294,7 @@ RunOutcome Simulation::run_to_steady(const std::function<void(const Progress&)>&
       pr.wall_speed = v_half;
       progress(pr);
     }
-    if (criteria && s.damped && p.fluid_repack > 0 && s.repacked_at < 0) {
+    if (criteria && s.damped && repack_ && p.fluid_repack > 0 && s.repacked_at < 0) {
       // the damped stage has settled with the wall where this state puts it: pack the fluid into
       // it again, and let the damped stage settle once more, over a window of its own, before the
       // verification

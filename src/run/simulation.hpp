@@ -125,12 +125,16 @@ class Simulation {
     observe_every_ = every;
     observer_ = std::move(fn);
   }
+  /// Whether run_to_steady packs the fluid again at the end of its damped stage
+  /// (procedure.fluid_repack_iterations > 0; on by default). The compression test's steps switch it off.
+  void set_fluid_repacking(bool on) { repack_ = on; }
 
  private:
   Integrator integrator_;
   std::vector<double> triangle_area0_;
   std::int64_t observe_every_ = 0;
   std::function<void(const Simulation&)> observer_;
+  bool repack_ = true;
   std::int64_t checkpoint_every_ = 0;
   std::function<void(const Simulation&, const RunMonitor&)> checkpointer_;
   State last_good_;
