@@ -30,6 +30,13 @@ double fluid_share(const Model& m, const State& s) {
   return volume / wall_geometry(m, s, 0).volume;
 }
 
+/// The coarse carrot with its initial fluid packed into the wall and the re-packing on.
+void packed_carrot(Model& m, State& s) {
+  initialise(load_params("carrot", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
+                                    "procedure.fluid_repack_iterations=300"}),
+             Resolution::Coarse, m, s);
+}
+
 }  // namespace
 
 TEST(Repack, TheFluidFillsAWallThatMovedAwayFromItAtTheReferenceDensity) {
@@ -39,9 +46,7 @@ TEST(Repack, TheFluidFillsAWallThatMovedAwayFromItAtTheReferenceDensity) {
   // the larger wall as it filled the first, every particle at rho0 and at rest.
   Model m;
   State s;
-  initialise(load_params("carrot", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
-                                    "procedure.fluid_repack_iterations=300"}),
-             Resolution::Coarse, m, s);
+  packed_carrot(m, s);
   const double packed = fluid_share(m, s);
   const Vec3 centre = m.cells[0].centre;
   for (Vec3& x : s.xw) x = centre + (x - centre) * 1.03;
@@ -81,9 +86,7 @@ TEST(Repack, IsDoneOnceAtTheEndOfTheFirstDampedStageAndTheSteadyWindowStartsAfte
   // packed again once, with only samples since the re-packing in its steady window
   Model m;
   State s;
-  initialise(load_params("carrot", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
-                                    "procedure.fluid_repack_iterations=300"}),
-             Resolution::Coarse, m, s);
+  packed_carrot(m, s);
   Simulation sim(m, s);
   sim.set_moisture(1.0);
   const RunOutcome out = sim.run_to_steady();
@@ -103,9 +106,7 @@ TEST(Repack, ASimulationToldNotToPackAgainKeepsItsFluid) {
   // state as above ends steady without a re-packing, its fluid left where the run put it
   Model m;
   State s;
-  initialise(load_params("carrot", {"fluid.density_method=summation", "procedure.fluid_packing_iterations=300",
-                                    "procedure.fluid_repack_iterations=300"}),
-             Resolution::Coarse, m, s);
+  packed_carrot(m, s);
   Simulation sim(m, s);
   sim.set_fluid_repacking(false);
   sim.set_moisture(1.0);
