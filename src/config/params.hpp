@@ -97,7 +97,7 @@ std::vector<std::string> preset_names();
 /// The --set values of the consistent fluid (the --consistent-fluid flag; docs/model.md 4.7): the
 /// summed density, the initial fluid packed into the wall and packed again at the end of every
 /// state's damped stage, the gap r0 following h, and the mirror boundary. In every state of the
-/// paper run the fluid then fills the same share of the cell (within 0.3%, docs/model-choices.md).
+/// paper run the fluid then fills the same share of the cell (within 0.44%, docs/model-choices.md).
 const std::vector<std::string>& consistent_fluid_sets();
 
 /// Loads a preset name (apple, potato, grape, carrot) or a TOML file path, then applies

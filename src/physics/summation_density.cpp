@@ -62,4 +62,13 @@ std::vector<double> masses_for_density(std::span<const Vec3> x, std::vector<doub
   return mass;
 }
 
+FluidAtDensity fluid_at_density(std::span<const Vec3> x, std::vector<double> mass, std::span<const Vec3> xw,
+                                std::span<const Vec3> normal, std::span<const double> curvature, double h, double rho0) {
+  const std::vector<WallPlane> planes = wall_planes(x, xw, normal, curvature, h);
+  FluidAtDensity out;
+  out.mass = masses_for_density(x, std::move(mass), planes, h, rho0, 1e-9, 1000);
+  out.rho = summation_density(x, out.mass, planes, h);
+  return out;
+}
+
 }  // namespace celldry::law

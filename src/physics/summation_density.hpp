@@ -200,4 +200,14 @@ std::vector<double> masses_for_density(std::span<const Vec3> x, std::vector<doub
                                        std::span<const WallPlane> planes, double h, double rho0, double tolerance,
                                        int max_iterations);
 
+/// One cell's fluid at rho0 against its wall (points xw, unit outward normals, curvatures): the
+/// masses of masses_for_density from `mass` (to 1e-9, at most 1000 iterations), with the planes as
+/// the force computation finds them (wall_planes), and the summation densities they give. The
+/// fluid's start (run/setup.cpp) and its re-packing (run/repack.hpp).
+struct FluidAtDensity {
+  std::vector<double> mass, rho;
+};
+FluidAtDensity fluid_at_density(std::span<const Vec3> x, std::vector<double> mass, std::span<const Vec3> xw,
+                                std::span<const Vec3> normal, std::span<const double> curvature, double h, double rho0);
+
 }  // namespace celldry::law

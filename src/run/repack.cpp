@@ -22,14 +22,12 @@ void repack_fluid(const Model& m, State& s, int iterations) {
     const std::vector<double> curvature = slice(curvature_all, cm.wall);
     // the lattice's volume per particle, scaled as h follows the cell's size
     const double spacing = cm.fluid_spacing * h / cm.h0;
-    law::pack_fluid(x, xw, normal, curvature, h, spacing * spacing * spacing, 0.5 * cm.p.gap_over_spacing * cm.fluid_spacing,
-                    iterations);
-    const auto planes = law::wall_planes(x, xw, normal, curvature, h);
-    std::vector<double> mass = law::masses_for_density(x, slice(s.mass, cm.fluid), planes, h, cm.p.density, 1e-9, 1000);
-    const std::vector<double> rho = law::summation_density(x, mass, planes, h);
+    // no nearer than half the gap r0 to the wall, as the initial packing (run/setup.cpp)
+    law::pack_fluid(x, xw, normal, curvature, h, spacing * spacing * spacing, 0.5 * cm.r0, iterations);
+    const law::FluidAtDensity fluid = law::fluid_at_density(x, slice(s.mass, cm.fluid), xw, normal, curvature, h, cm.p.density);
     std::copy(x.begin(), x.end(), s.xf.begin() + cm.fluid.begin);
-    std::copy(mass.begin(), mass.end(), s.mass.begin() + cm.fluid.begin);
-    std::copy(rho.begin(), rho.end(), s.rho.begin() + cm.fluid.begin);
+    std::copy(fluid.mass.begin(), fluid.mass.end(), s.mass.begin() + cm.fluid.begin);
+    std::copy(fluid.rho.begin(), fluid.rho.end(), s.rho.begin() + cm.fluid.begin);
     std::fill(s.vf.begin() + cm.fluid.begin, s.vf.begin() + cm.fluid.end, Vec3{});
   }
 }

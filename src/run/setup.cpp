@@ -117,6 +117,7 @@ BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>&
     lat = fluid_lattice(counts.n_fluid, c.R0, p.gap_over_spacing, p.fluid_lattice);
   }
   c.fluid_spacing = lat.spacing;
+  c.r0 = p.gap_over_spacing * c.fluid_spacing;  // the wall-fluid gap (section "coupling" below)
   c.fluid_mass0 = p.density * lat.volume_per_particle;
   s.xf = std::move(lat.points);
   if (!shape) reflect(s.xf, mirror);
@@ -128,17 +129,17 @@ BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>&
   const std::vector<double> curvature = normal.empty() ? std::vector<double>{} : law::vertex_curvatures(s.xw, b.top, normal);
   if (p.fluid_packing > 0) {
     // kept at least half the gap from the wall (the images hold them near the gap itself)
-    const auto packing = law::pack_fluid(s.xf, s.xw, normal, curvature, c.h0, lat.volume_per_particle,
-                                         0.5 * p.gap_over_spacing * c.fluid_spacing, p.fluid_packing);
+    const auto packing =
+        law::pack_fluid(s.xf, s.xw, normal, curvature, c.h0, lat.volume_per_particle, 0.5 * c.r0, p.fluid_packing);
     c.packing_rms_before = packing.rms_deviation_start, c.packing_max_before = packing.max_deviation_start;
     c.packing_rms_after = packing.rms_deviation, c.packing_max_after = packing.max_deviation;
   }
   if (p.density_method == DensityMethod::summation) {
     // the masses whose summation density is rho0 at every lattice point, so that the fluid starts
-    // at the turgor; the planes as the force computation finds them (law::nearest_wall_plane)
-    const auto planes = law::wall_planes(s.xf, s.xw, normal, curvature, c.h0);
-    s.mass = law::masses_for_density(s.xf, std::move(s.mass), planes, c.h0, p.density, 1e-9, 1000);
-    s.rho = law::summation_density(s.xf, s.mass, planes, c.h0);
+    // at the turgor
+    law::FluidAtDensity fluid = law::fluid_at_density(s.xf, std::move(s.mass), s.xw, normal, curvature, c.h0, p.density);
+    s.mass = std::move(fluid.mass);
+    s.rho = std::move(fluid.rho);
   }
   CellState cs;
   cs.h = c.h0;
@@ -146,7 +147,6 @@ BuiltCell build_cell(const Params& p, Resolution res, const std::array<bool, 3>&
   cs.osmotic = cs.osmotic_from = cs.osmotic_to = p.osmotic_potential;
   s.cells = {cs};
   // coupling
-  c.r0 = p.gap_over_spacing * c.fluid_spacing;
   c.rcut = p.cutoff_over_gap * c.r0;
   c.f0_rep = p.repulsion_strength * p.turgor * c.site_area * c.r0;
   c.f0_att = p.attraction_ratio * c.f0_rep;

@@ -9,12 +9,12 @@
 #include <omp.h>
 
 #include "analysis/metrics.hpp"
-#include "run/repack.hpp"
 #include "core/error.hpp"
 #include "core/isa.hpp"
 #include "physics/consistency.hpp"
 #include "physics/pressure.hpp"
 #include "physics/terms.hpp"
+#include "run/repack.hpp"
 #include "run/tissue_metrics.hpp"
 
 namespace celldry {
