@@ -71,7 +71,7 @@ std::string consistent_fluid_help() {
   for (const auto& s : consistent_fluid_sets()) sets += " --set " + s;
   return "the consistent fluid: its density summed over the particle positions, packed into the wall at the start "
          "and again once each state's damped stage has settled, so that it fills the same share of the cell in every "
-         "state (same as" + sets + "; a step about 7 times slower than the default's: docs/model.md 4.7, docs/model-choices.md)";
+         "state (same as" + sets + "; a step about 5 times slower than the default's: docs/model.md 4.7, docs/model-choices.md)";
 }
 
 /// --consistent-fluid is consistent_fluid_sets(), given before the --set values (which can override them).

@@ -46,6 +46,8 @@ void report(benchmark::State& st, const Simulation& sim, const PhaseTimes& t0) {
   const PhaseTimes t = sim.phase_times() - t0;
   const double total = t.total();
   st.counters["particles"] = n;
+  st.counters["fluid_pairs"] = static_cast<double>(sim.workspace().lists.ff.size());  // within 2h + skin
+  st.counters["fluid_wall_pairs"] = static_cast<double>(sim.workspace().lists.fk.size());  // the summed density's, within 2h + skin
   st.counters["particle_steps_per_s"] = benchmark::Counter(n * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   if (total > 0) {
@@ -119,6 +121,21 @@ void BM_StepPresetSingleSph(benchmark::State& st) {
   steps(st, *sim);
 }
 BENCHMARK(BM_StepPresetSingleSph)
+    ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
+    ->ArgNames({"cell", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+/// The same with the consistent fluid (`--consistent-fluid`, consistent_fluid_sets()): the summed
+/// density with its wall planes, the mirror boundary's image forces and the gradient moments over
+/// the images, on top of BM_StepPreset's step. The packing is done in the set-up, not timed.
+void BM_StepPresetConsistentFluid(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(1)));
+  auto sim = prepared(load_params(kCells[st.range(0)], consistent_fluid_sets()), Resolution::Paper, 2000);
+  st.SetLabel(kCells[st.range(0)]);
+  steps(st, *sim);
+}
+BENCHMARK(BM_StepPresetConsistentFluid)
     ->ArgsProduct({{0, 1, 2, 3}, {1, 2}})
     ->ArgNames({"cell", "threads"})
     ->Unit(benchmark::kMillisecond)
@@ -207,6 +224,7 @@ void BM_SphOnlyLammpsCase(benchmark::State& st) {
   }
   const double n = s.n_fluid() + s.n_wall();
   st.counters["particles"] = n;
+  st.counters["fluid_pairs"] = static_cast<double>(w.lists.ff.size());  // within 2h + skin
   st.counters["wall_sites"] = static_cast<double>(w.sites.size());
   st.counters["particle_steps_per_s"] = benchmark::Counter(n * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   const PhaseTimes t = w.times - t0;

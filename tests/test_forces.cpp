@@ -145,15 +145,20 @@ TEST(Forces, IdenticalForOneTwoAndThreeThreads) {
 // The force kernels exist as baseline x86-64, AVX2 and AVX-512 code (core/isa.hpp); the CPU
 // picks one. All must give the same bits: 300 steps of a perturbed coarse apple, undamped and in the
 // relaxation stage (damping, the capped faster mass transfer), on 1 and 2 threads, with the SPH
-// pair forces in double and in single precision.
+// pair forces in double and in single precision, and with the consistent fluid (the summed
+// density's and the mirror images' batch rows).
 TEST(Forces, IdenticalForEveryKernelInstructionSet) {
   const auto isas = supported_isas();
   if (isas.size() < 2) GTEST_SKIP() << "this CPU runs only the baseline kernels (no AVX2)";
-  for (const char* precision : {"double", "single"}) {  // numerics.sph_precision
-    SCOPED_TRACE(std::string("SPH in ") + precision);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
+      {"SPH in double", {"numerics.sph_precision=double"}},
+      {"SPH in single", {"numerics.sph_precision=single"}},
+      {"the consistent fluid", consistent_fluid_sets()}};
+  for (const auto& [name, sets] : variants) {
+    SCOPED_TRACE(name);
     Model m;
     State s;
-    initialise(load_params("apple", {std::string("numerics.sph_precision=") + precision}), Resolution::Coarse, m, s);
+    initialise(load_params("apple", sets), Resolution::Coarse, m, s);
     perturb(s, 0.02 * m.cells[0].fluid_spacing, 1e-4, 7);
     const KernelIsa before_isa = kernel_isa();
     const int before_threads = omp_get_max_threads();
@@ -208,14 +213,22 @@ TEST(Forces, NoKernelRaisesAnInvalidOperationOrADivisionByZero) {
   perturb(s, 0.02 * m.cells[0].fluid_spacing, 1e-4, 7);
   Model single = m;  // numerics.sph_precision = single: its own kernels
   single.p.sph_precision = SphPrecision::single_precision;
-  for (const Model* model : {&m, &single})
+  // the consistent fluid: the summed density's and the mirror images' batch rows, whose lanes
+  // without a mirror or past a row's end compute values no one reads
+  Model consistent;
+  State packed;
+  initialise(load_params("apple", consistent_fluid_sets()), Resolution::Coarse, consistent, packed);
+  perturb(packed, 0.02 * consistent.cells[0].fluid_spacing, 1e-4, 7);
+  for (const Model* model : {&m, &single, &consistent})
     for (const KernelIsa isa : supported_isas()) {
-      SCOPED_TRACE(std::string(isa_name(isa)) + ", SPH in " + std::string(option_name(model->p.sph_precision)));
+      SCOPED_TRACE(std::string(isa_name(isa)) + ", SPH in " + std::string(option_name(model->p.sph_precision)) +
+                   (model == &consistent ? ", the consistent fluid" : ""));
+      const State& state = model == &consistent ? packed : s;
       set_kernel_isa(isa);
       Workspace w;
-      compute_forces(*model, s, w);  // builds the lists (outside the flags' window: std::sort etc.)
+      compute_forces(*model, state, w);  // builds the lists (outside the flags' window: std::sort etc.)
       std::feclearexcept(FE_ALL_EXCEPT);
-      compute_forces(*model, s, w);
+      compute_forces(*model, state, w);
       const int raised = std::fetestexcept(FE_INVALID | FE_DIVBYZERO);
       EXPECT_EQ(raised & FE_INVALID, 0) << "invalid operation";
       EXPECT_EQ(raised & FE_DIVBYZERO, 0) << "division by zero";

@@ -1,12 +1,18 @@
 // The wall's mirror boundary (physics/wall_images.hpp, coupling.pressure_boundary = mirror) and
 // the renormalised pressure gradient (fluid.renormalised_pressure_gradient): the curved mirror's
 // closed forms, the wall curvature on the set-up's mesh, the image force's formula, the completed
-// kernel of particles next to a plane and a spherical wall, and the pressure the wall takes.
+// kernel of particles next to a plane and a spherical wall, and the pressure the wall takes; the
+// batch form of the mirror's pair formulas (physics/mirror_pair.inc) lane by lane against them.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <random>
+#include <type_traits>
 #include <vector>
+
+#include "core/simd.hpp"
 
 #include "config/params.hpp"
 #include "physics/sph_kernel.hpp"
@@ -15,6 +21,12 @@
 #include "run/setup.hpp"
 
 using namespace celldry;
+
+// the batch formulas as the force kernels compile them, here over generic batches
+namespace celldry::batch_forms {
+#include "physics/sph_pair.inc"
+#include "physics/mirror_pair.inc"
+}  // namespace celldry::batch_forms
 
 namespace {
 
@@ -194,4 +206,80 @@ TEST(WallMirror, TheRenormalisedGradientPassesThePressureToTheWall) {
   const SphereLoad plain = sphere_load(0.1, 0.82, true, false), renormalised = sphere_load(0.1, 0.82, true, true);
   EXPECT_LT(plain.upper_wall, 0.92);
   EXPECT_NEAR(renormalised.upper_wall, 1.0, 0.02);
+}
+
+// The batch kernels of the summed density and the image forces (force_kernels.inc) compute the
+// scalar laws lane by lane: every lane of mirror_pair.inc's image, spline and image force has the
+// bits of law::WallPlane::mirror, law::CubicSplineAt and law::MirrorPressure::force, for mirrors
+// of every kind (none, plane, convex and concave sphere) and for points inside, on and past them
+// and at the sphere's centre, at distances across the kernel's support.
+TEST(WallMirror, TheBatchFormulasHaveTheScalarLawsBitsInEveryLane) {
+  namespace bf = celldry::batch_forms;
+  constexpr int N = 4;
+  using B = simd::Batch<double, N>;
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double h = 0.3;
+  const auto K = law::CubicSplineAt::of(h);
+  int compared = 0, moved = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    law::WallPlane plane[N];
+    Vec3 x[N], xi[N];
+    for (int l = 0; l < N; ++l) {
+      const Vec3 n = [&] {
+        const Vec3 v{u(rng), u(rng), u(rng) + 1.5};
+        return v / norm(v);
+      }();
+      const int kind = (trial + l) % 4;  // none, plane, convex, concave
+      const double k = kind == 2 ? 1.0 / (1.2 + u(rng)) : kind == 3 ? -1.0 / (1.2 + u(rng)) : 0.0;
+      plane[l] = kind == 0 ? law::WallPlane{} : law::WallPlane{Vec3{u(rng), u(rng), u(rng)}, n, true, 0, k};
+      x[l] = plane[l].point + Vec3{u(rng), u(rng), u(rng)} * 0.6;
+      if (trial % 7 == 0 && kind >= 2) x[l] = plane[l].centre();  // a point at the sphere's centre
+      xi[l] = x[l] + Vec3{u(rng), u(rng), u(rng)} * (trial % 3 == 0 ? 0.0 : 0.4);  // 0: the image on xi
+    }
+    alignas(64) double records[N][8];
+    for (int l = 0; l < N; ++l) {
+      const law::WallPlane& p = plane[l];
+      const Vec3 o = p.found && p.curvature != 0.0 ? p.centre() : p.point;
+      const double kind = !p.found ? 0.0 : p.curvature == 0.0 ? 1.0 : p.curvature > 0 ? 2.0 : 3.0;
+      const double r[8] = {o.x, o.y, o.z, p.normal.x, p.normal.y, p.normal.z, p.found ? p.radius() : 0.0, kind};
+      std::memcpy(records[l], r, sizeof r);
+    }
+    B mr[8];
+    for (int f = 0; f < 8; ++f)
+      for (int l = 0; l < N; ++l) mr[f].v[l] = records[l][f];
+    B px, py, pz, qx, qy, qz;
+    for (int l = 0; l < N; ++l) px.v[l] = x[l].x, py.v[l] = x[l].y, pz.v[l] = x[l].z;
+    for (int l = 0; l < N; ++l) qx.v[l] = xi[l].x, qy.v[l] = xi[l].y, qz.v[l] = xi[l].z;
+    const bf::BatchImage<B> im = bf::mirror_image(mr, px, py, pz);
+    const B hb = B::broadcast(h), alpha = B::broadcast(K.alpha), aoh = B::broadcast(K.alpha_over_h);
+    const B mi = B::broadcast(2e-12), mj = B::broadcast(3e-12), ai = B::broadcast(0.7), aj = B::broadcast(1.3);
+    B f[3];
+    bf::image_pressure_force(mi, mj, ai, aj, qx, qy, qz, im, hb, aoh, f);
+    const B dx = qx - im.x, dy = qy - im.y, dz = qz - im.z;
+    const B W_image = bf::spline_W(sqrt(dx * dx + dy * dy + dz * dz), hb, alpha);  // the summed density's (ADL: the batch's sqrt)
+    for (int l = 0; l < N; ++l) {
+      if (!plane[l].found) continue;  // the kernels never read a lane without a mirror
+      SCOPED_TRACE("trial " + std::to_string(trial) + ", lane " + std::to_string(l));
+      const law::Image want = plane[l].mirror(x[l]);
+      EXPECT_TRUE(same(im.x.v[l], want.x.x) && same(im.y.v[l], want.x.y) && same(im.z.v[l], want.x.z));
+      EXPECT_TRUE(same(im.weight.v[l], want.weight));
+      EXPECT_TRUE(same(W_image.v[l], K.W(norm(xi[l] - want.x))));
+      const Vec3 force = law::MirrorPressure::force(2e-12, 3e-12 * want.weight, 0.7, 1.3, xi[l], want.x, K);
+      EXPECT_TRUE(same(f[0].v[l], force.x) && same(f[1].v[l], force.y) && same(f[2].v[l], force.z));
+      moved += want.weight != 1.0 || norm(want.x - x[l]) > 0;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  // the points cover both cases: an image of their own, and their own image (on or past the mirror)
+  EXPECT_GT(moved, compared / 4);
+  EXPECT_LT(moved, compared * 3 / 4);
+  for (double r = 0.0; r < 2.5 * h; r += 0.0137 * h) {
+    const B W = bf::spline_W(B::broadcast(r), B::broadcast(h), B::broadcast(K.alpha));
+    const B dW = bf::spline_dW(B::broadcast(r), B::broadcast(h), B::broadcast(K.alpha_over_h));
+    EXPECT_TRUE(same(W.v[0], law::CubicSpline::W(r, h))) << r;
+    EXPECT_TRUE(same(dW.v[0], law::CubicSpline::dW(r, h))) << r;
+  }
 }

@@ -21,6 +21,8 @@
 //   max(a, b)            a > b ? a : b per lane (so max(x, 0) is 0 for a NaN or -0 x)
 //   select(m, a, b)      m ? a : b per lane
 //   masked_add(acc, m, x) m ? acc + x : acc per lane
+//   a & b, a | b, andnot(a, b)   the masks' and, or, and (!a && b), per lane
+//   any(m)               whether any lane of m is set
 #pragma once
 #include <cmath>
 #include <cstddef>
@@ -77,6 +79,28 @@ template <class T, int N>
 struct Mask<T, N, Generic> {
   bool m[N];
   CELLDRY_INLINE bool lane(int l) const { return m[l]; }
+  CELLDRY_INLINE friend Mask operator&(Mask a, Mask b) {
+    Mask r;
+    for (int l = 0; l < N; ++l) r.m[l] = a.m[l] && b.m[l];
+    return r;
+  }
+  CELLDRY_INLINE friend Mask operator|(Mask a, Mask b) {
+    Mask r;
+    for (int l = 0; l < N; ++l) r.m[l] = a.m[l] || b.m[l];
+    return r;
+  }
+  /// !a && b per lane
+  CELLDRY_INLINE friend Mask andnot(Mask a, Mask b) {
+    Mask r;
+    for (int l = 0; l < N; ++l) r.m[l] = !a.m[l] && b.m[l];
+    return r;
+  }
+  /// whether any lane is set
+  CELLDRY_INLINE friend bool any(Mask a) {
+    bool r = false;
+    for (int l = 0; l < N; ++l) r = r || a.m[l];
+    return r;
+  }
 };
 
 template <class T, int N>

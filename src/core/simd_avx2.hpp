@@ -28,10 +28,18 @@ namespace celldry::simd {
     return {_mm256_blendv_##SFX(acc.v, _mm256_add_##SFX(acc.v, x.v), m.m)};                              \
   }
 
+// The masks' and, or and and-not (!a && b), bitwise on the all-ones lanes, and whether any is set.
+#define CELLDRY_AVX2_MASK_LOGIC(M, SFX)                                                                  \
+  CELLDRY_INLINE friend M operator&(M a, M b) { return {_mm256_and_##SFX(a.m, b.m)}; }                  \
+  CELLDRY_INLINE friend M operator|(M a, M b) { return {_mm256_or_##SFX(a.m, b.m)}; }                   \
+  CELLDRY_INLINE friend M andnot(M a, M b) { return {_mm256_andnot_##SFX(a.m, b.m)}; }                \
+  CELLDRY_INLINE friend bool any(M a) { return _mm256_movemask_##SFX(a.m) != 0; }
+
 template <>
 struct Mask<double, 4, Avx2> {
   __m256d m;
   CELLDRY_INLINE bool lane(int l) const { return (_mm256_movemask_pd(m) >> l) & 1; }
+  CELLDRY_AVX2_MASK_LOGIC(Mask, pd)
 };
 
 template <>
@@ -74,6 +82,7 @@ template <>
 struct Mask<float, 8, Avx2> {
   __m256 m;
   CELLDRY_INLINE bool lane(int l) const { return (_mm256_movemask_ps(m) >> l) & 1; }
+  CELLDRY_AVX2_MASK_LOGIC(Mask, ps)
 };
 
 template <>
@@ -111,6 +120,7 @@ struct Batch<float, 8, Avx2> {
 };
 
 #undef CELLDRY_AVX2_LANEWISE
+#undef CELLDRY_AVX2_MASK_LOGIC
 
 }  // namespace celldry::simd
 

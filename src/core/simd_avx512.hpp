@@ -31,10 +31,18 @@ namespace celldry::simd {
     return {_mm512_mask_add_##SFX(acc.v, m.m, acc.v, x.v)};                                              \
   }
 
+// The masks' and, or and and-not (!a && b), on the mask registers' bits, and whether any is set.
+#define CELLDRY_AVX512_MASK_LOGIC(M, K)                                                                  \
+  CELLDRY_INLINE friend M operator&(M a, M b) { return {static_cast<K>(a.m & b.m)}; }                   \
+  CELLDRY_INLINE friend M operator|(M a, M b) { return {static_cast<K>(a.m | b.m)}; }                   \
+  CELLDRY_INLINE friend M andnot(M a, M b) { return {static_cast<K>(~a.m & b.m)}; }                   \
+  CELLDRY_INLINE friend bool any(M a) { return a.m != 0; }
+
 template <>
 struct Mask<double, 8, Avx512> {
   __mmask8 m;
   CELLDRY_INLINE bool lane(int l) const { return (m >> l) & 1; }
+  CELLDRY_AVX512_MASK_LOGIC(Mask, __mmask8)
 };
 
 template <>
@@ -94,6 +102,7 @@ template <>
 struct Mask<float, 16, Avx512> {
   __mmask16 m;
   CELLDRY_INLINE bool lane(int l) const { return (m >> l) & 1; }
+  CELLDRY_AVX512_MASK_LOGIC(Mask, __mmask16)
 };
 
 template <>
@@ -138,6 +147,7 @@ struct Batch<float, 16, Avx512> {
 };
 
 #undef CELLDRY_AVX512_LANEWISE
+#undef CELLDRY_AVX512_MASK_LOGIC
 
 }  // namespace celldry::simd
 

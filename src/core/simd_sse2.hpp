@@ -27,10 +27,18 @@ namespace celldry::simd {
     return select(m, acc + x, acc);                                                                      \
   }
 
+// The masks' and, or and and-not (!a && b), bitwise on the all-ones lanes, and whether any is set.
+#define CELLDRY_SSE2_MASK_LOGIC(M, SFX)                                                                  \
+  CELLDRY_INLINE friend M operator&(M a, M b) { return {_mm_and_##SFX(a.m, b.m)}; }                     \
+  CELLDRY_INLINE friend M operator|(M a, M b) { return {_mm_or_##SFX(a.m, b.m)}; }                      \
+  CELLDRY_INLINE friend M andnot(M a, M b) { return {_mm_andnot_##SFX(a.m, b.m)}; }                   \
+  CELLDRY_INLINE friend bool any(M a) { return _mm_movemask_##SFX(a.m) != 0; }
+
 template <>
 struct Mask<double, 2, Sse2> {
   __m128d m;
   CELLDRY_INLINE bool lane(int l) const { return (_mm_movemask_pd(m) >> l) & 1; }
+  CELLDRY_SSE2_MASK_LOGIC(Mask, pd)
 };
 
 template <>
@@ -70,6 +78,7 @@ template <>
 struct Mask<float, 4, Sse2> {
   __m128 m;
   CELLDRY_INLINE bool lane(int l) const { return (_mm_movemask_ps(m) >> l) & 1; }
+  CELLDRY_SSE2_MASK_LOGIC(Mask, ps)
 };
 
 template <>
@@ -99,6 +108,7 @@ struct Batch<float, 4, Sse2> {
 };
 
 #undef CELLDRY_SSE2_LANEWISE
+#undef CELLDRY_SSE2_MASK_LOGIC
 
 }  // namespace celldry::simd
 

@@ -214,6 +214,236 @@ void fluid_fluid(const Model& m, const State& s, Workspace& w, const Team& team)
   }
 }
 
+/// Every fluid particle's wall mirror (law::nearest_wall_plane among the wall particles of its
+/// fluid-wall list, Workspace::wall_plane), its mirror record and its candidates' weights
+/// (Workspace::fk_weight). The candidates' distances, kernel weights and weighted depths, normals
+/// and curvatures are computed B::lanes at a time, and added in candidate order by
+/// law::WallPlaneSums, so that the planes have the scalar law's bits.
+void wall_planes(const Model& m, const State& s, Workspace& w, const Team& /*team: the caller syncs*/) {
+  using B = simd::Batch<double, kSphLanesDouble, Isa>;
+  constexpr int N = B::lanes;
+  using simd::sqrt, simd::select;
+  const auto& L = w.lists;
+  const int n = s.n_fluid();
+  const Vec3* const xw = s.xw.data();
+  const Vec3* const normal = w.wall_normal.data();
+  const double* const curvature = w.wall_curvature.data();
+  double* const weight = w.fk_weight.data();
+#pragma omp for schedule(static) nowait
+  for (int i = 0; i < n; ++i) {
+    const int c = m.fluid_cell[i], first = L.fk_offset[i], last = L.fk_offset[i + 1];
+    const double h = s.cells[c].h;
+    const B hb = B::broadcast(w.spline.h[c]), alpha = B::broadcast(w.spline.alpha[c]);
+    const B support2 = B::broadcast(4.0 * h * h), zero = splat<B>(0.0), half = splat<B>(0.5);
+    const Vec3 x = s.xf[i];
+    const B x0 = B::broadcast(x.x), x1 = B::broadcast(x.y), x2 = B::broadcast(x.z);
+    law::WallPlaneSums sums(h);
+    for (int e0 = first; e0 < last; e0 += N) {
+      const int count = std::min(N, last - e0);
+      alignas(64) int v[N];
+      for (int l = 0; l < N; ++l) v[l] = L.fk[e0 + std::min(l, count - 1)];  // past the end: the last again
+      B p[3], nv[3];
+      B::gather_vec3(xw, v, 1, p);
+      const B dx = p[0] - x0, dy = p[1] - x1, dz = p[2] - x2;
+      const B r2 = dx * dx + dy * dy + dz * dz;
+      const auto within_support = r2 < support2;
+      if (!any(within_support)) {  // the list's skin: none within 2h
+        for (int l = 0; l < count; ++l) weight[e0 + l] = 0.0;
+        continue;
+      }
+      B::gather_vec3(normal, v, 1, nv);
+      const B kv = B::gather(curvature, v);
+      const B wv = select(within_support, spline_W(sqrt(r2), hb, alpha), zero);
+      const B along = nv[0] * dx + nv[1] * dy + nv[2] * dz;
+      alignas(64) double out[8][N];
+      r2.store(out[0]);
+      wv.store(out[1]);
+      (wv * (along - half * kv * (r2 - along * along))).store(out[2]);
+      (nv[0] * wv).store(out[3]);
+      (nv[1] * wv).store(out[4]);
+      (nv[2] * wv).store(out[5]);
+      (kv * wv).store(out[6]);
+      for (int l = 0; l < count; ++l) {
+        const bool within = out[0][l] < 4.0 * h * h;
+        weight[e0 + l] = within ? out[1][l] : 0.0;
+        if (within) sums.add(v[l], out[0][l], out[1][l], out[2][l], Vec3{out[3][l], out[4][l], out[5][l]}, out[6][l]);
+      }
+    }
+    w.wall_plane[i] = sums.plane(x, xw, normal, curvature, h);
+    w.mirror_record[i] = mirror_record(w.wall_plane[i]);
+  }
+}
+
+/// The rows lane0 .. lane0 + B::lanes - 1 of row group g, for the summed density and the image
+/// forces: each lane's fluid particle (a lane past the last row repeats it, with no pairs), its
+/// cell and its pair count; the longest count.
+template <class B>
+struct MirrorRows {
+  alignas(64) int rows[B::lanes], cells[B::lanes], length[B::lanes];
+  int longest = 0;
+  MirrorRows(const NeighbourLists& L, const int* fluid_cell, int n, int g, int lane0) {
+    for (int lane = 0; lane < B::lanes; ++lane) {
+      const int row = g * L.lanes + lane0 + lane;
+      const int i = std::min(row, n - 1);
+      rows[lane] = i;
+      cells[lane] = fluid_cell[i];
+      length[lane] = row < n ? L.ff_offset[i + 1] - L.ff_offset[i] : 0;
+      longest = std::max(longest, length[lane]);
+    }
+  }
+};
+
+/// The summed density (law::SummationDensity) of rows lane0 .. lane0 + B::lanes - 1 of row group
+/// g side by side, each lane's row in list order as the scalar sum adds it: its own share, then
+/// m_j times its weight of each pair's j; the pair's weight of the row particle for j, times m_i,
+/// left in the pair's slot (Workspace::ff_second_density). Every lane has the scalar code's bits.
+template <class B>
+void summed_density_rows(const Model& m, const State& s, Workspace& w, int g, int lane0) {
+  using simd::sqrt, simd::select;
+  const auto& L = w.lists;
+  const int G = L.lanes, base = L.ff_group_offset[g];
+  const MirrorRows<B> R(L, m.fluid_cell.data(), s.n_fluid(), g, lane0);
+  const double* const records = w.mirror_record[0].v;
+  const double* const mass = s.mass.data();
+  const Vec3* const xf = s.xf.data();
+  const int* const slot_j = L.ff_slot_j.data();
+  double* const second = w.ff_second_density.data();
+  B xi[3], pi[8];
+  B::gather_vec3(xf, R.rows, 1, xi);
+  B::gather_records(records, R.rows, pi);
+  const B h = B::gather(w.spline.h.data(), R.cells), alpha = B::gather(w.spline.alpha.data(), R.cells);
+  const B m_i = B::gather(mass, R.rows), zero = splat<B>(0.0);
+  const auto mirror_i = has_mirror(pi);
+  // the own share: m_i (W(0) + J W(|x_i - x_i'|))
+  const BatchImage<B> own = mirror_image(pi, xi[0], xi[1], xi[2]);
+  const B ox = xi[0] - own.x, oy = xi[1] - own.y, oz = xi[2] - own.z;
+  const B own_weight = spline_W(zero, h, alpha) +
+                       select(mirror_i, own.weight * spline_W(sqrt(ox * ox + oy * oy + oz * oz), h, alpha), zero);
+  B sum = m_i * own_weight;
+  for (int k = 0; k < R.longest; ++k) {
+    const int s0 = base + k * G + lane0;
+    const auto pair = B::counts_above(R.length, k);
+    const int* js = slot_j + s0;
+    B xj[3], pj[8];
+    B::gather_vec3(xf, js, 1, xj);
+    B::gather_records(records, js, pj);
+    const B m_j = B::gather(mass, js);
+    const B dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
+    const B W_ij = spline_W(sqrt(dx * dx + dy * dy + dz * dz), h, alpha);
+    const auto within = zero < W_ij;
+    const auto image_for_i = pair & mirror_i & within, image_for_j = pair & has_mirror(pj) & within;
+    B weight_i = W_ij, weight_j = W_ij;  // a pair without images (most are, inside the fluid)
+    if (any(image_for_i | image_for_j)) {
+      // i's weight of j: W_ij + J W(|x_i - x_j'|), x_j' the image of x_j across i's mirror
+      const BatchImage<B> a = mirror_image(pi, xj[0], xj[1], xj[2]);
+      const B ax = xi[0] - a.x, ay = xi[1] - a.y, az = xi[2] - a.z;
+      weight_i = select(image_for_i, W_ij + a.weight * spline_W(sqrt(ax * ax + ay * ay + az * az), h, alpha), W_ij);
+      // j's weight of i, across j's mirror
+      const BatchImage<B> b = mirror_image(pj, xi[0], xi[1], xi[2]);
+      const B bx = xj[0] - b.x, by = xj[1] - b.y, bz = xj[2] - b.z;
+      weight_j = select(image_for_j, W_ij + b.weight * spline_W(sqrt(bx * bx + by * by + bz * bz), h, alpha), W_ij);
+    }
+    sum = masked_add(sum, pair, m_j * weight_i);
+    (m_i * weight_j).store(second + s0);  // padding slots are never read
+  }
+  alignas(64) double out[B::lanes];
+  sum.store(out);
+  for (int lane = 0; lane < B::lanes && g * G + lane0 + lane < s.n_fluid(); ++lane) w.density[g * G + lane0 + lane] = out[lane];
+}
+
+/// Every fluid particle's summed density's own sums (summed_density_rows), in blocks of row groups
+/// holding equal shares of the slots.
+void summed_density_sums(const Model& m, const State& s, Workspace& w, const Team& team) {
+  using B = simd::Batch<double, kSphLanesDouble, Isa>;
+  const auto& L = w.lists;
+  const int n_groups = (s.n_fluid() + L.lanes - 1) / L.lanes;
+  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
+  for (int g = g_lo; g < g_hi; ++g)
+    for (int lane0 = 0; lane0 < L.lanes; lane0 += B::lanes) summed_density_rows<B>(m, s, w, g, lane0);
+}
+
+/// The image forces (law::MirrorPressure) of rows lane0 .. lane0 + B::lanes - 1 of row group g
+/// side by side, in the scalar order of wall_image_forces (forces.cpp): each row's force from its
+/// own image, then per pair in list order i's force from j's image across i's mirror (the reaction
+/// with j where j has a mirror, else with i) and j's force from i's image across j's mirror (the
+/// reaction with i where i has a mirror, else with j); j's force and reaction left in the pair's
+/// slot. Every lane has the scalar code's bits.
+template <class B>
+void image_force_rows(const Model& m, const State& s, Workspace& w, int g, int lane0) {
+  using simd::select;
+  const auto& L = w.lists;
+  const int G = L.lanes, base = L.ff_group_offset[g];
+  const MirrorRows<B> R(L, m.fluid_cell.data(), s.n_fluid(), g, lane0);
+  const double* const records = w.mirror_record[0].v;
+  const double* const mass = s.mass.data();
+  const double* const pa = w.image_a.data();
+  const Vec3* const xf = s.xf.data();
+  const int* const slot_j = L.ff_slot_j.data();
+  double* const fs[3] = {w.image_force_second[0].data(), w.image_force_second[1].data(), w.image_force_second[2].data()};
+  double* const rs[3] = {w.image_reaction_second[0].data(), w.image_reaction_second[1].data(),
+                         w.image_reaction_second[2].data()};
+  B xi[3], pi[8];
+  B::gather_vec3(xf, R.rows, 1, xi);
+  B::gather_records(records, R.rows, pi);
+  const B h = B::gather(w.spline.h.data(), R.cells), aoh = B::gather(w.spline.alpha_over_h.data(), R.cells);
+  const B support2 = splat<B>(4.0) * h * h;
+  const B m_i = B::gather(mass, R.rows), a_i = B::gather(pa, R.rows), zero = splat<B>(0.0);
+  const auto mirror_i = has_mirror(pi);
+  B force[3], reaction[3], f[3];
+  image_pressure_force(m_i, m_i, a_i, a_i, xi[0], xi[1], xi[2], mirror_image(pi, xi[0], xi[1], xi[2]), h, aoh, f);
+  for (int d = 0; d < 3; ++d) force[d] = masked_add(zero, mirror_i, f[d]), reaction[d] = masked_add(zero, mirror_i, -f[d]);
+  for (int k = 0; k < R.longest; ++k) {
+    const int s0 = base + k * G + lane0;
+    const auto pair = B::counts_above(R.length, k);
+    const int* js = slot_j + s0;
+    B xj[3], pj[8];
+    B::gather_vec3(xf, js, 1, xj);
+    B::gather_records(records, js, pj);
+    const B m_j = B::gather(mass, js), a_j = B::gather(pa, js);
+    const auto mirror_j = has_mirror(pj);
+    const B dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
+    const auto near = pair & (dx * dx + dy * dy + dz * dz < support2) & (mirror_i | mirror_j);
+    if (!any(near)) {  // no image within 2h of either particle: nothing but zeros for j
+      for (int d = 0; d < 3; ++d) zero.store(fs[d] + s0), zero.store(rs[d] + s0);
+      continue;
+    }
+    const auto on_i = near & mirror_i, on_j = near & mirror_j;
+    B fi[3], fj[3], second_force[3], second_reaction[3];
+    // i from j's image across i's mirror
+    image_pressure_force(m_i, m_j, a_i, a_j, xi[0], xi[1], xi[2], mirror_image(pi, xj[0], xj[1], xj[2]), h, aoh, fi);
+    // j from i's image across j's mirror
+    image_pressure_force(m_j, m_i, a_j, a_i, xj[0], xj[1], xj[2], mirror_image(pj, xi[0], xi[1], xi[2]), h, aoh, fj);
+    for (int d = 0; d < 3; ++d) {
+      force[d] = masked_add(force[d], on_i, fi[d]);
+      reaction[d] = masked_add(reaction[d], andnot(mirror_j, on_i), -fi[d]);
+      second_reaction[d] = select(on_i & mirror_j, zero - fi[d], zero);
+      second_force[d] = select(on_j, zero + fj[d], zero);
+      reaction[d] = masked_add(reaction[d], on_j & mirror_i, -fj[d]);
+      second_reaction[d] = select(andnot(mirror_i, on_j), second_reaction[d] - fj[d], second_reaction[d]);
+      second_force[d].store(fs[d] + s0);  // padding slots are never read
+      second_reaction[d].store(rs[d] + s0);
+    }
+  }
+  alignas(64) double out[6][B::lanes];
+  for (int d = 0; d < 3; ++d) force[d].store(out[d]), reaction[d].store(out[3 + d]);
+  for (int lane = 0; lane < B::lanes && g * G + lane0 + lane < s.n_fluid(); ++lane) {
+    const int i = g * G + lane0 + lane;
+    w.af[i] += Vec3{out[0][lane], out[1][lane], out[2][lane]} / s.mass[i];
+    w.image_reaction[i] = Vec3{out[3][lane], out[4][lane], out[5][lane]};
+  }
+}
+
+/// Every fluid particle's image forces' own sums (image_force_rows), in blocks of row groups
+/// holding equal shares of the slots.
+void image_force_sums(const Model& m, const State& s, Workspace& w, const Team& team) {
+  using B = simd::Batch<double, kSphLanesDouble, Isa>;
+  const auto& L = w.lists;
+  const int n_groups = (s.n_fluid() + L.lanes - 1) / L.lanes;
+  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
+  for (int g = g_lo; g < g_hi; ++g)
+    for (int lane0 = 0; lane0 < L.lanes; lane0 += B::lanes) image_force_rows<B>(m, s, w, g, lane0);
+}
+
 /// The wall-fluid forces of every pair (law::WallFluidLJ of the fluid particle's cell), kept per
 /// pair: the fluid particles add theirs, then the sites gather the opposite of theirs.
 void wall_fluid(const Model& m, const State& s, Workspace& w, const Team& team) {
@@ -567,7 +797,7 @@ void force_phases(const PhaseArgs& a, const Team& team) {
     team.sync();
   }
   if (a.sph) fluid_fluid(m, s, w, team);
-  if (a.images) wall_image_forces(m, s, w, team);
+  if (a.images) wall_image_forces(m, s, w, team, image_force_sums);
   lap(w.times.sph);
   if (a.coupling) wall_fluid(m, s, w, team);
   lap(w.times.coupling);

@@ -39,13 +39,27 @@ struct PhaseArgs {
   bool sph, coupling, transfer, images, tissue;
 };
 
-void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team);
+/// A kernel copy's batch code for the mirrors, the summed density's rows or the image forces'
+/// rows (force_kernels.inc: wall_planes, summed_density_sums, image_force_sums), which the scalar
+/// phases around them call.
+using RowSums = void (*)(const Model& m, const State& s, Workspace& w, const Team& team);
+void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team, RowSums rows);
 void tissue_forces(const Model& m, const State& s, Workspace& w, const ForceSwitches& sw, const Team& team);
+
+/// The mirror record (MirrorRecord) of a fluid particle's wall plane. A particle without one gets
+/// a plane through the origin, so that the batch kernels' unread lanes compute finite values.
+MirrorRecord mirror_record(const law::WallPlane& p) {
+  if (!p.found) return {{0, 0, 0, 1, 0, 0, 0, 0}};
+  if (p.curvature == 0.0) return {{p.point.x, p.point.y, p.point.z, p.normal.x, p.normal.y, p.normal.z, 0, 1}};
+  const Vec3 c = p.centre();
+  return {{c.x, c.y, c.z, p.normal.x, p.normal.y, p.normal.z, p.radius(), p.curvature > 0 ? 2.0 : 3.0}};
+}
 
 // The force phases (force_kernels.inc), compiled three times: for baseline x86-64, for AVX2 and
 // for AVX-512 (the x86-64-v4 subset, 512-bit vectors preferred). The CPU, or CELLDRY_ISA, picks
-// one at run time (core/isa.hpp). Each copy includes the SPH pair formulas (sph_pair.inc) in its
-// namespace, so that they are compiled for its target with its batches (core/simd.hpp);
+// one at run time (core/isa.hpp). Each copy includes the SPH pair formulas (sph_pair.inc) and the
+// wall mirror's (mirror_pair.inc) in its namespace, so that they are compiled for its target with
+// its batches (core/simd.hpp);
 // functions the phases call from headers (Vec3, the wall's force laws, the standard library) are
 // inlined into each copy and compiled for its target.
 // Neither target adds FMA contraction: -ffp-contract=off holds under both pragmas. Each copy
@@ -61,6 +75,7 @@ using Isa = simd::Generic;
 constexpr int kSphLanesDouble = 1, kSphLanesSingle = 1, kWallLanes = 8;
 #endif
 #include "physics/sph_pair.inc"
+#include "physics/mirror_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace baseline
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -70,6 +85,7 @@ namespace avx2 {
 using Isa = simd::Avx2;
 constexpr int kSphLanesDouble = 4, kSphLanesSingle = 8, kWallLanes = 4;
 #include "physics/sph_pair.inc"
+#include "physics/mirror_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace avx2
 #pragma GCC pop_options
@@ -86,6 +102,7 @@ namespace avx512 {
 using Isa = simd::Avx512;
 constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16, kWallLanes = 8;
 #include "physics/sph_pair.inc"
+#include "physics/mirror_pair.inc"
 #include "physics/force_kernels.inc"
 }  // namespace avx512
 #pragma GCC diagnostic pop
@@ -131,7 +148,8 @@ int sph_lanes(const Model& m) {
   return m.p.sph_precision == SphPrecision::single_precision ? NeighbourLists::kLanesSingle : NeighbourLists::kLanes;
 }
 
-/// Every cell's SPH kernel constants (Workspace::sph_double, sph_single) for its h now.
+/// Every cell's SPH kernel constants (Workspace::sph_double, sph_single) and cubic spline
+/// (Workspace::spline) for its h now.
 void prepare_sph_constants(const Model& m, const State& s, Workspace& w) {
   const auto fill = [&](auto& out) {
     using T = typename std::decay_t<decltype(out.inv_h)>::value_type;
@@ -146,6 +164,13 @@ void prepare_sph_constants(const Model& m, const State& s, Workspace& w) {
   };
   fill(w.sph_double);
   fill(w.sph_single);
+  for (auto* v : {&w.spline.h, &w.spline.alpha, &w.spline.alpha_over_h}) v->clear();
+  for (int c = 0; c < m.n_cells(); ++c) {
+    const auto K = law::CubicSplineAt::of(s.cells[c].h);
+    w.spline.h.push_back(K.h);
+    w.spline.alpha.push_back(K.alpha);
+    w.spline.alpha_over_h.push_back(K.alpha_over_h);
+  }
 }
 
 /// `sum` plus the slots in which fluid particle i is its pair's second particle, added in list
@@ -161,11 +186,12 @@ T add_second_slots(T sum, const NeighbourLists& L, int i, const std::vector<T>& 
 /// pairs' in list order and leaves m_i times j's weight of i in the pair's slot for the second
 /// particle j, which then adds its slots in order; so every particle's sum has the same bits for
 /// any team size. The weights include the images across each particle's wall plane
-/// (law::SummationDensity), found among the wall particles of its fluid-wall list. Plain double
-/// code, compiled once for every instruction set.
-void summation_density(const Model& m, const State& s, Workspace& w, const Team& team) {
+/// (law::SummationDensity), found among the wall particles of its fluid-wall list. The planes
+/// (`planes`) and the rows' sums (`rows`) are the kernel copy's batch code, with the scalar laws'
+/// bits.
+void summation_density(const Model& m, const State& s, Workspace& w, const Team& team, RowSums planes, RowSums rows) {
   const auto& L = w.lists;
-  const int n = s.n_fluid(), nv = s.n_wall(), G = L.lanes;
+  const int n = s.n_fluid(), nv = s.n_wall();
   const auto& top = m.top;
 #pragma omp for schedule(static) nowait
   for (int v = 0; v < nv; ++v) {
@@ -173,26 +199,9 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
     w.wall_curvature[v] = law::vertex_curvature(s.xw.data(), top, v, w.wall_normal[v]);
   }
   team.sync();
-#pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i)
-    w.wall_plane[i] = law::nearest_wall_plane(s.xf[i], std::span<const int>(L.fk.data() + L.fk_offset[i], L.fk.data() + L.fk_offset[i + 1]),
-                                              s.xw.data(), w.wall_normal.data(), w.wall_curvature.data(),
-                                              s.cells[m.fluid_cell[i]].h);
+  planes(m, s, w, team);
   team.sync();
-#pragma omp for schedule(static) nowait
-  for (int i = 0; i < n; ++i) {
-    const double h = s.cells[m.fluid_cell[i]].h;
-    const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
-    const law::WallPlane& plane_i = w.wall_plane[i];
-    double sum = law::SummationDensity::self(s.mass[i], s.xf[i], plane_i, h);
-    for (int k = 0; k < length; ++k) {
-      const int slot = base + k * G, j = L.ff_slot_j[slot];
-      const double W = law::CubicSpline::W(norm(s.xf[i] - s.xf[j]), h);
-      sum += s.mass[j] * law::SummationDensity::weight(W, s.xf[i], s.xf[j], plane_i, h);
-      w.ff_second_density[slot] = s.mass[i] * law::SummationDensity::weight(W, s.xf[j], s.xf[i], w.wall_plane[j], h);
-    }
-    w.density[i] = sum;
-  }
+  rows(m, s, w, team);
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) w.density[i] = add_second_slots(w.density[i], L, i, w.ff_second_density);
@@ -206,82 +215,46 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
 /// reaction going with i; each particle's own image too. The row adds its own shares in list order
 /// and leaves j's in the pair's slot, gathered by j in order, as the summed density does; then one
 /// thread shares each particle's reactions among the wall particles near it, in fluid order. So every sum
-/// has the same bits for any team size. Plain double code, compiled once for every instruction set.
-void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team) {
+/// has the same bits for any team size. The rows are the kernel copy's batch code (`rows`:
+/// image_force_sums, force_kernels.inc) with the scalar laws' bits; the rest is plain double code.
+void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team, RowSums rows) {
   const auto& L = w.lists;
-  const int n = s.n_fluid(), G = L.lanes;
+  const int n = s.n_fluid();
   const std::vector<law::WallPlane>& plane = w.wall_plane;
   // P_i / rho_i^2, as the SPH pair force uses it (divided by gamma_i when renormalised)
   const bool renormalised = m.p.renormalised_gradient;
-  const auto a = [&](int i) {
-    const double ai = w.pressure[i] / (w.density[i] * w.density[i]);
-    return renormalised ? ai / w.gradient_moment[i] : ai;
-  };
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
-    const double h = s.cells[m.fluid_cell[i]].h;
-    const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
-    const law::WallPlane& pi = plane[i];
-    const double ai = a(i);
-    Vec3 force{}, reaction{};
-    if (pi.found) {
-      const law::Image own = pi.mirror(s.xf[i]);
-      const Vec3 f = law::MirrorPressure::force(s.mass[i], s.mass[i] * own.weight, ai, ai, s.xf[i], own.x, h);
-      force += f;
-      reaction -= f;
-    }
-    for (int k = 0; k < length; ++k) {
-      const int slot = base + k * G, j = L.ff_slot_j[slot];
-      const law::WallPlane& pj = plane[j];
-      Vec3 fj{}, rj{};
-      if ((pi.found || pj.found) && norm2(s.xf[i] - s.xf[j]) < 4.0 * h * h) {  // neighbours within 2h
-        const double aj = a(j);
-        // the force on particle t from the image of particle o across t's mirror
-        const auto from_image = [&](int t, int o, const law::WallPlane& mirror_t, double at, double ao) {
-          const law::Image im = mirror_t.mirror(s.xf[o]);
-          return law::MirrorPressure::force(s.mass[t], s.mass[o] * im.weight, at, ao, s.xf[t], im.x, h);
-        };
-        if (pi.found) {  // i from j's image; the reaction with j (with i where j has no plane)
-          const Vec3 f = from_image(i, j, pi, ai, aj);
-          force += f;
-          (pj.found ? rj : reaction) -= f;
-        }
-        if (pj.found) {  // j from i's image; the reaction with i (with j where i has no plane)
-          const Vec3 f = from_image(j, i, pj, aj, ai);
-          fj += f;
-          (pi.found ? reaction : rj) -= f;
-        }
-      }
-      w.image_force_second[slot] = fj;
-      w.image_reaction_second[slot] = rj;
-    }
-    w.af[i] += force / s.mass[i];
-    w.image_reaction[i] = reaction;
+    const double ai = w.pressure[i] / (w.density[i] * w.density[i]);
+    w.image_a[i] = renormalised ? ai / w.gradient_moment[i] : ai;
   }
+  team.sync();
+  rows(m, s, w, team);
   team.sync();
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
-    w.af[i] += add_second_slots(Vec3{}, L, i, w.image_force_second) / s.mass[i];
-    w.image_reaction[i] = add_second_slots(w.image_reaction[i], L, i, w.image_reaction_second);
+    Vec3 force{}, reaction = w.image_reaction[i];
+    for (int e = L.ff_second_offset[i]; e < L.ff_second_offset[i + 1]; ++e) {
+      const int p = L.ff_second_pair[e];
+      force += Vec3{w.image_force_second[0][p], w.image_force_second[1][p], w.image_force_second[2][p]};
+      reaction += Vec3{w.image_reaction_second[0][p], w.image_reaction_second[1][p], w.image_reaction_second[2][p]};
+    }
+    w.af[i] += force / s.mass[i];
+    w.image_reaction[i] = reaction;
   }
   team.sync();
   // each particle's reactions shared among the wall particles within 2h of it by the weights its
   // mirror was taken with (law::nearest_wall_plane), so that they move continuously with it
   if (team.rank == 0) {
     std::fill(w.fimage.begin(), w.fimage.end(), Vec3{});
-    std::vector<double> weight;  // of each wall particle in i's fluid-wall list (0 beyond 2h)
+    const double* const weight = w.fk_weight.data();  // per fluid-wall pair, 0 beyond 2h
     for (int i = 0; i < n; ++i) {
       if (!plane[i].found) continue;
-      const double h = s.cells[m.fluid_cell[i]].h, support2 = 4.0 * h * h;
-      const int first = L.fk_offset[i], count = L.fk_offset[i + 1] - first;
-      weight.assign(static_cast<std::size_t>(count), 0.0);
+      const int first = L.fk_offset[i], last = L.fk_offset[i + 1];
       double total = 0;
-      for (int e = 0; e < count; ++e) {
-        const double r2 = norm2(s.xw[L.fk[first + e]] - s.xf[i]);
-        if (r2 < support2) total += weight[e] = law::CubicSpline::W(std::sqrt(r2), h);
-      }
-      for (int e = 0; e < count; ++e)
-        if (weight[e] != 0.0) w.fimage[L.fk[first + e]] += w.image_reaction[i] * (weight[e] / total);
+      for (int e = first; e < last; ++e) total += weight[e];
+      for (int e = first; e < last; ++e)
+        if (weight[e] != 0.0) w.fimage[L.fk[e]] += w.image_reaction[i] * (weight[e] / total);
     }
   }
   team.sync();
@@ -299,6 +272,7 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
 #pragma omp for schedule(static) nowait
   for (int i = 0; i < n; ++i) {
     const double h = s.cells[m.fluid_cell[i]].h, support2 = 4.0 * h * h;
+    const auto K = law::CubicSplineAt::of(h);
     const int base = L.ff_group_offset[i / G] + i % G, length = L.ff_offset[i + 1] - L.ff_offset[i];
     const double vi = s.mass[i] / rho[i];
     const law::WallPlane* pi = images && w.wall_plane[i].found ? &w.wall_plane[i] : nullptr;
@@ -306,7 +280,7 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
     if (pi) {
       const law::Image own = pi->mirror(s.xf[i]);
       const double r = norm(s.xf[i] - own.x);
-      if (r > 0) sum += law::gradient_moment(vi * own.weight, r, h);
+      if (r > 0) sum += law::gradient_moment(vi * own.weight, r, K);
     }
     for (int k = 0; k < length; ++k) {
       const int slot = base + k * G, j = L.ff_slot_j[slot];
@@ -314,15 +288,15 @@ void gradient_moments(const Model& m, const State& s, Workspace& w, bool images,
       double second = 0;
       if (r2 < support2) {
         const double r = std::sqrt(r2), vj = s.mass[j] / rho[j];
-        sum += law::gradient_moment(vj, r, h);
-        second = law::gradient_moment(vi, r, h);
+        sum += law::gradient_moment(vj, r, K);
+        second = law::gradient_moment(vi, r, K);
         if (pi) {
           const law::Image im = pi->mirror(s.xf[j]);
-          sum += law::gradient_moment(vj * im.weight, norm(s.xf[i] - im.x), h);
+          sum += law::gradient_moment(vj * im.weight, norm(s.xf[i] - im.x), K);
         }
         if (images && w.wall_plane[j].found) {
           const law::Image im = w.wall_plane[j].mirror(s.xf[i]);
-          second += law::gradient_moment(vi * im.weight, norm(s.xf[j] - im.x), h);
+          second += law::gradient_moment(vi * im.weight, norm(s.xf[j] - im.x), K);
         }
       }
       w.ff_second_moment[slot] = second;
@@ -488,6 +462,8 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     if (summation) {
       w.density.resize(nf);
       w.wall_plane.resize(nf);
+      w.mirror_record.resize(nf);
+      w.fk_weight.resize(L.fk.size());
       w.wall_normal.resize(nv);
       w.wall_curvature.resize(nv);
       w.ff_second_density.resize(L.ff_slot_j.size());
@@ -497,8 +473,9 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
       w.ff_second_moment.resize(L.ff_slot_j.size());
     }
     if (images) {
-      w.image_force_second.resize(L.ff_slot_j.size());
-      w.image_reaction_second.resize(L.ff_slot_j.size());
+      for (auto& c : w.image_force_second) c.resize(L.ff_slot_j.size());
+      for (auto& c : w.image_reaction_second) c.resize(L.ff_slot_j.size());
+      w.image_a.resize(nf);
       w.image_reaction.resize(nf);
       w.fimage.resize(nv);
     } else {
@@ -536,9 +513,25 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);
   }
   team.sync();
+  // the kernel copy of the CPU's instruction set (core/isa.hpp)
+#ifdef CELLDRY_HAVE_X86_KERNELS
+  const KernelIsa isa = kernel_isa();
+  const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases
+                      : isa == KernelIsa::avx2 ? avx2::force_phases
+                                               : baseline::force_phases;
+  const RowSums density_rows = isa == KernelIsa::avx512 ? avx512::summed_density_sums
+                               : isa == KernelIsa::avx2 ? avx2::summed_density_sums
+                                                        : baseline::summed_density_sums;
+  const RowSums planes = isa == KernelIsa::avx512 ? avx512::wall_planes
+                         : isa == KernelIsa::avx2 ? avx2::wall_planes
+                                                  : baseline::wall_planes;
+#else
+  const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
+  const RowSums density_rows = baseline::summed_density_sums, planes = baseline::wall_planes;
+#endif
   if (summation) {  // timed with the SPH phase
     const auto t_sum = Clock::now();
-    summation_density(m, s, w, team);
+    summation_density(m, s, w, team, planes, density_rows);
     if (leader) w.times.sph += seconds_since(t_sum);
   }
   if (m.p.renormalised_gradient && nf > 0) {
@@ -547,14 +540,6 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     if (leader) w.times.sph += seconds_since(t_moment);
   }
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images, tissue};
-#ifdef CELLDRY_HAVE_X86_KERNELS
-  const KernelIsa isa = kernel_isa();
-  const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases
-                      : isa == KernelIsa::avx2 ? avx2::force_phases
-                                               : baseline::force_phases;
-#else
-  const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
-#endif
   phases(args, team);
   return true;
 }

@@ -36,13 +36,26 @@ struct alignas(32) FluidRecordSingle {
   float v[8];
 };
 
-/// Every cell's SPH kernel constants in one precision, for the SPH kernels (force_kernels.inc).
 /// Every cell's SPH constants in one precision, as arrays over the cells, for the SPH kernels
 /// (force_kernels.inc): law::SplineDerivative's 1/h, alpha(h)/h and (2h)^2 at the cell's h now,
 /// and 2 mu.
 template <class T>
 struct SphConstants {
   std::vector<T> inv_h, coef, support2, two_mu;
+};
+
+/// One fluid particle's wall mirror (law::WallPlane) in one cache line, as the batch kernels of
+/// the summed density and the image forces read it: origin (the plane's point, or the sphere's
+/// centre) x, y, z, unit outward normal x, y, z, the sphere's radius (0 for a plane) and the kind,
+/// 0 none, 1 plane, 2 convex sphere, 3 concave sphere (mirror_pair.inc's MirrorField).
+struct alignas(64) MirrorRecord {
+  double v[8];
+};
+
+/// Every cell's cubic spline at its h now (law::CubicSplineAt), as arrays over the cells, for the
+/// batch kernels of the summed density and the image forces.
+struct SplineConstants {
+  std::vector<double> h, alpha, alpha_over_h;
 };
 
 /// Scalars the threads of the force region share (scratch; see compute_forces_in_team).
@@ -79,12 +92,17 @@ struct Workspace {
   // pair's second particle (scratch)
   std::vector<double> density, ff_second_density;
   std::vector<law::WallPlane> wall_plane;  // per fluid particle: the wall's plane its images use
+  std::vector<MirrorRecord> mirror_record; // per fluid particle: its wall_plane for the batch kernels
+  std::vector<double> fk_weight;           // per fluid-wall pair (NeighbourLists::fk): its weight in the plane
+  SplineConstants spline;                  // per cell: the cubic spline at its h now
   std::vector<Vec3> wall_normal;           // per wall particle: unit outward normal
   std::vector<double> wall_curvature;      // per wall particle: mean curvature [1/m]
   // coupling.pressure_boundary = mirror: per fluid-fluid pair slot of pair (i, j), the force on j
-  // from i's image and the reaction that goes with j (scratch); per fluid particle the reactions
-  // that go with it, shared among the wall particles near it (scratch)
-  std::vector<Vec3> image_force_second, image_reaction_second, image_reaction;
+  // from i's image and the reaction that goes with j, as x, y and z arrays; per fluid particle
+  // P/rho^2 as the images' forces use it, and the reactions that go with it, shared among the
+  // wall particles near it (all scratch)
+  std::vector<double> image_force_second[3], image_reaction_second[3], image_a;
+  std::vector<Vec3> image_reaction;
   // fluid.renormalised_pressure_gradient: per fluid particle its gradient moment gamma_i, and per
   // pair slot the pair's share of the second particle's (scratch)
   std::vector<double> gradient_moment, ff_second_moment;

@@ -10,11 +10,16 @@ namespace {
 std::vector<double> sums(const CellList& cells, std::span<const Vec3> x, std::span<const double> mass,
                          std::span<const WallPlane> planes, double h) {
   std::vector<double> rho(x.size());
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    double sum = SummationDensity::self(mass[i], x[i], planes[i], h);
+  const auto K = CubicSplineAt::of(h);
+  const long n = static_cast<long>(x.size());
+  // each point's sum reads only the others: the same bits for any thread count
+#pragma omp parallel for schedule(static)
+  for (long ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    double sum = SummationDensity::self(mass[i], x[i], planes[i], K);
     cells.for_each_within(x[i], 2.0 * h, x, [&](int j, const Vec3&, double r2) {
       if (static_cast<std::size_t>(j) != i)
-        sum += mass[j] * SummationDensity::weight(CubicSpline::W(std::sqrt(r2), h), x[i], x[j], planes[i], h);
+        sum += mass[j] * SummationDensity::weight(K.W(std::sqrt(r2)), x[i], x[j], planes[i], K);
     });
     rho[i] = sum;
   }
@@ -42,8 +47,14 @@ std::vector<WallPlane> wall_planes(std::span<const Vec3> x, std::span<const Vec3
   CellList cells;
   cells.build(xw, 2.0 * h);
   std::vector<WallPlane> planes(x.size());
-  std::vector<int> scratch;
-  for (std::size_t i = 0; i < x.size(); ++i) planes[i] = nearest_wall_plane(x[i], cells, xw, normal, curvature, h, scratch);
+  const long n = static_cast<long>(x.size());
+#pragma omp parallel
+  {
+    std::vector<int> scratch;
+#pragma omp for schedule(static)
+    for (long i = 0; i < n; ++i)
+      planes[static_cast<std::size_t>(i)] = nearest_wall_plane(x[static_cast<std::size_t>(i)], cells, xw, normal, curvature, h, scratch);
+  }
   return planes;
 }
 

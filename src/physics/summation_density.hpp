@@ -46,25 +46,39 @@ struct WallPlane {
   bool found = false;
   int vertex = -1;       // the nearest wall particle (-1 when none)
   double curvature = 0;  // 1/m
+
+  WallPlane() = default;
+  WallPlane(const Vec3& point_, const Vec3& normal_, bool found_, int vertex_ = -1, double curvature_ = 0)
+      : point(point_), normal(normal_), found(found_), vertex(vertex_), curvature(curvature_) {
+    if (curvature != 0.0) centre_ = point - normal / curvature, radius_ = 1.0 / std::abs(curvature);
+  }
   /// How far x lies inside the mirror (negative past it).
   double signed_depth(const Vec3& x) const {
     if (curvature == 0.0) return dot(point - x, normal);
-    const double radius = 1.0 / std::abs(curvature), r = norm(x - centre());
-    return curvature > 0 ? radius - r : r - radius;
+    const double r = norm(x - centre_);
+    return curvature > 0 ? radius_ - r : r - radius_;
   }
   /// How far x lies inside the mirror (0 when on or past it).
   double depth(const Vec3& x) const { return std::max(0.0, signed_depth(x)); }
   /// x reflected across the mirror, with its mass factor (a point past it is its own image).
   Image mirror(const Vec3& x) const {
     if (curvature == 0.0) return {x + normal * (2.0 * depth(x)), 1.0};
-    const Vec3 c = centre(), u = x - c;
-    const double radius = 1.0 / std::abs(curvature), r = norm(u);
-    if (!(curvature > 0 ? r < radius : r > radius) || !(r > 0)) return {x, 1.0};
-    const double ratio = (2.0 * radius - r) / r;
-    return {c + u * ratio, ratio * ratio};
+    const Vec3 u = x - centre_;
+    const double r = norm(u);
+    if (!(curvature > 0 ? r < radius_ : r > radius_) || !(r > 0)) return {x, 1.0};
+    const double ratio = (2.0 * radius_ - r) / r;
+    return {centre_ + u * ratio, ratio * ratio};
   }
   Vec3 image(const Vec3& x) const { return mirror(x).x; }
-  Vec3 centre() const { return point - normal / curvature; }
+  /// The centre of the mirror's sphere and its radius (curvature nonzero).
+  Vec3 centre() const { return centre_; }
+  double radius() const { return radius_; }
+
+ private:
+  // the sphere's centre point - normal / curvature and radius 1/|curvature|, kept from the
+  // construction: mirror() is called for every pair near the wall
+  Vec3 centre_{};
+  double radius_ = 0;
 };
 
 /// The mirror's curvature is kept within 1/(4h) in magnitude (a radius of at least 4h, so that
@@ -76,6 +90,34 @@ inline double mirror_curvature(double k, double h) {
   return std::clamp(k, -cap, cap);
 }
 
+/// The running sums of nearest_wall_plane over its candidates, in candidate order: each wall
+/// particle v within 2h of x adds its kernel weight w_v, w_v times x's depth below v's osculating
+/// sphere, w_v times its normal and w_v times its curvature (computed by the caller, one at a time
+/// or several side by side: force_kernels.inc), and is the nearest if closest (the lower index on
+/// a tie).
+struct WallPlaneSums {
+  int nearest = -1;
+  double best, weight = 0, k = 0, depth = 0;
+  Vec3 direction{};
+  explicit WallPlaneSums(double h) : best(4.0 * h * h) {}
+  void add(int v, double r2, double wv, double weighted_depth, const Vec3& weighted_normal, double weighted_curvature) {
+    depth += weighted_depth;
+    weight += wv;
+    direction += weighted_normal;
+    k += weighted_curvature;
+    if (r2 < best || (r2 == best && nearest >= 0 && v < nearest)) best = r2, nearest = v;
+  }
+  /// The mirror the sums give (nearest_wall_plane).
+  WallPlane plane(const Vec3& x, const Vec3* xw, const Vec3* normal, const double* curvature, double h) const {
+    if (nearest < 0 || !(weight > 0)) return WallPlane{};
+    // where the normals disagree (walls facing each other within 2h), the nearest particle's own
+    if (norm(direction) < 0.5 * weight)
+      return WallPlane{xw[nearest], normal[nearest], true, nearest, curvature ? mirror_curvature(curvature[nearest], h) : 0.0};
+    const Vec3 n = direction / norm(direction);
+    return WallPlane{x + n * (depth / weight), n, true, nearest, mirror_curvature(k / weight, h)};
+  }
+};
+
 /// The wall's mirror at particle x, from the wall particles among `candidates` (indices into xw)
 /// within 2h, each with its unit outward normal n and curvature k (k null: planes): the normalised
 /// kernel-weighted sum of their normals, the kernel-weighted mean of their curvatures
@@ -85,33 +127,26 @@ inline double mirror_curvature(double k, double h) {
 /// continuously with x (a plane at the nearest wall particle alone jumps where the nearest one
 /// changes, and the images' forces with it). Where the weighted normals cancel to less than half
 /// their weight (walls facing each other within 2h), the mirror is the nearest particle's tangent
-/// sphere alone. `vertex` is the nearest of them (the lower index on a tie).
+/// sphere alone. `vertex` is the nearest of them (the lower index on a tie). Where `weights` is
+/// given, it receives each candidate's weight in candidate order (0 beyond 2h).
 template <class Indices>
 WallPlane nearest_wall_plane(const Vec3& x, const Indices& candidates, const Vec3* xw, const Vec3* normal,
-                             const double* curvature, double h) {
-  int nearest = -1;
-  double best = 4.0 * h * h, weight = 0, k = 0, depth = 0;
-  Vec3 direction{};
+                             const double* curvature, double h, double* weights = nullptr) {
+  const auto K = CubicSplineAt::of(h);
+  WallPlaneSums sums(h);
   for (const int v : candidates) {
     const Vec3 d = xw[v] - x;
     const double r2 = norm2(d);
+    if (weights) *weights++ = 0.0;
     if (!(r2 < 4.0 * h * h)) continue;
-    const double wv = CubicSpline::W(std::sqrt(r2), h), kv = curvature ? curvature[v] : 0.0;
+    const double wv = K.W(std::sqrt(r2)), kv = curvature ? curvature[v] : 0.0;
+    if (weights) weights[-1] = wv;
     // x's depth below v's osculating sphere, to second order: the normal distance to v's tangent
     // plane less the sphere's fall k t^2 / 2 over the tangential offset t
     const double along = dot(normal[v], d);
-    depth += wv * (along - 0.5 * kv * (r2 - along * along));
-    weight += wv;
-    direction += normal[v] * wv;
-    k += kv * wv;
-    if (r2 < best || (r2 == best && nearest >= 0 && v < nearest)) best = r2, nearest = v;
+    sums.add(v, r2, wv, wv * (along - 0.5 * kv * (r2 - along * along)), normal[v] * wv, kv * wv);
   }
-  if (nearest < 0 || !(weight > 0)) return WallPlane{};
-  // where the normals disagree (walls facing each other within 2h), the nearest particle's own
-  if (norm(direction) < 0.5 * weight)
-    return WallPlane{xw[nearest], normal[nearest], true, nearest, curvature ? mirror_curvature(curvature[nearest], h) : 0.0};
-  const Vec3 n = direction / norm(direction);
-  return WallPlane{x + n * (depth / weight), n, true, nearest, mirror_curvature(k / weight, h)};
+  return sums.plane(x, xw, normal, curvature, h);
 }
 
 /// nearest_wall_plane among the wall particles that `wall_cells` (a cell list of xw, cells of at
@@ -164,21 +199,27 @@ inline std::vector<Vec3> vertex_normals(const std::vector<Vec3>& xw, const WallT
 
 struct SummationDensity {
   /// Particle i's own share: m_i [W(0) + J W(|x_i - x_i'|)], J its image's mass factor.
-  static double self(double mass, const Vec3& x, const WallPlane& plane, double h) {
-    double w = CubicSpline::W(0.0, h);
+  static double self(double mass, const Vec3& x, const WallPlane& plane, const CubicSplineAt& K) {
+    double w = K.W(0.0);
     if (plane.found) {
       const Image im = plane.mirror(x);
-      w += im.weight * CubicSpline::W(norm(x - im.x), h);
+      w += im.weight * K.W(norm(x - im.x));
     }
     return mass * w;
+  }
+  static double self(double mass, const Vec3& x, const WallPlane& plane, double h) {
+    return self(mass, x, plane, CubicSplineAt::of(h));
   }
   /// The kernel weight of neighbour j for particle i, W_ij = W(r_ij) known: W_ij + J W(|x_i - x_j'|),
   /// x_j' the image of x_j across i's mirror, J its mass factor. Only a neighbour within 2h has an
   /// image for i (across a flat or convex mirror no other image comes within 2h).
-  static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, double h) {
+  static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, const CubicSplineAt& K) {
     if (!plane_i.found || W_ij == 0.0) return W_ij;
     const Image im = plane_i.mirror(xj);
-    return W_ij + im.weight * CubicSpline::W(norm(xi - im.x), h);
+    return W_ij + im.weight * K.W(norm(xi - im.x));
+  }
+  static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, double h) {
+    return weight(W_ij, xi, xj, plane_i, CubicSplineAt::of(h));
   }
 };
 

@@ -28,11 +28,15 @@ struct MirrorPressure {
   /// The pressure force on particle i (mass mi, P_i/rho_i^2 = ai) from the image x_j' of particle
   /// j (mass mj, P_j/rho_j^2 = aj): -mi mj (ai + aj) grad_i W(|x_i - x_j'|), the symmetric SPH
   /// pressure force of the pair; zero beyond 2h and for an image on i itself.
-  static Vec3 force(double mi, double mj, double ai, double aj, const Vec3& xi, const Vec3& xj_image, double h) {
+  static Vec3 force(double mi, double mj, double ai, double aj, const Vec3& xi, const Vec3& xj_image,
+                    const CubicSplineAt& K) {
     const Vec3 d = xi - xj_image;
     const double r = norm(d);
-    if (!(r > 0.0) || r >= 2.0 * h) return Vec3{};
-    return d * (-mi * mj * (ai + aj) * CubicSpline::dW(r, h) / r);
+    if (!(r > 0.0) || r >= 2.0 * K.h) return Vec3{};
+    return d * (-mi * mj * (ai + aj) * K.dW(r) / r);
+  }
+  static Vec3 force(double mi, double mj, double ai, double aj, const Vec3& xi, const Vec3& xj_image, double h) {
+    return force(mi, mj, ai, aj, xi, xj_image, CubicSplineAt::of(h));
   }
 };
 
