@@ -129,6 +129,16 @@ void build_lists(const std::vector<Vec3>& xf, const std::vector<Vec3>& xw, const
     fluid_to_points(xw, [](const ListCell& c) { return c.wall; },
                     [&](const ListCell& c) { return 2.0 * c.h + skin_over_h * c.h; });
   flatten_rows(rows, L.fk_offset, L.fk);
+  if (with_kernel_walls) {
+    transpose(nf, L.fk_offset, L.fk, static_cast<int>(xw.size()), L.kf_offset, L.kf);
+    L.fk_row.resize(L.fk.size());
+    for (int i = 0; i < nf; ++i)
+      for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) L.fk_row[e] = i;
+  } else {
+    L.kf_offset.clear();
+    L.kf.clear();
+    L.fk_row.clear();
+  }
   // site -> sites of the other cells, over the contact range
   L.ss_offset.clear();
   L.ss.clear();

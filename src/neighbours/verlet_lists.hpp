@@ -47,6 +47,8 @@ struct NeighbourLists {
   // fluid -> wall particle within 2h + skin, only when built `with_kernel_walls` (the summation
   // density's distance to the wall); pair p is fk[p]
   std::vector<int> fk_offset, fk;
+  std::vector<int> kf_offset, kf;  // wall particle -> its pairs p in fk (transpose), in increasing fluid order
+  std::vector<int> fk_row;         // pair p in fk -> its fluid particle
   bool kernel_walls = false;
   // site -> the sites of other cells within the contact range + skin (a tissue's contact forces,
   // law::WallContact), in increasing order: each site's list, both directions of every pair. The

@@ -255,7 +255,7 @@ void wall_planes(const Model& m, const State& s, Workspace& w, const Team& /*tea
       const B kv = B::gather(curvature, v);
       const B wv = select(within_support, spline_W(sqrt(r2), hb, alpha), zero);
       const B along = nv[0] * dx + nv[1] * dy + nv[2] * dz;
-      alignas(64) double out[8][N];
+      alignas(64) double out[7][N];
       r2.store(out[0]);
       wv.store(out[1]);
       (wv * (along - half * kv * (r2 - along * along))).store(out[2]);

@@ -213,14 +213,14 @@ void summation_density(const Model& m, const State& s, Workspace& w, const Team&
 /// the wall particles (Workspace::fimage). Pair (i, j) of a row gives i's force from j's image
 /// across i's plane, its reaction going with j, and j's force from i's image across j's plane, its
 /// reaction going with i; each particle's own image too. The row adds its own shares in list order
-/// and leaves j's in the pair's slot, gathered by j in order, as the summed density does; then one
-/// thread shares each particle's reactions among the wall particles near it, in fluid order. So every sum
+/// and leaves j's in the pair's slot, gathered by j in order, as the summed density does; then
+/// each wall particle gathers its shares of the particles' reactions, in fluid order. So every sum
 /// has the same bits for any team size. The rows are the kernel copy's batch code (`rows`:
 /// image_force_sums, force_kernels.inc) with the scalar laws' bits; the rest is plain double code.
 void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team& team, RowSums rows) {
   const auto& L = w.lists;
   const int n = s.n_fluid();
-  const std::vector<law::WallPlane>& plane = w.wall_plane;
+  const double* const weight = w.fk_weight.data();  // per fluid-wall pair, 0 beyond 2h
   // P_i / rho_i^2, as the SPH pair force uses it (divided by gamma_i when renormalised)
   const bool renormalised = m.p.renormalised_gradient;
 #pragma omp for schedule(static) nowait
@@ -241,21 +241,24 @@ void wall_image_forces(const Model& m, const State& s, Workspace& w, const Team&
     }
     w.af[i] += force / s.mass[i];
     w.image_reaction[i] = reaction;
+    double total = 0;  // the weights its mirror was taken with, for the sharing below
+    for (int e = L.fk_offset[i]; e < L.fk_offset[i + 1]; ++e) total += weight[e];
+    w.fk_total[i] = total;
   }
   team.sync();
   // each particle's reactions shared among the wall particles within 2h of it by the weights its
-  // mirror was taken with (law::nearest_wall_plane), so that they move continuously with it
-  if (team.rank == 0) {
-    std::fill(w.fimage.begin(), w.fimage.end(), Vec3{});
-    const double* const weight = w.fk_weight.data();  // per fluid-wall pair, 0 beyond 2h
-    for (int i = 0; i < n; ++i) {
-      if (!plane[i].found) continue;
-      const int first = L.fk_offset[i], last = L.fk_offset[i + 1];
-      double total = 0;
-      for (int e = first; e < last; ++e) total += weight[e];
-      for (int e = first; e < last; ++e)
-        if (weight[e] != 0.0) w.fimage[L.fk[e]] += w.image_reaction[i] * (weight[e] / total);
+  // mirror was taken with (law::nearest_wall_plane), so that they move continuously with it; a
+  // particle without a mirror has no weights. Each wall particle adds its shares in increasing
+  // fluid order (the transposed fluid-wall list), so the sums have the same bits for any team size.
+  const int nv = s.n_wall();
+#pragma omp for schedule(static) nowait
+  for (int v = 0; v < nv; ++v) {
+    Vec3 f{};
+    for (int e = L.kf_offset[v]; e < L.kf_offset[v + 1]; ++e) {
+      const int p = L.kf[e], i = L.fk_row[p];
+      if (weight[p] != 0.0) f += w.image_reaction[i] * (weight[p] / w.fk_total[i]);
     }
+    w.fimage[v] = f;
   }
   team.sync();
 }
@@ -476,6 +479,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
       for (auto& c : w.image_force_second) c.resize(L.ff_slot_j.size());
       for (auto& c : w.image_reaction_second) c.resize(L.ff_slot_j.size());
       w.image_a.resize(nf);
+      w.fk_total.resize(nf);
       w.image_reaction.resize(nf);
       w.fimage.resize(nv);
     } else {

@@ -94,6 +94,7 @@ struct Workspace {
   std::vector<law::WallPlane> wall_plane;  // per fluid particle: the wall's plane its images use
   std::vector<MirrorRecord> mirror_record; // per fluid particle: its wall_plane for the batch kernels
   std::vector<double> fk_weight;           // per fluid-wall pair (NeighbourLists::fk): its weight in the plane
+  std::vector<double> fk_total;            // per fluid particle: the sum of its fk_weight
   SplineConstants spline;                  // per cell: the cubic spline at its h now
   std::vector<Vec3> wall_normal;           // per wall particle: unit outward normal
   std::vector<double> wall_curvature;      // per wall particle: mean curvature [1/m]
