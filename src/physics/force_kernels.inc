@@ -146,6 +146,16 @@ std::pair<int, int> my_row_groups(const NeighbourLists& L, int n_groups, const T
   return {group_at(team.rank), team.rank + 1 == team.size ? n_groups : group_at(team.rank + 1)};
 }
 
+/// rows(g, lane0) for every row group g of this thread's block (my_row_groups) of the n fluid
+/// particles' groups, each group's rows W at a time (W a divisor of the lists' lanes).
+template <int W, class Rows>
+void for_my_rows(const NeighbourLists& L, int n, const Team& team, Rows&& rows) {
+  const int G = L.lanes, n_groups = (n + G - 1) / G;
+  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
+  for (int g = g_lo; g < g_hi; ++g)
+    for (int lane0 = 0; lane0 < G; lane0 += W) rows(g, lane0);
+}
+
 /// The second half of the SPH sums: each particle adds, in list order and in double, the rates
 /// its pairs left in their slots for it as the second particle (per slot: mi C as x, y, z, and
 /// mi S; double or float, by the kernel's precision).
@@ -191,11 +201,7 @@ void sph_sums(const Model& m, const State& s, Workspace& w, const typename B::va
   // per cell (dW/dr)/r of its h and 2 mu, in T (prepare_sph_constants)
   const SphRowsArgs<T> args{L, n, records, mass, m.fluid_cell.data(), sph_constants<T>(w),
                             {second[0], second[1], second[2], second[3]}, w};
-  const int G = L.lanes;
-  const int n_groups = (n + G - 1) / G;
-  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
-  for (int g = g_lo; g < g_hi; ++g)
-    for (int lane0 = 0; lane0 < G; lane0 += B::lanes) sph_rows<B>(args, g, lane0);
+  for_my_rows<B::lanes>(L, n, team, [&](int g, int lane0) { sph_rows<B>(args, g, lane0); });
   team.sync();
   add_second_particle_rates(L, n, second, w);
   team.sync();
@@ -355,11 +361,7 @@ void summed_density_rows(const Model& m, const State& s, Workspace& w, int g, in
 /// holding equal shares of the slots.
 void summed_density_sums(const Model& m, const State& s, Workspace& w, const Team& team) {
   using B = simd::Batch<double, kSphLanesDouble, Isa>;
-  const auto& L = w.lists;
-  const int n_groups = (s.n_fluid() + L.lanes - 1) / L.lanes;
-  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
-  for (int g = g_lo; g < g_hi; ++g)
-    for (int lane0 = 0; lane0 < L.lanes; lane0 += B::lanes) summed_density_rows<B>(m, s, w, g, lane0);
+  for_my_rows<B::lanes>(w.lists, s.n_fluid(), team, [&](int g, int lane0) { summed_density_rows<B>(m, s, w, g, lane0); });
 }
 
 /// The image forces (law::MirrorPressure) of rows lane0 .. lane0 + B::lanes - 1 of row group g
@@ -437,11 +439,7 @@ void image_force_rows(const Model& m, const State& s, Workspace& w, int g, int l
 /// holding equal shares of the slots.
 void image_force_sums(const Model& m, const State& s, Workspace& w, const Team& team) {
   using B = simd::Batch<double, kSphLanesDouble, Isa>;
-  const auto& L = w.lists;
-  const int n_groups = (s.n_fluid() + L.lanes - 1) / L.lanes;
-  const auto [g_lo, g_hi] = my_row_groups(L, n_groups, team);
-  for (int g = g_lo; g < g_hi; ++g)
-    for (int lane0 = 0; lane0 < L.lanes; lane0 += B::lanes) image_force_rows<B>(m, s, w, g, lane0);
+  for_my_rows<B::lanes>(w.lists, s.n_fluid(), team, [&](int g, int lane0) { image_force_rows<B>(m, s, w, g, lane0); });
 }
 
 /// The wall-fluid forces of every pair (law::WallFluidLJ of the fluid particle's cell), kept per

@@ -110,6 +110,25 @@ constexpr int kSphLanesDouble = 8, kSphLanesSingle = 16, kWallLanes = 8;
 #define CELLDRY_HAVE_X86_KERNELS 1
 #endif
 
+/// The entry points of one kernel copy that the code outside the copies calls.
+struct KernelCopy {
+  void (*force_phases)(const PhaseArgs&, const Team&);
+  RowSums wall_planes, summed_density_sums;
+};
+
+/// The kernel copy of the CPU's instruction set, or CELLDRY_ISA's (core/isa.hpp).
+const KernelCopy& kernel_copy() {
+  static constexpr KernelCopy baseline_copy{baseline::force_phases, baseline::wall_planes, baseline::summed_density_sums};
+#ifdef CELLDRY_HAVE_X86_KERNELS
+  static constexpr KernelCopy avx2_copy{avx2::force_phases, avx2::wall_planes, avx2::summed_density_sums};
+  static constexpr KernelCopy avx512_copy{avx512::force_phases, avx512::wall_planes, avx512::summed_density_sums};
+  const KernelIsa isa = kernel_isa();
+  return isa == KernelIsa::avx512 ? avx512_copy : isa == KernelIsa::avx2 ? avx2_copy : baseline_copy;
+#else
+  return baseline_copy;  // kernel_isa() is baseline on other CPUs
+#endif
+}
+
 /// Largest squared distance between x and ref, merged into the threads' shared `result` (orphaned).
 void max_norm2_difference(const std::vector<Vec3>& x, const std::vector<Vec3>& ref, double& result) {
   const int n = static_cast<int>(x.size());
@@ -517,25 +536,10 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     shared.transfer_rate_max.assign(m.cells.size(), 0.0);
   }
   team.sync();
-  // the kernel copy of the CPU's instruction set (core/isa.hpp)
-#ifdef CELLDRY_HAVE_X86_KERNELS
-  const KernelIsa isa = kernel_isa();
-  const auto phases = isa == KernelIsa::avx512 ? avx512::force_phases
-                      : isa == KernelIsa::avx2 ? avx2::force_phases
-                                               : baseline::force_phases;
-  const RowSums density_rows = isa == KernelIsa::avx512 ? avx512::summed_density_sums
-                               : isa == KernelIsa::avx2 ? avx2::summed_density_sums
-                                                        : baseline::summed_density_sums;
-  const RowSums planes = isa == KernelIsa::avx512 ? avx512::wall_planes
-                         : isa == KernelIsa::avx2 ? avx2::wall_planes
-                                                  : baseline::wall_planes;
-#else
-  const auto phases = baseline::force_phases;  // kernel_isa() is baseline on other CPUs
-  const RowSums density_rows = baseline::summed_density_sums, planes = baseline::wall_planes;
-#endif
+  const KernelCopy& kernels = kernel_copy();
   if (summation) {  // timed with the SPH phase
     const auto t_sum = Clock::now();
-    summation_density(m, s, w, team, planes, density_rows);
+    summation_density(m, s, w, team, kernels.wall_planes, kernels.summed_density_sums);
     if (leader) w.times.sph += seconds_since(t_sum);
   }
   if (m.p.renormalised_gradient && nf > 0) {
@@ -544,7 +548,7 @@ bool compute_forces_in_team(const Model& m, const State& s, Workspace& w, const 
     if (leader) w.times.sph += seconds_since(t_moment);
   }
   const PhaseArgs args{m, s, w, sw, imposed, sph, coupling, transfer, images, tissue};
-  phases(args, team);
+  kernels.force_phases(args, team);
   return true;
 }
 
