@@ -40,17 +40,16 @@ Sums sums(std::span<const Vec3> x, const CellList& fluid_cells, const CellList& 
     fluid_cells.for_each_within(x[i], 2.0 * h, x, [&](int j, const Vec3& r, double r2) {
       if (static_cast<std::size_t>(j) == i) return;
       const double d = std::sqrt(r2), W = K.W(d);  // d = |r|: r2 is r's squared norm
+      add_gradient(r, d, 1.0);
       if (!plane.found) {
         c += volume * W;
-        add_gradient(r, d, 1.0);
         return;
       }
       // SummationDensity::weight, with the image kept for its gradient
       const Image im = plane.mirror(x[j]);
       const Vec3 ri = x[i] - im.x;
       const double di = norm(ri);
-      c += volume * (W == 0.0 ? W : W + im.weight * K.W(di));
-      add_gradient(r, d, 1.0);
+      c += volume * SummationDensity::with_image(W, im.weight, di, K);
       add_gradient(ri, di, im.weight);
     });
     out.c[i] = c;

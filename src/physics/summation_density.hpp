@@ -216,7 +216,11 @@ struct SummationDensity {
   static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, const CubicSplineAt& K) {
     if (!plane_i.found || W_ij == 0.0) return W_ij;
     const Image im = plane_i.mirror(xj);
-    return W_ij + im.weight * K.W(norm(xi - im.x));
+    return with_image(W_ij, im.weight, norm(xi - im.x), K);
+  }
+  /// The same with j's image known: its mass factor J and its distance from i.
+  static double with_image(double W_ij, double J, double image_distance, const CubicSplineAt& K) {
+    return W_ij == 0.0 ? W_ij : W_ij + J * K.W(image_distance);
   }
   static double weight(double W_ij, const Vec3& xi, const Vec3& xj, const WallPlane& plane_i, double h) {
     return weight(W_ij, xi, xj, plane_i, CubicSplineAt::of(h));
