@@ -9,13 +9,16 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(CELLDRY_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CELLDRY_UNIT_TESTS_ONLY "Build only the tests labelled unit (CI's sanitizer build runs no others)" OFF)
 option(CELLDRY_BUILD_BENCH "Build the Google Benchmark program bench/celldry_bench" ON)
 option(CELLDRY_BUILD_PYTHON "Build the Python module (build/python/celldry; Debian's pybind11-dev, python3-dev)" ON)
 option(CELLDRY_WERROR "Treat compiler warnings as errors" ON)
 option(CELLDRY_NATIVE "Optimise all code for this machine's CPU (-march=native). On the project's AVX-512 VM no faster than the portable build, whose force kernels run AVX-512 there (docs/performance.md). The binary may not run on other CPUs" OFF)
 set(CELLDRY_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined (CI runs the unit tests so)")
 if(CELLDRY_SANITIZE)
-  add_compile_options(-fsanitize=${CELLDRY_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  # -g1: line tables and function names, enough for the sanitizers' stack traces, and about half
+  # the compile time of full debug information (-g of RelWithDebInfo; the last -g level wins)
+  add_compile_options(-fsanitize=${CELLDRY_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   add_link_options(-fsanitize=${CELLDRY_SANITIZE})
 endif()
 

@@ -13,9 +13,9 @@ bash scripts/python-path.sh build  # python3 -c "import celldry" works from anyw
 # oversubscribed machine several times slower (the thread-count tests set their own threads)
 export OMP_NUM_THREADS=1
 ctest --test-dir build -j"$(nproc)" --output-on-failure --timeout 1500
-# the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer
+# the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer (only they are built)
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCELLDRY_SANITIZE=address,undefined -DCELLDRY_BUILD_BENCH=OFF \
-  -DCELLDRY_BUILD_PYTHON=OFF
+  -DCELLDRY_BUILD_PYTHON=OFF -DCELLDRY_UNIT_TESTS_ONLY=ON
 cmake --build build-asan -j"$(nproc)"
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -L unit -j"$(nproc)" --output-on-failure --timeout 1500
 # a short, bounded fuzz run of the configuration reader (libFuzzer); longer: bash scripts/fuzz.sh 3600

@@ -2,6 +2,9 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 function(celldry_test name)
+  if(CELLDRY_UNIT_TESTS_ONLY AND NOT "unit" IN_LIST ARGN)
+    return()
+  endif()
   add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${CELLDRY_WARNINGS})
   target_link_libraries(${name} PRIVATE celldry_lib GTest::gtest GTest::gtest_main)
@@ -54,14 +57,16 @@ add_test(NAME cli_refuses_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/cli-tmp)
 set_tests_properties(cli_refuses_bad_input PROPERTIES LABELS unit)
 
-add_test(NAME plot_figures
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/plot-tmp)
-set_tests_properties(plot_figures PROPERTIES LABELS long ENVIRONMENT "PATH=/usr/bin:/bin")
+if(NOT CELLDRY_UNIT_TESTS_ONLY)
+  add_test(NAME plot_figures
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/plot-tmp)
+  set_tests_properties(plot_figures PROPERTIES LABELS long ENVIRONMENT "PATH=/usr/bin:/bin")
 
-celldry_test(test_restart long)
-add_test(NAME series_resumes_after_kill
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/resume-tmp)
-set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long)
+  celldry_test(test_restart long)
+  add_test(NAME series_resumes_after_kill
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/resume-tmp)
+  set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long)
+endif()
 
 # the Python module (pytest), and the result files opened by VTK, ParaView, LAMMPS and ASE
 if(CELLDRY_BUILD_PYTHON)
