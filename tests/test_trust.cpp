@@ -93,12 +93,16 @@ TEST(Calibration, RecoversTheContractionFactorFromTheModelsOwnData) {
 TEST(Calibration, RecoversTwoParameters) {
   // a and k_wc: k_wc sets how far each bond stays above its target against the wall's
   // compression, which grows as the cell dries, so the two are told apart by the states together
+  // at half the coarse wall count: the fit recovers the parameters of data made at its own
+  // resolution, and each of its series costs half as much
   const std::string dir = fresh_dir("two");
   Params truth = load_params("apple");
+  apply_override(truth, "numerics.coarse_n_wall=300");
   apply_override(truth, "cell.contraction_a=0.15");
   apply_override(truth, "wall.contraction_stiffness_n_per_m=15000");
   const CalibrationData data = synthetic(truth, dir, 0.0, 1);
-  const Params start = load_params("apple");  // a = 0.2, k_wc = 1e4 N/m
+  Params start = load_params("apple");  // a = 0.2, k_wc = 1e4 N/m
+  apply_override(start, "numerics.coarse_n_wall=300");
   const CalibrationResult r = run_calibration(
       start, data, coarse_fit(start, {"cell.contraction_a", "wall.contraction_stiffness_n_per_m"}, dir));
   std::printf("two keys: a = %.6f +- %.2g, k_wc = %.1f +- %.2g N/m, chi2 %.3g, %d iterations, %d evaluations\n",
