@@ -270,6 +270,37 @@ TEST(Plates, ASealedCellsTractionIsItsContentsPressure) {
   EXPECT_GT(sim.state().cells[0].traction, turgor);
 }
 
+TEST(Plates, UnderTheMirrorASealedCellsFluidIsMeasuredFromTheTurgorAtTheSealing) {
+  // the consistent fluid passes its gauge pressure to the wall through its images: measured from
+  // the content's stiff pressure it would cancel it there, and its mass transfer would chase the
+  // content's breathing (this start blew up, particles_escaped, after about 1000 steps)
+  Model m;
+  State s;
+  initialise(load_params("apple", consistent_fluid_sets()), Resolution::Coarse, m, s);
+  Simulation sim(m, s);
+  sim.set_moisture(1.0);
+  const double turgor = sim.state().cells[0].turgor;
+  sim.seal(2.2e9);
+  // the wall shrunk by 0.1% in radius: the content's pressure rises by megapascals, the fluid's
+  // gauge stays relative to the turgor
+  State t = sim.state();
+  const Vec3 c = wall_geometry(m, t, 0).centroid;
+  for (Vec3& x : t.xw) x = c + (x - c) * 0.999;
+  t.cells[0].traction = sealed_pressure(m, t, 0);
+  ASSERT_GT(t.cells[0].traction, turgor + 1e6);
+  EXPECT_EQ(gauge_reference(m, t.cells[0]), turgor);
+  Workspace w;
+  compute_forces(m, t, w);
+  const law::TaitEos eos = law::TaitEos::from(m.cells[0].p);
+  for (int i = 0; i < t.n_fluid(); ++i) ASSERT_EQ(w.pressure[i], eos.pressure(w.density[i], turgor) - turgor) << i;
+  // the mass transfer fills the fluid to the turgor, and the sealed start stays healthy
+  sim.step();
+  EXPECT_EQ(sim.state().cells[0].osmotic, -turgor);
+  for (int k = 0; k < 2000; ++k) sim.step();
+  const HealthReport health = sim.check_health();
+  EXPECT_TRUE(health.ok) << health.criterion << ": " << health.message;
+}
+
 TEST(Plates, AWallCirculatingRigidlyBetweenThePlatesIsAtRest) {
   Model m;
   State s;

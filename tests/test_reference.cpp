@@ -251,6 +251,26 @@ TEST(Reference, SummationDensityAndItsTermsEqualTheReference) {
     }
     all.push_back(std::move(sys));
   }
+  // and a sealed cell under the mirror (the undrained compression test with the consistent
+  // fluid): the traction is the content's pressure, here 1e-4 of the content's volume short of
+  // room and so about 220 kPa above the turgor, while the gauge's reference is the turgor at the
+  // sealing (gauge_reference)
+  for (System& sys : systems({"fluid.density_method=summation", "coupling.pressure_boundary=mirror"})) {
+    sys.name += ", sealed";
+    for (int c = 0; c < sys.m.n_cells(); ++c) {
+      CellState& cs = sys.s.cells[c];
+      double mass = 0;
+      for (int i = sys.m.cells[c].fluid.begin; i < sys.m.cells[c].fluid.end; ++i) mass += sys.s.mass[i];
+      cs.sealed = true;
+      cs.sealed_mass = mass;
+      cs.sealed_modulus = 2.2e9;
+      cs.fluid_free_volume = wall_geometry(sys.m, sys.s, c).volume - 0.9999 * mass / sys.m.p.density;
+      cs.traction = sealed_pressure(sys.m, sys.s, c);  // as the integrator sets it
+      ASSERT_GT(cs.traction, cs.turgor + 100e3);
+      ASSERT_EQ(gauge_reference(sys.m, cs), cs.turgor);
+    }
+    all.push_back(std::move(sys));
+  }
   for (const System& sys : all) {
     const ReferenceForces ref = reference_forces(sys.m, sys.s);
     // the state is one where the images count: some particles lie within 2h of the wall

@@ -36,7 +36,7 @@ FluidConsistency fluid_consistency(const Model& m, const State& s, int cell, con
   const Vec3 centre = wall.centroid;
   const double radius = wall.mean_radius;
   const double h = s.cells[cell].h, support = 2.0 * h;
-  const double gauge = m.p.turgor_load == TurgorLoad::wall_traction ? s.cells[cell].traction : 0.0;
+  const double gauge = m.p.turgor_load == TurgorLoad::wall_traction ? gauge_reference(m, s.cells[cell]) : 0.0;
   const auto eos = law::TaitEos::from(cm.p);
   double rho_sum = 0, rho_model = 0, pressure = 0;
   for (int i = cm.fluid.begin; i < cm.fluid.end; ++i) {

@@ -31,7 +31,7 @@ void fluid_pressure(const Model& m, const State& s, Workspace& w, bool sph, cons
   const double* const rho = fluid_density(m, s, w);
   for (int c = 0; c < m.n_cells(); ++c) {
     const law::TaitEos& eos = w.terms[c].eos;
-    const double turgor = s.cells[c].turgor, gauge_offset = traction ? s.cells[c].traction : 0.0;
+    const double turgor = s.cells[c].turgor, gauge_offset = traction ? gauge_reference(m, s.cells[c]) : 0.0;
     const int first = m.cells[c].fluid.begin, last = m.cells[c].fluid.end;
 #pragma omp for schedule(static) nowait
     for (int i = first; i < last; ++i) {
@@ -751,7 +751,7 @@ void mass_transfer(const Model& m, const State& s, Workspace& w, std::vector<dou
       lp *= std::max(1.0, std::min(m.p.relaxation_permeability_factor, cap));
     }
     const double coef = law::MassTransfer::coefficient(w.wall_area[c], lp, n);
-    const double gauge_offset = traction ? s.cells[c].traction : 0.0, osmotic = s.cells[c].osmotic;
+    const double gauge_offset = traction ? gauge_reference(m, s.cells[c]) : 0.0, osmotic = s.cells[c].osmotic;
     if (!w.terms[c].mass_transfer || s.cells[c].holds_water) {
 #pragma omp for schedule(static) nowait
       for (int i = first; i < last; ++i) w.dmass[i] = 0.0;

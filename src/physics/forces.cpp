@@ -17,6 +17,7 @@
 #include "physics/bending.hpp"
 #include "physics/cell_contact.hpp"
 #include "physics/plates.hpp"
+#include "physics/pressure.hpp"
 #include "physics/sph_kernel.hpp"
 #include "physics/stiff_bond.hpp"
 #include "physics/summation_density.hpp"

@@ -42,6 +42,21 @@ inline double held_water_pressure(const Model& m, const State& s, int cell) {
   return held.pressure(wall_geometry(m, s, cell).volume);
 }
 
+/// The pressure a cell's SPH gauge pressure is measured from under coupling.turgor_load =
+/// wall_traction [Pa], and the pressure a sealed cell's mass transfer fills its fluid to: the wall's
+/// traction (the turgor, a held fluid's pressure, a sealed content's pressure), except in a sealed
+/// cell under coupling.pressure_boundary = mirror, where it is the turgor at the sealing.
+/// Under the mirror the fluid passes its gauge pressure P - P_g to the wall through its images. A
+/// sealed content's pressure P_w rises with its bulk modulus (water's: 2200 MPa) as the wall's
+/// volume changes, and the fluid's own, of its much softer equation of state, barely does. With
+/// P_g = P_w the wall would see P_w + gamma (P - P_w), the content's stiffness largely cancelled,
+/// and the mass transfer filling the fluid to P_w would couple the stiff content's breathing to
+/// the fluid's masses (the coarse apple's undrained test blew up in its first 1000 steps). At the
+/// sealing's turgor the fluid's gauge stays near zero and the traction alone carries the content.
+inline double gauge_reference(const Model& m, const CellState& cs) {
+  return cs.sealed && m.p.pressure_boundary == PressureBoundary::mirror ? cs.turgor : cs.traction;
+}
+
 /// The pressure on the wall of a sealed cell (CellState::sealed, the undrained compression test)
 /// under coupling.turgor_load = wall_traction: its content, of the fluid's mass M at the sealing
 /// (CellState::sealed_mass), fills the volume inside the wall less the fluid-free layer at the

@@ -74,9 +74,10 @@ void Integrator::update_drying() {
     }
     // the wall's load: the turgor, or the pressure of a cell that holds its water
     c.traction = c.holds_water ? held_water_pressure(m_, s_, k) : c.sealed ? sealed_pressure(m_, s_, k) : c.turgor;
-    // a sealed cell's SPH particles fill it at its content's pressure: their mass transfer's
-    // equilibrium P = -Pi follows the traction, as it is the turgor in any other state
-    if (c.sealed) c.osmotic = -c.traction;
+    // a sealed cell's SPH particles fill it at its gauge's reference (gauge_reference: the content's
+    // pressure, or under the mirror the turgor at the sealing): their mass transfer's equilibrium
+    // P = -Pi, as it is the turgor in any other state
+    if (c.sealed) c.osmotic = -gauge_reference(m_, c);
   }
   // the compression test's plates move over the same ramp
   Plates& pl = s_.plates;

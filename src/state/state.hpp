@@ -46,9 +46,10 @@ struct CellState {
   double mass_factor_from = 1, mass_factor_to = 1;
   // the wall's rest lengths over their initial ones (wall.hygro_shrinkage; 1 otherwise)
   double rest_factor = 1.0, rest_factor_from = 1, rest_factor_to = 1;
-  // the pressure on the wall triangles under coupling.turgor_load = wall_traction, and the
-  // reference of the SPH force's gauge pressure [Pa]: the turgor P_T, or in a state that holds its
-  // water the held fluid's pressure (held_water_pressure, set every step by
+  // the pressure on the wall triangles under coupling.turgor_load = wall_traction, and (but in a
+  // sealed cell under the mirror boundary: gauge_reference) the reference of the SPH force's gauge
+  // pressure [Pa]: the turgor P_T, in a state that holds its water the held fluid's pressure
+  // (held_water_pressure), in a sealed cell its content's (set every step by
   // Integrator::update_drying)
   double traction = 0;
   // the fluid-free layer at the wall, V - sum m/rho in the fresh steady state [m^3]
@@ -60,8 +61,9 @@ struct CellState {
   // the undrained compression test: the cell's content is sealed, and the traction is its
   // pressure (sealed_pressure: the content's mass `sealed_mass` [kg] and bulk modulus
   // `sealed_modulus` [Pa], its reference volume at the sealing); the SPH particles go on filling
-  // the cell as in any state: their gauge pressure relative to the traction, their mass transfer
-  // towards it (osmotic = -traction)
+  // the cell as in any state: their gauge pressure relative to gauge_reference (the traction, or
+  // under the mirror boundary the turgor at the sealing), their mass transfer towards it
+  // (osmotic = -gauge_reference)
   bool sealed = false;
   double sealed_mass = 0, sealed_modulus = 0;
   double h = 0;  // current smoothing length [m]
