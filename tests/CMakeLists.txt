@@ -8,7 +8,13 @@ function(celldry_test name)
   add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${CELLDRY_WARNINGS})
   target_link_libraries(${name} PRIVATE celldry_lib GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARGN}")
+  # ctest -j starts the tests of highest COST first; without a cost record from an earlier run (a
+  # clean clone) the long tests would otherwise start last and run on alone at the end
+  set(cost 0)
+  if("long" IN_LIST ARGN OR "validation" IN_LIST ARGN)
+    set(cost 30)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARGN}" COST ${cost})
 endfunction()
 
 # one test per physical term (physics/<term>.hpp)
@@ -60,12 +66,12 @@ set_tests_properties(cli_refuses_bad_input PROPERTIES LABELS unit)
 if(NOT CELLDRY_UNIT_TESTS_ONLY)
   add_test(NAME plot_figures
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/plot-tmp)
-  set_tests_properties(plot_figures PROPERTIES LABELS long ENVIRONMENT "PATH=/usr/bin:/bin")
+  set_tests_properties(plot_figures PROPERTIES LABELS long COST 60 ENVIRONMENT "PATH=/usr/bin:/bin")
 
   celldry_test(test_restart long)
   add_test(NAME series_resumes_after_kill
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume_test.sh $<TARGET_FILE:celldry> ${CMAKE_CURRENT_BINARY_DIR}/resume-tmp)
-  set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long)
+  set_tests_properties(series_resumes_after_kill PROPERTIES LABELS long COST 30)
 endif()
 
 # the Python module (pytest), and the result files opened by VTK, ParaView, LAMMPS and ASE
@@ -74,7 +80,7 @@ if(CELLDRY_BUILD_PYTHON)
     add_test(NAME python_${suite}
              COMMAND ${CELLDRY_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${suite}
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
-    set_tests_properties(python_${suite} PROPERTIES LABELS python
+    set_tests_properties(python_${suite} PROPERTIES LABELS python COST 30
                          ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CELLDRY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
