@@ -53,9 +53,11 @@ inline double held_water_pressure(const Model& m, const State& s, int cell) {
 /// and the mass transfer filling the fluid to P_w would couple the stiff content's breathing to
 /// the fluid's masses (the coarse apple's undrained test blew up in its first 1000 steps). At the
 /// sealing's turgor the fluid's gauge stays near zero and the traction alone carries the content.
-inline double gauge_reference(const Model& m, const CellState& cs) {
-  return cs.sealed && m.p.pressure_boundary == PressureBoundary::mirror ? cs.turgor : cs.traction;
+/// `load` is the wall's traction: CellState::traction, or the reference implementation's own.
+inline double gauge_reference(const Model& m, const CellState& cs, double load) {
+  return cs.sealed && m.p.pressure_boundary == PressureBoundary::mirror ? cs.turgor : load;
 }
+inline double gauge_reference(const Model& m, const CellState& cs) { return gauge_reference(m, cs, cs.traction); }
 
 /// The pressure on the wall of a sealed cell (CellState::sealed, the undrained compression test)
 /// under coupling.turgor_load = wall_traction: its content, of the fluid's mass M at the sealing

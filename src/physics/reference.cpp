@@ -117,8 +117,7 @@ ReferenceForces reference_forces(const Model& m, const State& state, const Impos
     // the wall's load: the turgor, or the pressure of a cell that holds its water, computed here
     // from the geometry rather than read from CellState::traction
     const double load = cs.holds_water ? held_water_pressure(m, s, c) : cs.sealed ? sealed_pressure(m, s, c) : cs.turgor;
-    // the gauge's reference: the load, or a sealed cell's turgor under the mirror (gauge_reference)
-    const double gauge = !traction_load ? 0.0 : cs.sealed && m.p.pressure_boundary == PressureBoundary::mirror ? cs.turgor : load;
+    const double gauge = traction_load ? gauge_reference(m, cs, load) : 0.0;
     // fluid.renormalised_pressure_gradient: every particle's gradient moment over every other
     // particle of the cell within 2h, and over the images across its mirror under the mirror boundary
     std::vector<double>& moment = r.gradient_moment;

@@ -83,8 +83,9 @@ class Simulation {
   /// From now on every cell's content is sealed (the undrained compression test): the wall's
   /// traction is the pressure of the content it holds now (sealed_pressure, bulk modulus
   /// `modulus` [Pa]), the present turgor at the present volume. The SPH particles go on as before,
-  /// their gauge pressure measured from gauge_reference (docs/model.md 15 says why). A cell that holds its water under water-loss drying is left as
-  /// it is: it exchanges no mass already, and its traction is its held fluid's.
+  /// their gauge pressure measured from gauge_reference (docs/model.md 15 says why). A cell that
+  /// holds its water under water-loss drying is left as it is: it exchanges no mass already, and
+  /// its traction is its held fluid's.
   void seal(double modulus);
   /// The sealed content's mass of every sealed cell (mass[c], kg; a cell not sealed is left as it
   /// is), changed at once: the water that left, or entered, a sealed cell in the compression test's
