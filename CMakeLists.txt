@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(celldry VERSION 0.17.2 LANGUAGES CXX)
+project(celldry VERSION 0.17.3 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -187,6 +187,52 @@ TEST(PrincipalStretch, ClosedFormsOfUniaxialEquibiaxialAndRigidMotions) {
   const double g = 0.3;
   const auto shear = [&](const Vec3& v) { return Vec3{v.x + g * v.y, v.y, 0}; };
   EXPECT_NEAR(largest_principal_stretch(l, l, l, shear(a), shear(b), shear(c)), g / 2 + std::sqrt(1 + g * g / 4), 1e-12);
+  // the smallest stretches of the same motions: the shear keeps the area, so it is 1 / largest
+  EXPECT_NEAR(principal_stretches(l, l, l, a, b * 1.2, Vec3{c.x * 1.2, c.y, 0}).smallest, 1.0, 1e-12);
+  EXPECT_NEAR(principal_stretches(l, l, l, rot(a * 1.1) + shift, rot(b * 1.1) + shift, rot(c * 1.1) + shift).smallest, 1.1,
+              1e-12);
+  EXPECT_NEAR(principal_stretches(l, l, l, shear(a), shear(b), shear(c)).smallest, -g / 2 + std::sqrt(1 + g * g / 4), 1e-12);
+  // a compression along y by 0.9 under a stretch along x by 1.05
+  const PrincipalStretches both = principal_stretches(l, l, l, a, b * 1.05, Vec3{c.x * 1.05, c.y * 0.9, 0});
+  EXPECT_NEAR(both.largest, 1.05, 1e-12);
+  EXPECT_NEAR(both.smallest, 0.9, 1e-12);
+}
+
+TEST(Plates, CompressedBondsPushTheContactParticlesOntoThePlatesAndStretchedOnesPullThemOff) {
+  // the coarse apple's wall scaled uniformly about its centre, so that every bond is stretched
+  // (or compressed) by the same factor, with the plates pressed a little into it: every bond
+  // crossing the contact line then pulls its contact particle off the plate (or pushes it on),
+  // and the smallest and largest principal stretches are the factor
+  for (const double lambda : {0.97, 1.03}) {
+    Model m;
+    State s;
+    initialise(load_params("apple"), Resolution::Coarse, m, s);
+    Vec3 centre{};
+    for (const Vec3& x : s.xw) centre += x;
+    centre = centre / static_cast<double>(s.n_wall());
+    for (Vec3& x : s.xw) x = centre + (x - centre) * lambda;
+    Plates p = touching_plates(m, s, m.p);
+    p.lower_from = p.lower_to = p.lower += 4e-6;
+    p.upper_from = p.upper_to = p.upper -= 4e-6;
+    s.plates = p;
+    const CompressionMeasurements c = measure_compression(m, s);
+    ASSERT_GT(c.contacts_lower, 3) << lambda;
+    ASSERT_GT(c.contacts_upper, 3) << lambda;
+    EXPECT_NEAR(c.min_stretch, lambda, 1e-9) << lambda;
+    EXPECT_NEAR(c.max_stretch, lambda, 1e-9) << lambda;
+    if (lambda < 1) {
+      EXPECT_GT(c.membrane_force_lower, 0.0);
+      EXPECT_GT(c.membrane_force_upper, 0.0);
+      EXPECT_DOUBLE_EQ(c.membrane_compression_force_lower, c.membrane_force_lower);
+      EXPECT_DOUBLE_EQ(c.membrane_compression_force_upper, c.membrane_force_upper);
+      EXPECT_GT(c.membrane_compression_share(), 0.0);
+    } else {
+      EXPECT_LT(c.membrane_force_lower, 0.0);
+      EXPECT_LT(c.membrane_force_upper, 0.0);
+      EXPECT_EQ(c.membrane_compression_force_lower, 0.0);
+      EXPECT_EQ(c.membrane_compression_force_upper, 0.0);
+    }
+  }
 }
 
 TEST(Plates, AWallParticleBeyondAPlatesFaceIsAHealthFailure) {

@@ -292,7 +292,7 @@ std::vector<int> wall_inside_other_cells(const Model& m, const State& s) {
   return inside;
 }
 
-double largest_principal_stretch(double l01, double l02, double l12, const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+PrincipalStretches principal_stretches(double l01, double l02, double l12, const Vec3& x0, const Vec3& x1, const Vec3& x2) {
   // the unstressed triangle in a plane: corner 0 at the origin, corner 1 on the first axis
   const double rx = (l01 * l01 + l02 * l02 - l12 * l12) / (2.0 * l01);
   const double ry = std::sqrt(std::max(0.0, l02 * l02 - rx * rx));
@@ -303,10 +303,14 @@ double largest_principal_stretch(double l01, double l02, double l12, const Vec3&
   const double cx = dot(e2, u), cy = norm(e2 - u * cx);
   // F maps the reference edges (l01, 0) and (rx, ry) to (c1, 0) and (cx, cy): F = [c1 f12; 0 f22]
   const double f11 = c1 / l01, f12 = (cx - f11 * rx) / ry, f22 = cy / ry;
-  // C = F^T F and its largest eigenvalue
+  // C = F^T F and its eigenvalues
   const double a = f11 * f11, b = f11 * f12, d = f12 * f12 + f22 * f22;
-  const double mean = 0.5 * (a + d), diff = 0.5 * (a - d);
-  return std::sqrt(mean + std::sqrt(diff * diff + b * b));
+  const double mean = 0.5 * (a + d), diff = 0.5 * (a - d), radius = std::sqrt(diff * diff + b * b);
+  return {std::sqrt(mean + radius), std::sqrt(std::max(0.0, mean - radius))};
+}
+
+double largest_principal_stretch(double l01, double l02, double l12, const Vec3& x0, const Vec3& x1, const Vec3& x2) {
+  return principal_stretches(l01, l02, l12, x0, x1, x2).largest;
 }
 
 }  // namespace celldry

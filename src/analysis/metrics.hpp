@@ -85,10 +85,15 @@ double winding_number(const Vec3& p, const Model& m, const State& s, int cell);
 /// ray (SurfaceWinding).
 std::vector<int> wall_inside_other_cells(const Model& m, const State& s);
 
-/// The largest principal stretch of a triangle whose unstressed edge lengths are l01 = |x1 - x0|,
-/// l02 and l12, now with corners x0, x1, x2: the square root of the largest eigenvalue of
-/// C = F^T F, F the in-plane deformation gradient from the unstressed triangle laid in a plane to
-/// the current one in its own plane [-].
+/// The principal stretches of a triangle whose unstressed edge lengths are l01 = |x1 - x0|, l02
+/// and l12, now with corners x0, x1, x2: the square roots of the eigenvalues of C = F^T F, F the
+/// in-plane deformation gradient from the unstressed triangle laid in a plane to the current one
+/// in its own plane [-]. A smallest stretch below 1 is a compression of the wall in that direction.
+struct PrincipalStretches {
+  double largest = 1, smallest = 1;
+};
+PrincipalStretches principal_stretches(double l01, double l02, double l12, const Vec3& x0, const Vec3& x1, const Vec3& x2);
+/// principal_stretches(...).largest.
 double largest_principal_stretch(double l01, double l02, double l12, const Vec3& x0, const Vec3& x1, const Vec3& x2);
 
 }  // namespace celldry

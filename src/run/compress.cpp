@@ -148,6 +148,12 @@ CompressionMeasurements measure_compression(const Model& m, const State& s) {
       if (touches[a] > 0) r.membrane_force_upper += fz;
       if (touches[b] < 0) r.membrane_force_lower += fz;
       if (touches[b] > 0) r.membrane_force_upper -= fz;
+      if (tension < 0) {
+        if (touches[a] < 0) r.membrane_compression_force_lower -= fz;
+        if (touches[a] > 0) r.membrane_compression_force_upper += fz;
+        if (touches[b] < 0) r.membrane_compression_force_lower += fz;
+        if (touches[b] > 0) r.membrane_compression_force_upper -= fz;
+      }
       if (terms.bending.kb > 0) {
         const auto& hg = top.hinges[k];
         const law::Hinge hinge = terms.bending.hinge(top.bond_l0[k]);
@@ -160,19 +166,24 @@ CompressionMeasurements measure_compression(const Model& m, const State& s) {
         }
       }
     }
-    // the largest principal stretch against the unstressed mesh
+    // the largest and smallest principal stretches against the unstressed mesh
     for (int t = cm.triangles.begin; t < cm.triangles.end; ++t) {
       const auto& k = top.triangles[t];
       const auto rest = [&](int a, int b) {
         const auto it = index.find((static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b)));
         return top.bond_l0[it->second] * cs.rest_factor;
       };
-      const double stretch =
-          largest_principal_stretch(rest(k[0], k[1]), rest(k[0], k[2]), rest(k[1], k[2]), s.xw[k[0]], s.xw[k[1]], s.xw[k[2]]);
-      if (stretch > r.max_stretch) {
-        r.max_stretch = stretch;
+      const PrincipalStretches stretch =
+          principal_stretches(rest(k[0], k[1]), rest(k[0], k[2]), rest(k[1], k[2]), s.xw[k[0]], s.xw[k[1]], s.xw[k[2]]);
+      if (stretch.largest > r.max_stretch) {
+        r.max_stretch = stretch.largest;
         r.max_stretch_triangle = t;
         r.max_stretch_at = (s.xw[k[0]] + s.xw[k[1]] + s.xw[k[2]]) / 3.0;
+      }
+      if (r.min_stretch_triangle < 0 || stretch.smallest < r.min_stretch) {
+        r.min_stretch = stretch.smallest;
+        r.min_stretch_triangle = t;
+        r.min_stretch_at = (s.xw[k[0]] + s.xw[k[1]] + s.xw[k[2]]) / 3.0;
       }
     }
   }
@@ -288,6 +299,9 @@ nlohmann::json measured_json(const CompressionMeasurements& c) {
           {"membrane_force_lower_n", c.membrane_force_lower},
           {"membrane_force_upper_n", c.membrane_force_upper},
           {"membrane_share", c.membrane_share()},
+          {"membrane_compression_force_lower_n", c.membrane_compression_force_lower},
+          {"membrane_compression_force_upper_n", c.membrane_compression_force_upper},
+          {"membrane_compression_share", c.membrane_compression_share()},
           {"pressure_pa", c.pressure},
           {"fluid_pressure_pa", c.fluid_pressure},
           {"volume_m3", c.volume},
@@ -296,6 +310,9 @@ nlohmann::json measured_json(const CompressionMeasurements& c) {
           {"max_stretch", c.max_stretch},
           {"max_stretch_triangle", c.max_stretch_triangle},
           {"max_stretch_at_m", {c.max_stretch_at.x, c.max_stretch_at.y, c.max_stretch_at.z}},
+          {"min_stretch", c.min_stretch},
+          {"min_stretch_triangle", c.min_stretch_triangle},
+          {"min_stretch_at_m", {c.min_stretch_at.x, c.min_stretch_at.y, c.min_stretch_at.z}},
           {"wall_energy_j", c.wall_energy},
           {"deepest_overlap_m", c.deepest_overlap}};
 }
@@ -398,18 +415,21 @@ std::string compression_csv(const CompressionResult& r, const Params& p) {
       "{:.4f} um; force_* is the force the cell puts on each plate; area_* the contact area (the projected vertex "
       "areas of the wall particles the plate pushes); pressure_area_force = sum of pressure x contact area over both "
       "plates' mean, pressure_area_error = force / pressure_area_force - 1; bending_share and membrane_share = the "
-      "bending's and the bonds' tension's parts of the plate force over pressure_area_force; content_mass_ratio = the "
+      "bending's and the bonds' tension's parts of the plate force over pressure_area_force, "
+      "membrane_compression_share the part of membrane_share from bonds under compression (positive: onto the "
+      "plates); content_mass_ratio = the "
       "water the cells hold (sealed content, or fluid when drained) over the start's; relaxation_time_s = the "
       "cells' pressure relaxation time C / (L_p A) measured over the step's interval (timed drainage); max_stretch = the largest principal stretch of a wall triangle against the "
-      "unstressed mesh (wall-failure indicator at {:g}); docs/model.md 15\n",
+      "unstressed mesh (wall-failure indicator at {:g}), min_stretch the smallest (below 1: the wall compressed in "
+      "that direction); docs/model.md 15\n",
       version_string(), p.cell_name, r.n_cells, r.x_over_x0, timing_text(r), p.compression_steps, p.compression_strain,
       p.compression_unload ? ", then unloading" : "", r.height * 1e6, p.failure_stretch);
   out += provenance_comment(p);
   out += "step,phase,time_s,strain,displacement_um,gap_um,force_lower_n,force_upper_n,force_n,area_lower_um2,area_upper_um2,"
          "contact_particles_lower,contact_particles_upper,pressure_kpa,fluid_pressure_kpa,pressure_area_force_n,"
-         "pressure_area_error,bending_share,membrane_share,volume_um3,volume_ratio,fluid_mass_ratio,content_mass_ratio,"
+         "pressure_area_error,bending_share,membrane_share,membrane_compression_share,volume_um3,volume_ratio,fluid_mass_ratio,content_mass_ratio,"
          "relaxation_time_s,max_stretch,max_stretch_x_um,"
-         "max_stretch_y_um,max_stretch_z_um,wall_energy_j,deepest_overlap_over_range,steady,stop_reason,steps,"
+         "max_stretch_y_um,max_stretch_z_um,min_stretch,min_stretch_x_um,min_stretch_y_um,min_stretch_z_um,wall_energy_j,deepest_overlap_over_range,steady,stop_reason,steps,"
          "wall_time_s\n";
   const CompressionMeasurements* start = r.steps.empty() ? nullptr : &r.steps.front().measured;
   for (std::size_t k = 0; k < r.steps.size(); ++k) {
@@ -425,14 +445,17 @@ std::string compression_csv(const CompressionResult& r, const Params& p) {
     out += fmt::format("{},{},{},{},{},{},{},{},", num((c.upper - c.lower) * 1e6, 4), sci(c.force_lower), sci(c.force_upper),
                        sci(c.force()), num(c.area_lower * 1e12, 3), num(c.area_upper * 1e12, 3), c.contacts_lower,
                        c.contacts_upper);
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},", num(c.pressure / 1e3, 4), num(c.fluid_pressure / 1e3, 4),
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},", num(c.pressure / 1e3, 4), num(c.fluid_pressure / 1e3, 4),
                        sci(pa), num(c.pressure_area_error()), num(c.bending_share()), num(c.membrane_share()),
+                       num(c.membrane_compression_share()),
                        num(c.volume * 1e18, 1), num(start ? c.volume / start->volume : 0.0),
                        num(start ? c.fluid_mass / start->fluid_mass : 0.0),
                        num(r.steps.front().content_mass > 0 ? st.content_mass / r.steps.front().content_mass : 0.0),
                        have ? finite(st.relaxation_time, fmt::format("{:.6e}", st.relaxation_time)) : std::string("nan"));
-    out += fmt::format("{},{},{},{},{},{},", num(c.max_stretch), num(c.max_stretch_at.x * 1e6, 3), num(c.max_stretch_at.y * 1e6, 3),
-                       num(c.max_stretch_at.z * 1e6, 3), sci(c.wall_energy),
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},", num(c.max_stretch), num(c.max_stretch_at.x * 1e6, 3),
+                       num(c.max_stretch_at.y * 1e6, 3), num(c.max_stretch_at.z * 1e6, 3), num(c.min_stretch),
+                       num(c.min_stretch_at.x * 1e6, 3), num(c.min_stretch_at.y * 1e6, 3), num(c.min_stretch_at.z * 1e6, 3),
+                       sci(c.wall_energy),
                        num(r.steps.empty() || c.deepest_overlap == 0 ? 0.0 : c.deepest_overlap / r.plate_range, 4));
     out += fmt::format("{},{},{},{:.2f}\n", st.ok() ? "true" : "false", st.outcome.stop_reason, st.outcome.steps,
                        st.outcome.wall_time);

@@ -31,6 +31,11 @@ struct CompressionMeasurements {
   double bending_force_lower = 0, bending_force_upper = 0;
   // the same of the bonds' tension (stiff bond and contraction) [N]: the membrane's part
   double membrane_force_lower = 0, membrane_force_upper = 0;
+  // the part of membrane_force_* from the bonds under compression (shorter than their rest
+  // length), which push the contact particles onto the plate where bonds in tension pull them off
+  // it [N]. A membrane in tension leaves a frictionless plate tangentially and F = P A; a wall
+  // compressed along the contact line does not (docs/model.md 15).
+  double membrane_compression_force_lower = 0, membrane_compression_force_upper = 0;
   double pressure = 0;        // the pressure on the wall: the cells' mean, volume-weighted [Pa]
   double fluid_pressure = 0;  // the SPH fluid's volume-weighted mean pressure [Pa]
   double volume = 0;          // the cells' volume inside their walls [m^3]
@@ -42,6 +47,11 @@ struct CompressionMeasurements {
   double max_stretch = 0;
   int max_stretch_triangle = -1;
   Vec3 max_stretch_at;
+  // the smallest principal stretch of any wall triangle against the same shape, its triangle and
+  // centroid [m]: below 1 the wall is compressed in that direction (a thin wall would wrinkle)
+  double min_stretch = 0;
+  int min_stretch_triangle = -1;
+  Vec3 min_stretch_at;
   double wall_energy = 0;  // the walls' stored elastic energy: bonds, contraction, bending [J]
   double deepest_overlap = 0;  // the largest overlap of a wall particle into a plate's range [m]
   /// The plate force both plates agree on (their mean) [N].
@@ -63,6 +73,11 @@ struct CompressionMeasurements {
   double membrane_share() const {
     const double pa = 0.5 * (pressure_force_lower + pressure_force_upper);
     return pa > 0 ? 0.5 * (membrane_force_lower + membrane_force_upper) / pa : 0.0;
+  }
+  /// The compressed bonds' part of membrane_share [-] (positive: onto the plates).
+  double membrane_compression_share() const {
+    const double pa = 0.5 * (pressure_force_lower + pressure_force_upper);
+    return pa > 0 ? 0.5 * (membrane_compression_force_lower + membrane_compression_force_upper) / pa : 0.0;
   }
 };
 

@@ -344,14 +344,15 @@ std::string compression_section(const PaperResult& res, const PaperOptions& opt)
       "in {} displacement steps to a nominal strain of {:g}, each step run to its steady state ({} limit). The force is "
       "the plates' mean; the contact area the projected vertex areas of the wall particles a plate pushes; F/(P A) - 1 "
       "the force against the wall pressure times that area (exact for a membrane without bending between "
-      "frictionless plates), split into bending's share and the bonds' tension's share; the stretch the largest "
-      "principal stretch of any wall triangle against its unstressed shape (the wall-failure indicator is "
-      "compression.failure_stretch = {:g}). In a tissue the pressure is the cells' volume-weighted mean, and the load "
+      "frictionless plates), split into bending's share and the bonds' tension's share, and of the latter the compressed bonds' part "
+      "(positive: onto the plates; a wall compressed along the contact line does not leave the plate tangentially, "
+      "docs/model.md 15); the stretches the largest and smallest principal stretches of any wall triangle against "
+      "its unstressed shape (the wall-failure indicator is compression.failure_stretch = {:g}). In a tissue the pressure is the cells' volume-weighted mean, and the load "
       "also passes through the walls between cells, so F = P A is not expected there. Files: "
       "compression/<test>/compression.csv and .json, step_<k>/final.*.\n\n"
       "| test | X/X0 | strain | steady | force [mN] | contact area [um^2] | pressure [kPa] | F/(P A) - 1 | bending share | "
-      "bonds' share | largest stretch | time steps | wall time [s] |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      "bonds' share | of which compressed bonds | largest stretch | smallest stretch | time steps | wall time [s] |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       to_string(opt.alternatives_resolution), opt.compress_cell,
       opt.compress_tissue ? fmt::format(", and a fresh {}x{}x{} tissue block of it ({})", opt.tissue_blocks[0],
                                         opt.tissue_blocks[1], opt.tissue_blocks[2], geometry_description(p))
@@ -361,7 +362,7 @@ std::string compression_section(const PaperResult& res, const PaperOptions& opt)
   std::string failures;
   for (const auto& [name, r] : res.compression) {
     if (!r.fresh.ok() || (r.dried && !r.dried->ok())) {
-      out += fmt::format("| {} | {:g} | - | **no**: {} | - | - | - | - | - | - | - | - | {:.1f} |\n", name, r.x_over_x0,
+      out += fmt::format("| {} | {:g} | - | **no**: {} | - | - | - | - | - | - | - | - | - | - | {:.1f} |\n", name, r.x_over_x0,
                          r.start().outcome.stop_reason, r.wall_time);
       failures += fmt::format("- {}: not pressed (the state it starts from is not steady)\n", name);
       continue;
@@ -370,17 +371,18 @@ std::string compression_section(const PaperResult& res, const PaperOptions& opt)
       const CompressionMeasurements& c = st.measured;
       // the plates only touch at the start: no force to compare with P A yet
       if (st.ok() && st.phase == "start") {
-        out += fmt::format("| {} | {:g} | {:.3f} | yes | {:.3g} | {:.0f} | {:.1f} | - | - | - | {:.4f} | {} | {:.1f} |\n",
+        out += fmt::format("| {} | {:g} | {:.3f} | yes | {:.3g} | {:.0f} | {:.1f} | - | - | - | - | {:.4f} | {:.4f} | {} | {:.1f} |\n",
                            name, r.x_over_x0, st.strain, 1e3 * c.force(), 1e12 * c.area(), c.pressure / 1e3,
-                           c.max_stretch, st.outcome.steps, st.outcome.wall_time);
+                           c.max_stretch, c.min_stretch, st.outcome.steps, st.outcome.wall_time);
         continue;
       }
-      out += st.ok() ? fmt::format("| {} | {:g} | {:.3f} | yes | {:.4g} | {:.0f} | {:.1f} | {:+.4f} | {:+.4f} | {:+.4f} | {:.4f} | "
-                                   "{} | {:.1f} |\n",
+      out += st.ok() ? fmt::format("| {} | {:g} | {:.3f} | yes | {:.4g} | {:.0f} | {:.1f} | {:+.4f} | {:+.4f} | {:+.4f} | {:+.4f} | "
+                                   "{:.4f} | {:.4f} | {} | {:.1f} |\n",
                                    name, r.x_over_x0, st.strain, 1e3 * c.force(), 1e12 * c.area(), c.pressure / 1e3,
-                                   c.pressure_area_error(), c.bending_share(), c.membrane_share(), c.max_stretch,
-                                   st.outcome.steps, st.outcome.wall_time)
-                     : fmt::format("| {} | {:g} | {:.3f} | **no**: {} | - | - | - | - | - | - | - | {} | {:.1f} |\n", name,
+                                   c.pressure_area_error(), c.bending_share(), c.membrane_share(),
+                                   c.membrane_compression_share(), c.max_stretch, c.min_stretch, st.outcome.steps,
+                                   st.outcome.wall_time)
+                     : fmt::format("| {} | {:g} | {:.3f} | **no**: {} | - | - | - | - | - | - | - | - | - | {} | {:.1f} |\n", name,
                                    r.x_over_x0, st.strain, st.outcome.stop_reason, st.outcome.steps, st.outcome.wall_time);
     }
     failures += fmt::format("- {}: {}\n", name, wall_failure_text(r, p));
