@@ -380,6 +380,17 @@ int cmd_compress(CommonOptions o, const CompressOptions& c) {
                st.phase, st.strain, st.measured.force(), st.measured.area() * 1e12, st.measured.pressure / 1e3,
                st.measured.pressure_area_error(), st.measured.max_stretch, st.outcome.stop_reason);
   fmt::print("  wall-failure indicator: {}\n", wall_failure_text(r, p));
+  // F = P A holds for a membrane in tension; say where the wall's compressed bonds push the plates
+  // enough to break it (docs/model.md 15)
+  const CompressionStep* pushed = nullptr;
+  for (const auto& st : r.steps)
+    if (st.ok() && (!pushed || st.measured.membrane_compression_share() > pushed->measured.membrane_compression_share()))
+      pushed = &st;
+  if (pushed && pushed->measured.membrane_compression_share() > 0.05)
+    fmt::print("  note: the wall is compressed along the contact line (smallest principal stretch {:.4f} at strain {:.4f}), "
+               "and its compressed bonds push the plates by up to {:.1f}% of P A there: F = P A holds only for a wall in "
+               "tension (compression.csv: membrane_compression_share, min_stretch; docs/model.md 15)\n",
+               pushed->measured.min_stretch, pushed->strain, 100 * pushed->measured.membrane_compression_share());
   return r.all_ok() ? kExitOk : kExitNumericalFailure;
 }
 
