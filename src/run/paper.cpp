@@ -648,7 +648,10 @@ PaperResult run_paper(const PaperOptions& opt) {
     rep += fmt::format(
         "\n## Alternative readings (docs/model.md, section 12), {} resolution, X/X0 = 0.1\n\n"
         "How the result moves when one open choice is read differently; the default row is the same model at this "
-        "resolution.\n\n| reading | cell | stop reason | A/A0 | D/D0 | V/V0 | MCE [%] | wall time [s] |\n"
+        "resolution. The literal reading of how the turgor reaches the wall (coupling.turgor_load = fluid_particles: "
+        "the fluid pushes the wall, with the mirror boundary and the renormalised gradient that pass its pressure) is "
+        "not among them: its fluid does not come to rest in the fresh state, so no dried state follows from "
+        "it (measured in docs/model-choices.md, \"How the turgor reaches the wall\").\n\n| reading | cell | stop reason | A/A0 | D/D0 | V/V0 | MCE [%] | wall time [s] |\n"
         "|---|---|---|---|---|---|---|---|\n",
         to_string(opt.alternatives_resolution));
     for (const auto& a : alt_rows)
