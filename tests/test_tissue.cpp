@@ -99,6 +99,41 @@ TEST(Tissue, TheBlockHasItsCellsOnTheLatticeWithMirroredNeighbours) {
   EXPECT_NEAR(norm(hc[0].centre - hc[4].centre), spacing, 1e-12 * spacing);  // the next layer
 }
 
+TEST(Tissue, TheContactDistanceIsAShareOfTheBondLengthOrAFixedLength) {
+  // by default a share of the mean bond length, so that it halves from coarse to the paper's mesh
+  const Params p = load_params("apple", celldry::testing::spheres({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1"}));
+  const double coarse = contact_distance(p, Resolution::Coarse), paper = contact_distance(p, Resolution::Paper);
+  EXPECT_GT(coarse, 1.5 * paper);
+  Model m;
+  State s;
+  initialise_tissue(p, Resolution::Coarse, m, s);
+  ASSERT_EQ(m.tissue.contact_distance.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    double sum = 0;
+    for (int k = m.cells[c].bonds.begin; k < m.cells[c].bonds.end; ++k) sum += m.top.bond_l0[k];
+    EXPECT_DOUBLE_EQ(m.tissue.contact_distance[c], sum / m.cells[c].bonds.size());
+  }
+  // tissue.contact_distance_um: the same length at every resolution, at set-up and in the model
+  const Params f =
+      load_params("apple", celldry::testing::spheres({"tissue.cells_x=2", "tissue.cells_y=1", "tissue.cells_z=1",
+                                                      "tissue.contact_distance_um=7.5"}));
+  EXPECT_DOUBLE_EQ(contact_distance(f, Resolution::Coarse), 7.5e-6);
+  EXPECT_DOUBLE_EQ(contact_distance(f, Resolution::Paper), 7.5e-6);
+  initialise_tissue(f, Resolution::Coarse, m, s);
+  for (double d : m.tissue.contact_distance) EXPECT_DOUBLE_EQ(d, 7.5e-6);
+  EXPECT_DOUBLE_EQ(m.tissue.contact_range, 7.5e-6);
+  // the cells stand that much further apart than their diameters
+  EXPECT_NEAR(tissue_cells(f, Resolution::Coarse)[1].centre.x, 2 * f.radius + 7.5e-6, 1e-18);
+  // both keys at once are refused, naming both
+  try {
+    load_params("apple", {"tissue.contact_distance_um=6", "tissue.contact_distance_over_spacing=0.5"});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tissue.contact_distance_um = 6"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tissue.contact_distance_over_spacing = 0.5"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Tissue, AMirroredCellIsTheMirrorImageOfTheCellAlone) {
   const Params p = load_params("apple");
   Model a, b;

@@ -415,6 +415,12 @@ void validate(const Params& p, const std::string& source) {
     throw InputError(fmt::format("{}: tissue.jitter = {:g} is not allowed with tissue.seeds = random_packing (the "
                                  "packing places the seeds); allowed: the default ({:g}), or tissue.seeds = jittered_lattice",
                                  source, p.tissue_jitter, defaults.tissue_jitter));
+  if (p.contact_distance_length > 0 && p.contact_distance_over_spacing != defaults.contact_distance_over_spacing)
+    throw InputError(fmt::format("{}: tissue.contact_distance_um = {:g} and tissue.contact_distance_over_spacing = {:g} "
+                                 "are both set; allowed: one of them (the length, or the share of the mean wall bond "
+                                 "length, default {:g}, with tissue.contact_distance_um = 0)",
+                                 source, p.contact_distance_length * 1e6, p.contact_distance_over_spacing,
+                                 defaults.contact_distance_over_spacing));
   if (p.tissue_seeds != TissueSeeds::random_packing && p.tissue_radius_cv != defaults.tissue_radius_cv)
     throw InputError(fmt::format("{}: tissue.radius_cv = {:g} is not allowed with tissue.seeds = {}; allowed: the "
                                  "default ({:g}), or tissue.seeds = random_packing (the radii are the packed spheres')",

@@ -26,6 +26,7 @@ namespace celldry {
 namespace fs = std::filesystem;
 
 double contact_distance(const Params& p, Resolution res) {
+  if (p.contact_distance_length > 0) return p.contact_distance_length;
   // the wall mesh the cell is built with (run/setup.cpp), at the origin
   std::vector<Vec3> x = sphere_points(cell_counts(p, res).n_wall, p.seed);
   for (Vec3& v : x) v = v * p.radius;
@@ -134,8 +135,9 @@ VoronoiTissue voronoi_tissue(const Params& p, Resolution res) {
                                         nx, ny, nz, dc * 1e6);
   if (p.tissue_porosity < t.gap_porosity)
     throw InputError(fmt::format("tissue.porosity = {:.4g} is not allowed here ({}): the gaps between the cells' "
-                                 "faces alone leave {:.4g}; allowed: {:.4g} to 0.6 (or a finer resolution, or a "
-                                 "smaller tissue.contact_distance_over_spacing)",
+                                 "faces alone leave {:.4g}; allowed: {:.4g} to 0.6 (or a smaller contact distance: a finer "
+                                 "resolution or a smaller tissue.contact_distance_over_spacing, or a smaller "
+                                 "tissue.contact_distance_um)",
                                  p.tissue_porosity, where, t.gap_porosity, t.gap_porosity));
   // the porosity grows with the softness: bracket, then bisect
   const auto softness_for = [&](double target) {
@@ -232,7 +234,8 @@ void add_tissue_forces(Model& m, State& s) {
   for (const CellModel& c : m.cells) {
     double sum = 0;
     for (int k = c.bonds.begin; k < c.bonds.end; ++k) sum += m.top.bond_l0[k];
-    T.contact_distance.push_back(c.p.contact_distance_over_spacing * sum / c.bonds.size());
+    T.contact_distance.push_back(c.p.contact_distance_length > 0 ? c.p.contact_distance_length
+                                                                 : c.p.contact_distance_over_spacing * sum / c.bonds.size());
     T.contact_stiffness.push_back(c.p.contact_stiffness_ratio * c.p.shear_modulus * c.p.wall_thickness);
     T.contact_range = std::max(T.contact_range, T.contact_distance.back());
   }

@@ -50,8 +50,9 @@ struct VoronoiTissue {
 /// or cannot be reached with the cells still holding their fluid.
 VoronoiTissue voronoi_tissue(const Params& p, Resolution res);
 
-/// The contact distance d_c of a cell: tissue.contact_distance_over_spacing times the mean
-/// bond length of its wall mesh at set-up [m].
+/// The contact distance d_c of a cell at set-up: tissue.contact_distance_um where it is set, else
+/// tissue.contact_distance_over_spacing times the mean bond length of the single cell's wall mesh
+/// [m]. (In the running tissue, Model::tissue, the share is of each cell's own mesh.)
 double contact_distance(const Params& p, Resolution res);
 
 /// Adds the forces between the cells of a built system (Model::tissue): the contact between
