@@ -19,6 +19,8 @@
 # libopenmpi-dev, installed before the build): LAMMPS's SPH styles have no OpenMP variants.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
+# the CPUs this process may use (nproc counts OMP_NUM_THREADS instead where it is set)
+cpus="$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)"
 lammps_dir="${CELLDRY_LAMMPS_DIR:-$HOME/.cache/celldry-lammps}"
 steps="${STEPS:-2000}"
 reps="${REPETITIONS:-3}"
@@ -40,12 +42,12 @@ if [ ! -x "$lmp" ]; then
   if command -v mpicxx > /dev/null; then mpi=yes; fi
   cmake -S src/cmake -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_MPI="$mpi" -DBUILD_OMP=no -DPKG_SPH=yes \
     -DBUILD_TOOLS=no -DBUILD_LAMMPS_SHELL=no -DWITH_JPEG=no -DWITH_PNG=no -DWITH_GZIP=no -DWITH_FFMPEG=no > build.log
-  cmake --build build -j"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" >> build.log
+  cmake --build build -j"$cpus" >> build.log
 fi
 
 cd "$root"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build -j"$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)" --target celldry_bench > /dev/null
+cmake --build build -j"$cpus" --target celldry_bench > /dev/null
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 ./build/bench/celldry_bench --write-lammps-case="$work" --lammps-steps="$steps"
@@ -70,7 +72,7 @@ ratios() {  # name of an array of celldry rates -> each repetition's ratio to LA
 
 lammps_mpi=no
 if ldd "$lmp" | grep -q libmpi; then lammps_mpi=yes; fi
-echo "machine: $(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+echo "machine: $cpus cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "LAMMPS $("$lmp" -h | sed -n 's/^Large-scale[^-]*- //p' | head -1 | sed 's/^ *//') at $lmp (MPI: $lammps_mpi)"
 # Two celldry figures: the same SPH-only workload, and one full celldry step of the apple preset
 # (every force field, mass transfer, integration), which is what the performance target compares.

@@ -144,16 +144,14 @@ CompressionMeasurements measure_compression(const Model& m, const State& s) {
       }
       // the bond's pull on its ends (towards each other under tension), as bending's below
       const double fz = tension * (s.xw[b].z - s.xw[a].z) / l;  // the z force on a; -fz on b
-      if (touches[a] < 0) r.membrane_force_lower -= fz;
-      if (touches[a] > 0) r.membrane_force_upper += fz;
-      if (touches[b] < 0) r.membrane_force_lower += fz;
-      if (touches[b] > 0) r.membrane_force_upper -= fz;
-      if (tension < 0) {
-        if (touches[a] < 0) r.membrane_compression_force_lower -= fz;
-        if (touches[a] > 0) r.membrane_compression_force_upper += fz;
-        if (touches[b] < 0) r.membrane_compression_force_lower += fz;
-        if (touches[b] > 0) r.membrane_compression_force_upper -= fz;
-      }
+      const auto onto_plates = [&](double& lower, double& upper) {
+        if (touches[a] < 0) lower -= fz;
+        if (touches[a] > 0) upper += fz;
+        if (touches[b] < 0) lower += fz;
+        if (touches[b] > 0) upper -= fz;
+      };
+      onto_plates(r.membrane_force_lower, r.membrane_force_upper);
+      if (tension < 0) onto_plates(r.membrane_compression_force_lower, r.membrane_compression_force_upper);
       if (terms.bending.kb > 0) {
         const auto& hg = top.hinges[k];
         const law::Hinge hinge = terms.bending.hinge(top.bond_l0[k]);

@@ -33,8 +33,8 @@ struct CompressionMeasurements {
   double membrane_force_lower = 0, membrane_force_upper = 0;
   // the part of membrane_force_* from the bonds under compression (a negative tension: in a fresh
   // wall, shorter than their rest length), which push the contact particles onto the plate where
-  // bonds in tension pull them off it [N]. A membrane in tension leaves a frictionless plate tangentially and F = P A; a wall
-  // compressed along the contact line does not (docs/model.md 15).
+  // bonds in tension pull them off it [N]. A membrane in tension leaves a frictionless plate
+  // tangentially and F = P A; a wall compressed along the contact line does not (docs/model.md 15).
   double membrane_compression_force_lower = 0, membrane_compression_force_upper = 0;
   double pressure = 0;        // the pressure on the wall: the cells' mean, volume-weighted [Pa]
   double fluid_pressure = 0;  // the SPH fluid's volume-weighted mean pressure [Pa]

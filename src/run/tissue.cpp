@@ -25,15 +25,19 @@ namespace celldry {
 
 namespace fs = std::filesystem;
 
+double contact_distance(const Params& p, double bond_length_sum, double bonds) {
+  return p.contact_distance_length > 0 ? p.contact_distance_length : p.contact_distance_over_spacing * bond_length_sum / bonds;
+}
+
 double contact_distance(const Params& p, Resolution res) {
-  if (p.contact_distance_length > 0) return p.contact_distance_length;
+  if (p.contact_distance_length > 0) return p.contact_distance_length;  // no mesh to build
   // the wall mesh the cell is built with (run/setup.cpp), at the origin
   std::vector<Vec3> x = sphere_points(cell_counts(p, res).n_wall, p.seed);
   for (Vec3& v : x) v = v * p.radius;
   const WallTopology top = build_topology(x, convex_hull_triangles(x));
   double sum = 0;
   for (double l : top.bond_l0) sum += l;
-  return p.contact_distance_over_spacing * sum / static_cast<double>(top.bond_l0.size());
+  return contact_distance(p, sum, static_cast<double>(top.bond_l0.size()));
 }
 
 Params varied_cell(const Params& p, int index) {
@@ -234,8 +238,7 @@ void add_tissue_forces(Model& m, State& s) {
   for (const CellModel& c : m.cells) {
     double sum = 0;
     for (int k = c.bonds.begin; k < c.bonds.end; ++k) sum += m.top.bond_l0[k];
-    T.contact_distance.push_back(c.p.contact_distance_length > 0 ? c.p.contact_distance_length
-                                                                 : c.p.contact_distance_over_spacing * sum / c.bonds.size());
+    T.contact_distance.push_back(contact_distance(c.p, sum, static_cast<double>(c.bonds.size())));
     T.contact_stiffness.push_back(c.p.contact_stiffness_ratio * c.p.shear_modulus * c.p.wall_thickness);
     T.contact_range = std::max(T.contact_range, T.contact_distance.back());
   }

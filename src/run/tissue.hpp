@@ -50,9 +50,12 @@ struct VoronoiTissue {
 /// or cannot be reached with the cells still holding their fluid.
 VoronoiTissue voronoi_tissue(const Params& p, Resolution res);
 
-/// The contact distance d_c of a cell at set-up: tissue.contact_distance_um where it is set, else
-/// tissue.contact_distance_over_spacing times the mean bond length of the single cell's wall mesh
-/// [m]. (In the running tissue, Model::tissue, the share is of each cell's own mesh.)
+/// The contact distance d_c of a cell whose wall mesh has `bonds` bonds of total length
+/// bond_length_sum [m]: tissue.contact_distance_um where it is set, else
+/// tissue.contact_distance_over_spacing times their mean.
+double contact_distance(const Params& p, double bond_length_sum, double bonds);
+/// The same at set-up, for the single cell's wall mesh at resolution res [m]. (In the running
+/// tissue, Model::tissue, each cell takes its own mesh's mean.)
 double contact_distance(const Params& p, Resolution res);
 
 /// Adds the forces between the cells of a built system (Model::tissue): the contact between
